@@ -192,6 +192,9 @@ void Validate(const GalilArmDriverOptions& o) {
   if (o.max_failed_cycles < 1) {
     reject("max_failed_cycles", std::to_string(o.max_failed_cycles), ">= 1");
   }
+  if (!(o.max_lateness > std::chrono::nanoseconds::zero())) {
+    reject("max_lateness", std::to_string(o.max_lateness.count()) + " ns", "> 0");
+  }
   if (o.max_consecutive_deadline_misses < 1) {
     reject("max_consecutive_deadline_misses", std::to_string(o.max_consecutive_deadline_misses),
            ">= 1");
@@ -934,21 +937,9 @@ void GalilArmDriver::Cycle(const systems::Context& context,
   if (end > due + period) {
     ++r.misses;
     r.max_consecutive_misses = std::max(r.max_consecutive_misses, ++r.consecutive_misses);
-    if (r.consecutive_misses > options_.max_consecutive_deadline_misses &&
-        !r.deadline_fault_noted) {
-      // Survived: the cycles go on (late) while the run stops the arm.
-      r.deadline_fault_noted = true;
-      NotePendingFault(DriverFaultKind::kDeadlines, t,
-                       std::to_string(r.consecutive_misses) +
-                           " cycles in a row ended after their deadline (the last " +
-                           Format(Microseconds(end - due - period)) + " us late; at most " +
-                           std::to_string(options_.max_consecutive_deadline_misses) +
-                           " allowed)");
-    }
   } else {
     r.consecutive_misses = 0;
   }
-
   // Safety checks on what was measured.
   if (r.controller_brake && r.fields[kBrakeField] != 0.0) {
     Fault(DriverFaultKind::kControllerBrake, t,
@@ -965,6 +956,40 @@ void GalilArmDriver::Cycle(const systems::Context& context,
   }
   const std::string outside = OutsideLimits(options_, r.q, r.v);
   if (!outside.empty()) Fault(DriverFaultKind::kLimits, t, outside);
+
+  // The loop's own timing, after what the controller reported (a brake or
+  // a motor off it started is the cause, the late cycles its symptom).
+  // Only while the run goes on: a failed cycle is late by its timeout and
+  // has its own budget (max_failed_cycles), and the stop after a survived
+  // fault runs at whatever rate the link allows.
+  // However many late cycles are allowed in a row, a loop that falls behind
+  // its schedule runs the guard's plan slower than the arm moves: each
+  // command is held longer than the plan assumes (docs/drivers.md, "Real
+  // time on a shared machine").
+  const bool too_many_late = r.consecutive_misses > options_.max_consecutive_deadline_misses;
+  const bool too_far_behind = end - due > options_.max_lateness;
+  if ((too_many_late || too_far_behind) && !r.deadline_fault_noted && !r.pending &&
+      r.failed_cycles == 0) {
+    r.deadline_fault_noted = true;
+    const std::string why =
+        too_many_late
+            ? std::to_string(r.consecutive_misses) +
+                  " cycles in a row ended after their deadline (the last " +
+                  Format(Microseconds(end - due - period)) + " us late; at most " +
+                  std::to_string(options_.max_consecutive_deadline_misses) + " allowed)"
+            : "the cycle ended " + Format(Microseconds(end - due) / 1000.0) +
+                  " ms behind its schedule (at most " +
+                  Format(std::chrono::duration<double, std::milli>(options_.max_lateness).count()) +
+                  " ms allowed)";
+    // A host that cannot keep its period cannot keep its own controlled
+    // stop either: its commands would be held as long as its cycles are
+    // late. The controller's brake program runs on the controller's clock,
+    // so it takes the stop where it is loaded (docs/drivers.md, "Stops").
+    // Without it the host's stop, late as it is, is still better than
+    // motors off: the cycles go on while the run stops the arm.
+    if (r.controller_brake) Fault(DriverFaultKind::kDeadlines, t, why);
+    NotePendingFault(DriverFaultKind::kDeadlines, t, why);
+  }
   next << r.q[0], r.q[1], r.v[0], r.v[1];
 }
 

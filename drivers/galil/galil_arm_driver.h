@@ -46,15 +46,18 @@
 /// motors are commanded off (OF 0, MO) and never on (no SH).
 ///
 /// Faults the driver survives, so that the run can still stop the arm
-/// under control (IEC 60204-1 category 1; docs/drivers.md): more than
-/// max_consecutive_deadline_misses late cycles in a row, a malformed or
-/// rejected reply, and more than max_failed_cycles late replies in a row
+/// under control (IEC 60204-1 category 1; docs/drivers.md): a deadline
+/// fault (more than max_consecutive_deadline_misses late cycles in a row,
+/// or a cycle more than max_lateness behind its schedule) when the
+/// controller runs no brake program, a malformed or rejected reply, and more than max_failed_cycles late replies in a row
 /// (each such cycle keeps the last measurement and the connection
 /// resynchronizes). They are logged and reported by has_pending_fault();
 /// the caller decides to stop, and the cycles after it use
 /// stop_cycle_timeout.
 ///
-/// Faults that end the run: a lost connection, more than max_failed_cycles
+/// Faults that end the run: a deadline fault with the brake program on the
+/// controller (a host that cannot keep its period cannot keep its own
+/// stop), a lost connection, more than max_failed_cycles
 /// failed cycles in a row after a survived fault, a
 /// torque input that is not finite, a measured state outside the joint
 /// limits, a motor the controller turned off by itself (watchdog,
@@ -183,11 +186,19 @@ struct GalilArmDriverOptions {
   bool require_watchdog = true;  ///< start-up fails without the watchdog program
   std::string expected_model_prefix = "DMC";  ///< ^R^V must start with this
 
-  /// More late cycles in a row than this is a deadline fault (>= 1). The
-  /// driver survives it: it is reported (pending_fault()) so that the run
-  /// stops the arm under control, and the cycles go on at whatever rate the
-  /// link allows.
+  /// More late cycles in a row than this is a deadline fault (>= 1). With
+  /// the controller's brake program it hands the stop to the controller;
+  /// without, the driver survives it: it is reported (pending_fault()) so
+  /// that the run stops the arm under control, and the cycles go on at
+  /// whatever rate the link allows.
   int max_consecutive_deadline_misses = 10;
+  /// A cycle that ends more than this behind its schedule is a deadline
+  /// fault too, however many late cycles in a row are allowed (> 0): a loop
+  /// that falls behind (a host at 600 Hz for a 1 kHz schedule) holds every
+  /// command longer than the guard's plan assumes. With the default
+  /// max_consecutive_deadline_misses a stall faults sooner (after about
+  /// 11 ms); this bounds how far a raised one lets the schedule slip.
+  std::chrono::nanoseconds max_lateness = std::chrono::milliseconds(100);
   /// Failed cycles (a reply that is malformed, rejected or late, with the
   /// link open; each keeps the last measurement and the connection
   /// resynchronizes): a malformed or rejected reply, or more than this many
@@ -249,7 +260,7 @@ enum class DriverFaultKind {
   kStartUp,          ///< the controller is not what start-up expects
   kLimits,           ///< measured state outside the joint limits
   kMotorOff,         ///< the controller turned a motor off by itself
-  kDeadlines,        ///< too many late cycles in a row
+  kDeadlines,        ///< too many late cycles in a row, or too far behind the schedule
   kInput,            ///< torque input not finite
   kPowerOff,         ///< motors off at once on request (power_off_requested)
   kControllerBrake   ///< the controller's brake program took over (a late heartbeat)

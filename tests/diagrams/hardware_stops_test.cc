@@ -1,13 +1,15 @@
 // How a hardware run ends when something goes wrong, against the Galil
 // emulator on loopback (hard stops exactly at the joint limits, so a contact
 // is a collision): the loop keeps its cycle while the guard's planner is
-// late; a stop request, a forced deadline fault and a burst of garbage
-// replies each end the run with the guard's controlled stop, the arm at
-// rest before the motors go off. The emulator's own record is the oracle.
+// late; a stop request and a burst of garbage replies each end the run with
+// the guard's controlled stop, a deadline fault with the controller's brake
+// (the host's stop without it), the arm at rest before the motors go off.
+// The emulator's own record is the oracle.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -162,13 +164,18 @@ TEST(HardwareStops, AStopRequestAtAnyTimeBringsTheArmToRestBeforeTheMotorsGoOff)
 
 // HardwareScenario(4.0) against an emulator whose replies all come 2 ms
 // late from about 0.5 s into the run (3 commands per cycle, heartbeats
-// aside; the arm at about 2 rad/s): no cycle fits its 1 ms any more. The
-// controller's watchdog is `watchdog_ms` when > 0. Checks that the arm was
-// stopped safely; `brakes` gets the brakes the controller's program started.
-HardwareResult RunWithLateReplies(double watchdog_ms, std::size_t* brakes) {
+// aside; the arm at about 2 rad/s): no cycle fits its 1 ms any more, and
+// the 11th late cycle in a row is a deadline fault. The controller runs its
+// heartbeat watchdog with `watchdog_ms` (> 0; its brake program with it),
+// or none (0: no watchdog, no brake program). `brakes` gets the brakes the
+// controller's program started.
+HardwareResult RunWithLateReplies(double watchdog_ms, std::vector<drivers::GalilBrakeRecord>* brakes,
+                                  std::array<double, 4>* arm_at_end,
+                                  std::vector<multibody::CollisionEvent>* contacts) {
   const SimulationOptions run = HardwareScenario(4.0);
   LogLines emulator_log, driver_log;
   drivers::GalilEmulatorOptions emulator_options = AnalyticEmulatorFor(run, &emulator_log);
+  emulator_options.controller.watchdog = watchdog_ms > 0.0;
   if (watchdog_ms > 0.0) emulator_options.controller.watchdog_timeout_ms = watchdog_ms;
   emulator_options.reply_latency = 2ms;
   emulator_options.latency_after_commands = 1500;
@@ -176,32 +183,90 @@ HardwareResult RunWithLateReplies(double watchdog_ms, std::size_t* brakes) {
   emulator.Start();
   HardwareOptions hardware = PatientHardwareOptionsFor(run, emulator.port(), &driver_log);
   hardware.driver.max_consecutive_deadline_misses = 10;
+  hardware.driver.require_watchdog = watchdog_ms > 0.0;
   const HardwareResult result = RunHardware(hardware);
-  ExpectStoppedSafely(result, emulator);
-  *brakes = emulator.brakes().size();
+  *brakes = emulator.brakes();
+  *arm_at_end = emulator.arm_state();
+  *contacts = emulator.collisions();
+  EXPECT_TRUE(emulator.motor_off(0) && emulator.motor_off(1));
   return result;
 }
 
-TEST(HardwareStops, AForcedDeadlineFaultStopsTheArmAtTheRateTheLinkAllows) {
-  std::size_t brakes = 0;
-  const HardwareResult result = RunWithLateReplies(0.0, &brakes);
+// A host that cannot keep its period cannot keep its own controlled stop:
+// with the brake program on the controller, the deadline fault hands the
+// stop to it (BRK=1), which brakes on the controller's clock.
+TEST(HardwareStops, ADeadlineFaultHandsTheStopToTheControllersBrake) {
+  std::vector<drivers::GalilBrakeRecord> brakes;
+  std::array<double, 4> arm{};
+  std::vector<multibody::CollisionEvent> contacts;
+  const HardwareResult result = RunWithLateReplies(300.0, &brakes, &arm, &contacts);
+  ASSERT_TRUE(result.faulted);
+  EXPECT_EQ(result.end, HardwareEnd::kDriverFault);
+  EXPECT_EQ(result.fault_kind, drivers::DriverFaultKind::kDeadlines) << result.fault;
+  EXPECT_NE(result.fault.find("cycles in a row ended after their deadline"), std::string::npos)
+      << result.fault;
+  EXPECT_NE(result.fault.find("the controller's brake brought the arm to rest"), std::string::npos)
+      << result.fault;
+  EXPECT_TRUE(result.motors_off_confirmed);
+  EXPECT_TRUE(Contains(result.driver_log, "handed to the controller's brake program (BRK=1)"));
+  ASSERT_EQ(brakes.size(), 1u);
+  EXPECT_TRUE(brakes[0].requested);  // by the host, not a stale heartbeat
+  EXPECT_GE(brakes[0].rest_time, 0.0) << "the brake ended without the arm at rest";
+  EXPECT_FALSE(brakes[0].timed_out);
+  // Injected at about 0.5 s: the fault came well before the end of the run.
+  EXPECT_LT(result.simulated_s, 1.5);
+  EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
+                                << contacts.front().joint + 1 << " at t = " << contacts.front().time;
+  EXPECT_TRUE(result.limit_crossings.empty());
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
+  }
+  std::cout << "[ deadline ] fault at t = " << result.simulated_s << " s; the controller's brake "
+            << "from " << brakes[0].start_speed[0] << ", " << brakes[0].start_speed[1]
+            << " rad/s to rest in " << brakes[0].rest_time - brakes[0].start_time << " s\n";
+}
+
+// Without the brake program the host's controlled stop is what there is
+// (better than motors off for a moving arm): the cycles go on, late, while
+// the guard stops the arm at the rate the link allows.
+TEST(HardwareStops, WithoutTheBrakeProgramADeadlineFaultIsTheHostsStopAtTheRateTheLinkAllows) {
+  std::vector<drivers::GalilBrakeRecord> brakes;
+  std::array<double, 4> arm{};
+  std::vector<multibody::CollisionEvent> contacts;
+  const HardwareResult result = RunWithLateReplies(0.0, &brakes, &arm, &contacts);
+  EXPECT_FALSE(result.faulted) << result.fault;
   EXPECT_EQ(result.end, HardwareEnd::kSurvivedFault) << result.end_cause;
   EXPECT_NE(result.end_cause.find("deadlines"), std::string::npos) << result.end_cause;
   EXPECT_GT(result.stop_deadline_misses, 10);  // the stop ran late, and finished
   EXPECT_TRUE(Contains(result.driver_log, "FAULT survived (deadlines"));
+  EXPECT_TRUE(brakes.empty());
+  EXPECT_TRUE(result.stopped_at_rest);
+  EXPECT_TRUE(result.shutdown_confirmed);
+  EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
+                                << contacts.front().joint + 1 << " at t = " << contacts.front().time;
+  EXPECT_TRUE(result.limit_crossings.empty());
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
+  }
+  EXPECT_TRUE(Contains(result.driver_log, "shutdown: at rest after"));
   std::cout << "[ deadline ] ended at t = " << result.end_time << " s (" << result.end_cause
             << "); stop " << result.stop_seconds << " s simulated in " << result.stop_wall_seconds
             << " s wall, " << result.stop_deadline_misses << " late cycles\n";
 }
 
 // The same with the hardware scenarios' 30 ms watchdog: the late cycles
-// (about 6 ms each) must not space the heartbeats beyond it, or the
-// controller's brake takes the stop over from the host's controlled stop.
+// (about 6 ms each) before the fault must not space the heartbeats beyond
+// it, or the controller's brake would start on a stale heartbeat instead
+// of the host's request.
 TEST(HardwareStops, LateCyclesKeepTheHeartbeatWithinA30msWatchdog) {
-  std::size_t brakes = 0;
-  const HardwareResult result = RunWithLateReplies(30.0, &brakes);
-  EXPECT_EQ(result.end, HardwareEnd::kSurvivedFault) << result.end_cause;
-  EXPECT_EQ(brakes, 0u);  // the host stopped the arm, not the controller's brake
+  std::vector<drivers::GalilBrakeRecord> brakes;
+  std::array<double, 4> arm{};
+  std::vector<multibody::CollisionEvent> contacts;
+  const HardwareResult result = RunWithLateReplies(30.0, &brakes, &arm, &contacts);
+  EXPECT_EQ(result.fault_kind, drivers::DriverFaultKind::kDeadlines) << result.fault;
+  ASSERT_EQ(brakes.size(), 1u);
+  EXPECT_TRUE(brakes[0].requested);
+  EXPECT_TRUE(contacts.empty());
 }
 
 TEST(HardwareStops, GarbageRepliesWithTheLinkOpenStopTheArmUnderControl) {

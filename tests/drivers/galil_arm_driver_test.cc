@@ -681,9 +681,10 @@ TEST(GalilArmDriver, StateOutsideTheJointLimitsIsAFault) {
   EXPECT_GT(log.value(log.num_samples() - 1, 0), -0.46);
 }
 
-// Too many late cycles in a row is a fault the driver survives: it is
-// reported for the run to stop the arm, and the cycles go on, late.
-TEST(GalilArmDriver, TooManyMissedDeadlinesIsAFaultToStopOn) {
+// Too many late cycles in a row, with the controller's brake program
+// loaded: a host that cannot keep its period cannot keep its own stop, so
+// the driver hands the stop to the controller (BRK=1) and the run ends.
+TEST(GalilArmDriver, TooManyMissedDeadlinesHandTheStopToTheControllersBrake) {
   LogLines emulator_log, driver_log;
   GalilEmulatorOptions options = EmulatorOptions(&emulator_log);
   options.reply_latency = 2ms;  // every reply: a cycle takes about 4 ms of a 1 ms period
@@ -691,6 +692,55 @@ TEST(GalilArmDriver, TooManyMissedDeadlinesIsAFaultToStopOn) {
   emulator.Start();
   GalilArmDriverOptions driver_options = DriverOptions(emulator.port(), &driver_log);
   driver_options.max_consecutive_deadline_misses = 10;  // the default
+  Rig rig(driver_options, Eigen::Vector2d::Zero());
+  const DriverFault fault = RunUntilFault(rig, 0.2);
+  EXPECT_EQ(fault.kind(), DriverFaultKind::kDeadlines);
+  EXPECT_NE(std::string(fault.what()).find("11 cycles in a row ended after their deadline"),
+            std::string::npos)
+      << fault.what();
+  EXPECT_TRUE(fault.motors_off_confirmed());
+  EXPECT_TRUE(driver_log.Contains("handed to the controller's brake program (BRK=1)"));
+  ASSERT_EQ(emulator.brakes().size(), 1u);
+  EXPECT_TRUE(emulator.brakes()[0].requested);
+  EXPECT_TRUE(emulator.motor_off(0) && emulator.motor_off(1));
+}
+
+// A raised late-cycle tolerance does not let the schedule slip without
+// bound: each cycle about 4 ms for a 1 ms period, the loop falls behind by
+// about 3 ms a cycle and is past max_lateness within 0.05 s of schedule.
+TEST(GalilArmDriver, ALoopFallingBehindItsScheduleIsADeadlineFaultHoweverManyLateCyclesAreAllowed) {
+  LogLines emulator_log, driver_log;
+  GalilEmulatorOptions options = EmulatorOptions(&emulator_log);
+  options.reply_latency = 2ms;
+  GalilEmulator emulator(options);
+  emulator.Start();
+  GalilArmDriverOptions driver_options = DriverOptions(emulator.port(), &driver_log);
+  driver_options.max_consecutive_deadline_misses = 1000000;
+  driver_options.max_lateness = 100ms;
+  Rig rig(driver_options, Eigen::Vector2d::Zero());
+  const DriverFault fault = RunUntilFault(rig, 1.0);
+  EXPECT_EQ(fault.kind(), DriverFaultKind::kDeadlines);
+  EXPECT_NE(std::string(fault.what()).find("ms behind its schedule (at most 100 ms allowed)"),
+            std::string::npos)
+      << fault.what();
+  EXPECT_LT(fault.time(), 0.2);
+  EXPECT_TRUE(fault.motors_off_confirmed());
+  ASSERT_EQ(emulator.brakes().size(), 1u);
+  EXPECT_TRUE(emulator.brakes()[0].requested);
+}
+
+// Without the brake program the deadline fault is survived: it is reported
+// for the run to stop the arm, and the cycles go on, late.
+TEST(GalilArmDriver, TooManyMissedDeadlinesWithoutTheBrakeProgramIsAFaultToStopOn) {
+  LogLines emulator_log, driver_log;
+  GalilEmulatorOptions options = EmulatorOptions(&emulator_log);
+  options.reply_latency = 2ms;
+  options.controller.watchdog = false;  // no watchdog, no brake program
+  GalilEmulator emulator(options);
+  emulator.Start();
+  GalilArmDriverOptions driver_options = DriverOptions(emulator.port(), &driver_log);
+  driver_options.max_consecutive_deadline_misses = 10;
+  driver_options.require_watchdog = false;
   Rig rig(driver_options, Eigen::Vector2d::Zero());
   rig.simulator->AdvanceTo(0.2);
   ASSERT_TRUE(rig.driver->has_pending_fault());
@@ -703,6 +753,7 @@ TEST(GalilArmDriver, TooManyMissedDeadlinesIsAFaultToStopOn) {
   EXPECT_GE(stats.cycles, 200);  // every cycle ran, late
   EXPECT_EQ(stats.failed_cycles, 0);
   EXPECT_TRUE(driver_log.Contains("FAULT survived (deadlines"));
+  EXPECT_TRUE(emulator.brakes().empty());
   EXPECT_TRUE(rig.driver->Shutdown());
   EXPECT_TRUE(emulator.motor_off(0));
 }
