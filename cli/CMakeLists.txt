@@ -23,10 +23,10 @@ set_target_properties(armguard PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INST
 set_target_properties(armguard_cli PROPERTIES INSTALL_RPATH "$ORIGIN")
 install(TARGETS armguard)
 
-# tests/cli/armguard_{command,runs}_test run the built executable: it gets its path
+# tests/cli/armguard_{command,runs,run_folder}_test run the built executable: it gets its path
 # and a build dependency on it once the tests folder has defined the target.
 function(armguard_cli_wire_tests)
-  foreach(test armguard_command_test armguard_runs_test)
+  foreach(test armguard_command_test armguard_runs_test armguard_run_folder_test)
     if(TARGET ${test})
       target_compile_definitions(${test} PRIVATE ARMGUARD_EXECUTABLE="$<TARGET_FILE:armguard>")
       add_dependencies(${test} armguard)

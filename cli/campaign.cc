@@ -5,11 +5,13 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -19,7 +21,10 @@
 #include <thread>
 #include <vector>
 
+#include "armguard/cli/campaign_record.h"
 #include "armguard/cli/commands.h"
+#include "armguard/cli/run_folder.h"
+#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/summary.h"
 #include "armguard/multibody/arm_model.h"
@@ -282,38 +287,6 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
 
 namespace {
 
-// What campaign.csv says of a run's scenario, kept from the draw.
-struct DrawnFigures {
-  bool vertical = false;
-  double period = 0.0;
-  double payload = 0.0;
-  std::array<double, 2> guard_payload{};
-  double controller_payload = 0.0;
-};
-
-struct CampaignRow {
-  bool done = false;
-  std::string kind;
-  std::optional<DrawnFigures> drawn;  // empty when drawing the scenario failed
-  RunResult result;
-};
-
-std::string Csv(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    quoted += c;
-    if (c == '"') quoted += '"';
-  }
-  return quoted + "\"";
-}
-
-std::string FailingName(long long index) {
-  std::ostringstream name;
-  name << "run_" << std::setw(6) << std::setfill('0') << index << ".yaml";
-  return name.str();
-}
-
 std::string Duration(double seconds) {
   std::ostringstream text;
   if (seconds < 120) {
@@ -327,10 +300,13 @@ std::string Duration(double seconds) {
 
 
 // Draws and runs run `index`; a run that is not safe has its scenario
-// written to failing/ at once, so an interrupted campaign keeps its findings
-// (`files` serialises the writes).
-CampaignRow RunOne(const CampaignOptions& options, long long index, std::mutex& files) {
+// written to `writing`/failing/ at once, so an interrupted campaign keeps
+// its findings (`files` serialises the writes). Its replay command names
+// options.out_dir, where the folder will be.
+CampaignRow RunOne(const CampaignOptions& options, const std::string& writing, long long index,
+                   std::mutex& files) {
   CampaignRow row;
+  row.index = index;
   Scenario scenario;
   try {
     scenario = CampaignScenario(options.base, options.seed, index, &row.kind);
@@ -342,9 +318,8 @@ CampaignRow RunOne(const CampaignOptions& options, long long index, std::mutex& 
     row.result.error =
         std::string(row.drawn ? "the run failed: " : "drawing the scenario failed: ") + e.what();
   }
-  row.done = true;
   if (row.result.status != RunStatus::kSafe && row.drawn) {
-    const std::string failing_dir = options.out_dir + "/failing";
+    const std::string failing_dir = writing + "/failing";
     std::lock_guard lock(files);
     std::error_code ignored;
     fs::create_directories(failing_dir, ignored);
@@ -353,7 +328,7 @@ CampaignRow RunOne(const CampaignOptions& options, long long index, std::mutex& 
     comment << "campaign seed " << options.seed << ", run " << index << " (" << row.kind
             << "): " << ToString(row.result.status);
     if (!row.result.error.empty()) comment << ": " << row.result.error;
-    comment << "\nreplay: armguard simulate " << failing_dir << "/" << FailingName(index)
+    comment << "\nreplay: armguard simulate " << options.out_dir << "/failing/" << FailingName(index)
             << " --out DIR";
     file << ScenarioToYaml(scenario, comment.str());
   }
@@ -367,17 +342,18 @@ struct CampaignProgress {
   long long finished = 0;
   long long unsafe = 0;
   long long failed = 0;
+  int workers_left = 0;  // the report ends when none is left
 };
 
-// Progress on `err` until every run finished: a bar redrawn every 200 ms,
-// or a line every 10 % or every 30 s, whichever comes first.
+// Progress on `err` until every worker is done: a bar redrawn every 200
+// ms, or a line every 10 % or every 30 s, whichever comes first.
 void ReportProgress(const CampaignOptions& options, long long count,
                     std::chrono::steady_clock::time_point start, CampaignProgress& progress,
                     std::ostream& err) {
   std::unique_lock lock(progress.mutex);
   auto last_line = std::chrono::steady_clock::now();
   long long last_reported = -1;
-  while (progress.finished < count) {
+  while (progress.workers_left > 0) {
     progress.changed.wait_for(lock, std::chrono::milliseconds(options.progress_bar ? 200 : 1000));
     const long long finished = progress.finished;
     const auto now = std::chrono::steady_clock::now();
@@ -393,8 +369,8 @@ void ReportProgress(const CampaignOptions& options, long long count,
     } else {
       const long long step = std::max<long long>(1, count / 10);
       const bool milestone = finished / step != last_reported / step;
-      if (finished != last_reported &&
-          (milestone || now - last_line > std::chrono::seconds(30) || finished == count)) {
+      if (finished != last_reported && (milestone || now - last_line > std::chrono::seconds(30) ||
+                                        finished == count || progress.workers_left == 0)) {
         err << "campaign: " << finished << "/" << count << " runs, unsafe " << progress.unsafe
             << ", failed " << progress.failed << ", " << Duration(elapsed) << " elapsed\n"
             << std::flush;
@@ -406,72 +382,100 @@ void ReportProgress(const CampaignOptions& options, long long count,
   if (options.progress_bar) err << "\n";
 }
 
-// The campaign's totals and worst cases over its rows.
-struct CampaignTotals {
-  long long safe = 0, collision = 0, torque = 0;
-  double worst_distance = std::numeric_limits<double>::infinity();
-  double worst_ratio = 0.0;
-  double worst_guard_us = 0.0;
-  long long guard_samples = 0, brake_samples = 0, limit_samples = 0;
-
-  void Add(const RunResult& r) {
-    switch (r.status) {
-      case RunStatus::kSafe:
-        ++safe;
-        break;
-      case RunStatus::kCollision:
-        ++collision;
-        break;
-      case RunStatus::kTorqueExceeded:
-        ++torque;
-        break;
-      case RunStatus::kFailed:
-      case RunStatus::kInterrupted:  // only hardware runs are interrupted
-        break;
-    }
-    if (r.status == RunStatus::kFailed) return;
-    worst_distance = std::min({worst_distance, r.min_limit_distance[0], r.min_limit_distance[1]});
-    worst_ratio = std::max({worst_ratio, r.max_torque_ratio[0], r.max_torque_ratio[1]});
-    worst_guard_us = std::max(worst_guard_us, r.guard.time_us_max);
-    guard_samples += r.guard.samples;
-    brake_samples += r.guard.brake;
-    limit_samples += r.guard.limit;
+// campaign.csv, written one record at a time in index order as the runs
+// finish (in any order), flushed each time: an interrupted campaign keeps a
+// prefix of its runs, and the totals follow the same order.
+class CampaignWriter {
+ public:
+  CampaignWriter(const std::string& path, CampaignTotals* totals)
+      : path_(path), csv_(path), totals_(totals) {
+    csv_ << CampaignCsvHeader() << std::flush;
+    if (!csv_) throw std::runtime_error("cannot write " + path_);
   }
+  void Finished(CampaignRow row) {
+    pending_.emplace(row.index, std::move(row));
+    while (!pending_.empty() && pending_.begin()->first == next_) {
+      const CampaignRow& ready = pending_.begin()->second;
+      csv_ << CampaignCsvRecord(ready) << std::flush;
+      if (!csv_) throw std::runtime_error("cannot write " + path_);
+      totals_->Add(ready);
+      pending_.erase(pending_.begin());
+      ++next_;
+    }
+  }
+  long long written() const { return next_; }
+
+ private:
+  std::string path_;
+  std::ofstream csv_;
+  CampaignTotals* totals_;
+  std::map<long long, CampaignRow> pending_;
+  long long next_ = 0;
 };
 
-// campaign.csv: one row per run, in index order.
-void WriteCampaignCsv(const std::string& path, const std::vector<CampaignRow>& rows) {
-  std::ofstream csv(path);
-  csv << "index,kind,plane,period,payload,guard_payload_lo,guard_payload_hi,controller_payload,"
-         "status,collisions,min_limit_distance1,min_limit_distance2,max_torque_ratio1,"
-         "max_torque_ratio2,rms_tracking_error,max_plan_error1,max_plan_error2,guard_samples,"
-         "track,limit,brake,faults,"
-         "guard_time_us_median,guard_time_us_max,boxes_max,steps,wall_s,error\n";
-  const auto n = [](double x) { return FormatNumber(x); };
-  const auto count = [](long c) { return c >= 0 ? std::to_string(c) : std::string(); };
-  for (std::size_t index = 0; index < rows.size(); ++index) {
-    const CampaignRow& row = rows[index];
-    const RunResult& r = row.result;
-    csv << index << "," << Csv(row.kind) << ",";
-    if (row.drawn) {
-      const DrawnFigures& d = *row.drawn;
-      csv << (d.vertical ? "vertical" : "horizontal") << "," << n(d.period) << ","
-          << n(d.payload) << "," << n(d.guard_payload[0]) << "," << n(d.guard_payload[1]) << ","
-          << n(d.controller_payload);
-    } else {
-      csv << ",,,,,";
-    }
-    csv << "," << ToString(r.status) << "," << r.collisions.size() << ","
-        << n(r.min_limit_distance[0]) << "," << n(r.min_limit_distance[1]) << ","
-        << n(r.max_torque_ratio[0]) << "," << n(r.max_torque_ratio[1]) << ","
-        << n(r.rms_tracking_error) << "," << n(r.max_plan_error[0]) << ","
-        << n(r.max_plan_error[1]) << "," << r.guard.samples << "," << r.guard.track << ","
-        << r.guard.limit << "," << r.guard.brake << "," << count(r.guard.faults) << ","
-        << n(r.guard.time_us_median) << "," << n(r.guard.time_us_max) << ","
-        << count(r.guard.boxes_max) << "," << r.simulation.steps << "," << n(r.simulation.wall_s)
-        << "," << Csv(r.error) << "\n";
+// The campaign `options` asks to resume, from its folder: its records
+// (into `writer`), its failing scenarios (copied into `writing`), its wall
+// time. Throws OutputFolderError (bad input) when the folder holds no
+// interrupted campaign of the same seed, count and base.
+double TakeOverInterrupted(const CampaignOptions& options, const std::string& writing,
+                           CampaignWriter* writer) {
+  const std::string flag = "armguard campaign: --resume: ";
+  const fs::path dir = options.out_dir;
+  std::ifstream json_file(dir / "campaign.json");
+  if (!json_file) {
+    throw OutputFolderError(flag + (dir / "campaign.json").string() + " cannot be read; " +
+                            "accepted: the --out of a campaign that was interrupted");
   }
-  if (!csv) throw std::runtime_error("cannot write " + path);
+  nlohmann::ordered_json previous;
+  try {
+    previous = nlohmann::ordered_json::parse(json_file);
+  } catch (const std::exception& e) {
+    throw OutputFolderError(flag + (dir / "campaign.json").string() + " is not JSON: " + e.what());
+  }
+  const auto differs = [&](const char* key, const nlohmann::ordered_json& now) {
+    if (previous.value(key, nlohmann::ordered_json()) != now) {
+      throw OutputFolderError(flag + "the campaign in " + dir.string() + " has " + key + " = " +
+                              previous.value(key, nlohmann::ordered_json()).dump() +
+                              ", this command " + now.dump() +
+                              "; accepted: the same --count, --seed and --base as the "
+                              "interrupted campaign");
+    }
+  };
+  differs("seed", options.seed);
+  differs("count", options.count);
+  differs("base_scenario", ScenarioJson(options.base));
+  if (!previous.value("interrupted", false)) {
+    throw OutputFolderError(flag + "the campaign in " + dir.string() + " finished; accepted: " +
+                            "the --out of a campaign that was interrupted");
+  }
+  std::ifstream csv(dir / "campaign.csv");
+  std::string header;
+  std::getline(csv, header);
+  if (header + "\n" != CampaignCsvHeader()) {
+    throw OutputFolderError(flag + (dir / "campaign.csv").string() + " does not start with " +
+                            "campaign.csv's header; accepted: a campaign.csv this version wrote");
+  }
+  CampaignRow row;
+  try {
+    while (ReadCampaignCsvRecord(csv, &row)) {
+      if (row.index != writer->written()) {
+        throw std::invalid_argument("campaign.csv record " + std::to_string(row.index) +
+                                    " follows record " + std::to_string(writer->written() - 1));
+      }
+      writer->Finished(std::move(row));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw OutputFolderError(flag + (dir / "campaign.csv").string() + ": " + e.what());
+  }
+  std::error_code error;
+  if (fs::exists(dir / "failing", error)) {
+    fs::copy(dir / "failing", fs::path(writing) / "failing", fs::copy_options::recursive, error);
+    if (error) {
+      throw OutputFolderError(flag + "cannot copy " + (dir / "failing").string() + ": " +
+                              error.message());
+    }
+  }
+  return previous.value("wall_s", 0.0);
 }
 
 }  // namespace
@@ -485,101 +489,95 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   const int threads = static_cast<int>(std::min<long long>(std::max(1, options.threads), count));
   // Draw the first scenario before any run: a bug in the generator shows at once.
   CampaignScenario(options.base, options.seed, 0);
-  fs::create_directories(options.out_dir);
-  const std::string failing_dir = options.out_dir + "/failing";
+  // Written into the folder's incomplete copy, moved into out_dir when the
+  // campaign is done or interrupted (run_folder.h).
+  RunFolder folder("campaign", options.out_dir);
+  const std::string& writing = folder.writing();
+  const std::string failing_dir = folder.final() + "/failing";
+  CampaignTotals totals(options.seed, failing_dir);
+  CampaignWriter writer(writing + "/campaign.csv", &totals);
+  const double earlier_wall = options.resume ? TakeOverInterrupted(options, writing, &writer) : 0.0;
+  const long long resumed = writer.written();
 
-  // Running: workers take the next index until none is left.
-  std::vector<CampaignRow> rows(static_cast<std::size_t>(count));
-  std::atomic<long long> next{0};
+  // Running: workers take the next index until none is left, or until a
+  // SIGINT / SIGTERM, after which the runs in progress finish (so that the
+  // finished runs are exactly 0 .. next - 1).
+  const StopSignals signals;
+  std::atomic<long long> next{resumed};
   std::mutex files;
   CampaignProgress progress;
+  progress.finished = resumed;
+  progress.workers_left = threads;
+  std::exception_ptr write_error;
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
-    while (true) {
+    while (StopSignals::count() == 0) {
       const long long index = next.fetch_add(1);
-      if (index >= count) return;
-      CampaignRow row = RunOne(options, index, files);
+      if (index >= count) break;
+      CampaignRow row = RunOne(options, writing, index, files);
       const RunStatus status = row.result.status;
       std::lock_guard lock(progress.mutex);
-      rows[static_cast<std::size_t>(index)] = std::move(row);
+      try {
+        writer.Finished(std::move(row));
+      } catch (...) {
+        if (!write_error) write_error = std::current_exception();
+      }
       ++progress.finished;
       if (status != RunStatus::kSafe) {
         ++(status == RunStatus::kFailed ? progress.failed : progress.unsafe);
       }
       progress.changed.notify_all();
     }
+    std::lock_guard lock(progress.mutex);
+    --progress.workers_left;
+    progress.changed.notify_all();
   };
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(threads));
   for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
   ReportProgress(options, count, start, progress, err);
   for (auto& thread : pool) thread.join();
+  if (write_error) std::rethrow_exception(write_error);
   const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const long long finished = writer.written();
+  const bool interrupted = finished < count;
 
-  // Reporting: campaign.csv, campaign.json, the summary on `out`.
-  WriteCampaignCsv(options.out_dir + "/campaign.csv", rows);
-  CampaignTotals t;
-  nlohmann::ordered_json failing = nlohmann::ordered_json::array();
-  long long failing_files = 0;
-  for (long long index = 0; index < count; ++index) {
-    const CampaignRow& row = rows[static_cast<std::size_t>(index)];
-    t.Add(row.result);
-    if (row.result.status != RunStatus::kSafe) {
-      // A scenario that could not be drawn has no file to replay.
-      const std::string file = failing_dir + "/" + FailingName(index);
-      const auto or_null = [&](const std::string& text) {
-        return row.drawn ? nlohmann::ordered_json(text) : nlohmann::ordered_json(nullptr);
-      };
-      failing.push_back({{"index", index},
-                         {"seed", options.seed},
-                         {"kind", row.kind},
-                         {"status", ToString(row.result.status)},
-                         {"error", row.result.error},
-                         {"scenario", or_null(file)},
-                         {"replay", or_null("armguard simulate " + file + " --out DIR")}});
-      if (row.drawn) ++failing_files;
-    }
-  }
-  const long long failed = count - t.safe - t.collision - t.torque;
-  const auto finite_or_null = [](double x) {
-    return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-  };
-  nlohmann::ordered_json totals = {{"runs", count},
-                                   {"safe", t.safe},
-                                   {"unsafe", t.collision + t.torque},
-                                   {"collision", t.collision},
-                                   {"torque_exceeded", t.torque},
-                                   {"failed", failed},
-                                   {"worst_min_limit_distance", finite_or_null(t.worst_distance)},
-                                   {"worst_max_torque_ratio", t.worst_ratio},
-                                   {"worst_guard_time_us", t.worst_guard_us},
-                                   {"guard_samples", t.guard_samples},
-                                   {"guard_limit_samples", t.limit_samples},
-                                   {"guard_brake_samples", t.brake_samples}};
+  // Reporting: campaign.json, the summary on `out`.
   nlohmann::ordered_json summary = {
       {"seed", options.seed},
       {"count", count},
+      {"finished", finished},
+      {"interrupted", interrupted},
       {"threads", threads},
       {"base", options.base_path.empty() ? "(default campaign base)" : options.base_path},
       {"wall_s", wall},
-      {"runs_per_second", wall > 0 ? count / wall : 0.0},
-      {"totals", totals},
-      {"failing", failing},
+      {"runs_per_second", wall > 0 ? static_cast<double>(finished) / wall : 0.0},
+      {"totals", totals.TotalsJson()},
+      {"failing", totals.failing()},
       {"base_scenario", ScenarioJson(options.base)}};
-  WriteJsonFile(options.out_dir + "/campaign.json", summary);
+  WriteJsonFile(writing + "/campaign.json", summary);
+  folder.Commit();
 
-  out << "armguard campaign: " << count << " runs (seed " << options.seed << ", " << threads
-      << " threads) in " << Duration(wall) << ": " << t.safe << " safe, " << t.collision
-      << " collision, " << t.torque << " torque_exceeded, " << failed << " failed\n";
-  out << "worst min limit distance " << FormatNumber(t.worst_distance)
-      << " rad, worst torque ratio " << FormatNumber(t.worst_ratio) << ", worst guard time "
-      << FormatNumber(t.worst_guard_us) << " us\n";
-  out << "wrote " << options.out_dir << "/campaign.csv, " << options.out_dir << "/campaign.json";
-  if (failing_files > 0) out << ", " << failing_files << " scenarios in " << failing_dir;
+  out << "armguard campaign: " << finished << " runs (seed " << options.seed << ", " << threads
+      << " threads) in " << Duration(wall) << ": " << totals.safe() << " safe, "
+      << totals.collision() << " collision, " << totals.torque_exceeded() << " torque_exceeded, "
+      << totals.failed() << " failed\n";
+  out << totals.WorstCases() << "\n";
+  out << "wrote " << folder.final() << "/campaign.csv, " << folder.final() << "/campaign.json";
+  if (totals.failing_files() > 0) {
+    out << ", " << totals.failing_files() << " scenarios in " << failing_dir;
+  }
   out << "\n";
-  if (t.collision + t.torque > 0) return kExitUnsafe;
-  if (t.safe < count) return kExitFailure;
+  if (interrupted) {
+    out << "interrupted (" << SignalName(StopSignals::first_signal()) << ") after " << finished
+        << " of " << count << " runs; continue with: armguard campaign --count " << count
+        << " --seed " << options.seed << " --out " << folder.final()
+        << (options.base_path.empty() ? "" : " --base " + options.base_path) << " --resume\n";
+  }
+  if (totals.collision() + totals.torque_exceeded() > 0) return kExitUnsafe;
+  if (totals.failed() > 0) return kExitFailure;
+  if (interrupted) return kExitInterrupted;
   return kExitSafe;
 }
 

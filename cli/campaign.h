@@ -81,6 +81,9 @@ struct CampaignOptions {
   Scenario base;              ///< settings every run keeps
   std::string base_path;      ///< where `base` came from ("" = the default base)
   bool progress_bar = false;  ///< redraw a bar (a terminal) instead of printing lines
+  /// Continue the interrupted campaign in out_dir (same count, seed and
+  /// base): its finished runs are kept, the others run.
+  bool resume = false;
 };
 
 /// The base used without --base: the default scenario on the analytic plant
@@ -93,10 +96,16 @@ Scenario DefaultCampaignBase();
 Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long index,
                           std::string* kind = nullptr);
 
-/// Runs the campaign; returns the exit status (0 all safe, 1 any unsafe, 3
-/// a run failed and none was unsafe). Progress goes to `err`: a bar when it
-/// is a terminal, a line every few percent otherwise. Throws
-/// std::invalid_argument for a count < 1.
+/// Runs the campaign into a RunFolder (run_folder.h); returns the exit
+/// status (0 all safe, 1 any unsafe, 3 a run failed and none was unsafe, 4
+/// interrupted with none unsafe or failed). campaign.csv is streamed in
+/// index order. A SIGINT or SIGTERM takes no new run: the runs in progress
+/// finish, and campaign.csv and campaign.json of the finished runs
+/// ("interrupted": true) are moved into place for `resume`. Progress goes
+/// to `err`: a bar when it is a terminal, a line every few percent
+/// otherwise. Throws std::invalid_argument for a count < 1, and
+/// OutputFolderError when out_dir cannot be used or holds no campaign to
+/// resume.
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace armguard::cli

@@ -16,6 +16,7 @@
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/hardware.h"
 #include "armguard/cli/paper_runs.h"
+#include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/simulate.h"
@@ -195,7 +196,8 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
       "threads,j", po::value<std::string>(),
       "worker threads K (default: the number of hardware threads)")(
       "base,b", po::value<std::string>(),
-      "scenario whose simulation settings and guard options every run keeps");
+      "scenario whose simulation settings and guard options every run keeps")(
+      "resume", "continue the interrupted campaign in DIR (same --count, --seed, --base)");
   po::positional_options_description positional;
   po::variables_map values;
   if (!ParseArguments(
@@ -208,8 +210,11 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
           "planes. Run i's scenario depends only on (S, i). Writes DIR/campaign.csv (one\n"
           "row per run), DIR/campaign.json (totals, wall time, failing runs) and\n"
           "DIR/failing/run_<i>.yaml for every unsafe or failed run (replay it with\n"
-          "'armguard simulate'). Exit 0 when every run is safe, 1 when any is unsafe, 3\n"
-          "when a run failed.",
+          "'armguard simulate'). campaign.csv is written row by row; Ctrl-C (SIGINT,\n"
+          "SIGTERM) lets the runs in progress finish, keeps the finished ones and\n"
+          "exits 4; --resume continues it to the result of an uninterrupted campaign.\n"
+          "Exit 0 when every run is safe, 1 when any is unsafe, 3 when a run failed,\n"
+          "4 when interrupted.",
           &values, out)) {
     return kExitSafe;
   }
@@ -218,6 +223,7 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
       IntegerOption("campaign", "count", values["count"].as<std::string>(), 1, 1000000);
   campaign.seed = SeedOption("campaign", values["seed"].as<std::string>());
   campaign.out_dir = values["out"].as<std::string>();
+  campaign.resume = values.count("resume") > 0;
   CheckOutputDirectory("campaign", campaign.out_dir);
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
   campaign.threads = values.count("threads")
@@ -289,6 +295,9 @@ int RunCommandLine(int argc, const char* const* argv, std::ostream& out, std::os
     return kExitBadInput;
   } catch (const ScenarioError& e) {
     err << "armguard: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const OutputFolderError& e) {
+    err << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     err << "armguard: internal error: " << e.what() << "\n";

@@ -13,6 +13,7 @@
 
 #include "armguard/cli/commands.h"
 #include "armguard/cli/hardware_scheduling.h"
+#include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/simulate.h"
@@ -437,7 +438,6 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
         << path << " (see 'armguard hardware --help')\n";
     return kExitBadInput;
   }
-  const SimulateFiles files = SimulateFilesIn(dir);
   try {
     // The flags override the file (and are recorded in scenario.yaml).
     if (values.count("period")) {
@@ -465,7 +465,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     return kExitBadInput;
   }
   try {
-    hardware = HardwareOptionsOf(scenario, RunOutputs{files.log_csv}, host, port);
+    // The log's path is the run folder's, known once it exists (below).
+    hardware = HardwareOptionsOf(scenario, RunOutputs{}, host, port);
     drivers::Validate(hardware.driver);
     diagrams::Validate(hardware);
     diagrams::DriverOptionsOf(hardware);
@@ -480,9 +481,12 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     }
   }
 
-  // Validated: from here on files are written.
-  fs::create_directories(dir);
-  const std::string driver_log_path = dir + "/driver.log";
+  // Validated: from here on files are written, into the folder's incomplete
+  // copy until the run is done (run_folder.h).
+  RunFolder folder("hardware", dir);
+  const SimulateFiles files = SimulateFilesIn(folder.writing());
+  hardware.run.csv_path = files.log_csv;
+  const std::string driver_log_path = folder.writing() + "/driver.log";
   auto driver_log = std::make_shared<std::ofstream>(driver_log_path);
   if (!*driver_log) {
     err << "armguard hardware: cannot write " << driver_log_path << "\n";
@@ -499,7 +503,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     std::ofstream yaml(files.scenario_yaml);
     yaml << ScenarioToYaml(scenario, "resolved scenario of this hardware run; replay with:\n"
                                      "  armguard hardware " +
-                                         files.scenario_yaml + " --address HOST:PORT --out DIR");
+                                         SimulateFilesIn(folder.final()).scenario_yaml +
+                                         " --address HOST:PORT --out DIR");
     if (!yaml) {
       err << "armguard hardware: cannot write " << files.scenario_yaml << "\n";
       return kExitFailure;
@@ -544,7 +549,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     granted.planner = run.planner_scheduling;
   } catch (const std::exception& e) {
     if (granted.loop) drivers::RestoreThreadScheduling(pthread_self(), *granted.loop);
-    err << "armguard hardware: the run failed: " << e.what() << "\n";
+    err << "armguard hardware: the run failed: " << e.what() << "; what it wrote is in "
+        << folder.writing() << "\n";
     return kExitFailure;
   }
   // Back to what it was: the plots' gnuplot children would inherit the
@@ -571,19 +577,23 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       title << "hardware, status " << ToString(result.status) << ", guard "
             << (scenario.guard.enabled ? "on" : "off")
             << ", T = " << FormatNumber(scenario.guard.period) << " s";
-      plots = PlotScenarioRun(scenario, files.log_csv, dir + "/run", title.str());
+      plots = PlotScenarioRun(scenario, files.log_csv, folder.writing() + "/run", title.str());
     }
+    driver_log->flush();
+    folder.Commit();
   } catch (const std::exception& e) {
     out << "armguard hardware: " << path << " -> " << dir << "\n" << DescribeResult(result);
-    err << "armguard hardware: " << e.what() << "\n";
+    err << "armguard hardware: " << e.what() << "; what the run wrote is in " << folder.writing()
+        << "\n";
     return kExitFailure;
   }
-  out << "armguard hardware: " << path << " on " << host << ":" << port << " -> " << dir << "\n"
+  out << "armguard hardware: " << path << " on " << host << ":" << port << " -> "
+      << folder.final() << "\n"
       << DescribeResult(result) << "loop: " << run.loop.Summary() << "\n";
-  out << "wrote " << files.log_csv << ", " << files.summary_json << ", " << files.scenario_yaml
-      << ", " << driver_log_path;
-  for (const auto& png : plots) out << ", " << png;
-  out << "\n";
+  std::vector<std::string> written = {files.log_csv, files.summary_json, files.scenario_yaml,
+                                      driver_log_path};
+  written.insert(written.end(), plots.begin(), plots.end());
+  out << DescribeWritten(written, folder.final()) << "\n";
   if (run.faulted) {
     err << "armguard hardware: driver fault (" << drivers::ToString(run.fault_kind)
         << "): " << run.fault << "\n";

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "armguard/cli/commands.h"
+#include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/simulate.h"
@@ -71,19 +72,23 @@ int RunPaperSet(const std::string& dir, const std::string& plant, std::ostream& 
     scenarios.push_back(ScenarioOf(run.options));
     ValidateScenario(scenarios.back());
   }
-  fs::create_directories(dir);
+  // Written into the folder's incomplete copy, moved into `dir` when the
+  // set is done (run_folder.h).
+  RunFolder folder("paper", dir);
+  const std::string& writing = folder.writing();
   std::vector<diagrams::RunSummary> rows;
   int status = kExitSafe;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     diagrams::PaperRun& run = runs[k];
     const Scenario& scenario = scenarios[k];
-    const std::string run_dir = dir + "/" + run.name;
+    const std::string run_dir = writing + "/" + run.name;
     fs::create_directories(run_dir);
     const SimulateFiles files = SimulateFilesIn(run_dir);
     run.options.csv_path = files.log_csv;
     WriteText(files.scenario_yaml,
               ScenarioToYaml(scenario, "paper run " + run.name + ": " + run.description +
-                                           "\nreplay: armguard simulate " + files.scenario_yaml +
+                                           "\nreplay: armguard simulate " + folder.final() + "/" +
+                                           run.name + "/scenario.yaml" +
                                            " --out DIR"));
     diagrams::SimulationResult detail;
     const RunResult result = RunSimulationOptions(run.options, &detail);
@@ -105,12 +110,12 @@ int RunPaperSet(const std::string& dir, const std::string& plant, std::ostream& 
       status = kExitUnsafe;
     }
   }
-  WriteText(dir + "/results.csv", diagrams::ReportCsv(rows));
-  WriteText(dir + "/results.md", diagrams::ReportMarkdown(rows));
+  WriteText(writing + "/results.csv", diagrams::ReportCsv(rows));
+  WriteText(writing + "/results.md", diagrams::ReportMarkdown(rows));
 
   // The comparison figures, with enlarged views of the deceleration and of
   // the return (Figs. 7, 8).
-  fs::create_directories(dir + "/comparisons");
+  fs::create_directories(writing + "/comparisons");
   for (const Comparison& comparison : Comparisons()) {
     std::vector<diagrams::PlotSeries> series;
     const Scenario* first = nullptr;
@@ -128,14 +133,16 @@ int RunPaperSet(const std::string& dir, const std::string& plant, std::ostream& 
     diagrams::PlotSettings settings = PlotSettingsOf(*first, comparison.title);
     settings.zoom_windows = {{0.8, 1.8}, {2.6, 4.0}};
     try {
-      diagrams::PlotComparison(series, dir + "/comparisons/" + comparison.name, settings);
+      diagrams::PlotComparison(series, writing + "/comparisons/" + comparison.name, settings);
     } catch (const std::exception& e) {
       err << "armguard paper: comparison " << comparison.name << ": " << e.what() << "\n";
       status = kExitFailure;
     }
   }
-  out << "wrote " << dir << "/results.csv, " << dir << "/results.md, one directory per run and "
-      << dir << "/comparisons/\n";
+  folder.Commit();
+  const std::string& named = folder.final();
+  out << "wrote " << named << "/results.csv, " << named << "/results.md, one directory per run and "
+      << named << "/comparisons/\n";
   return status;
 }
 

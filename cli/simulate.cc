@@ -1,11 +1,13 @@
 #include "armguard/cli/simulate.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "armguard/cli/commands.h"
+#include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/summary.h"
@@ -35,16 +37,15 @@ SimulateFiles SimulateFilesIn(const std::string& dir) {
   return files;
 }
 
-SimulateFiles SimulateInto(const Scenario& scenario, const std::string& dir, bool plots,
-                           RunResult* result) {
-  fs::create_directories(dir);
+SimulateFiles SimulateInto(const Scenario& scenario, const std::string& dir,
+                           const std::string& final_dir, bool plots, RunResult* result) {
   SimulateFiles files = SimulateFilesIn(dir);
   {
     std::ofstream out(files.scenario_yaml);
     out << ScenarioToYaml(scenario,
                           "resolved scenario of this run; replay with:\n"
                           "  armguard simulate " +
-                              files.scenario_yaml + " --out DIR");
+                              SimulateFilesIn(final_dir).scenario_yaml + " --out DIR");
     if (!out) throw std::runtime_error("cannot write " + files.scenario_yaml);
   }
   *result = RunScenario(scenario, RunOutputs{files.log_csv});
@@ -59,9 +60,23 @@ SimulateFiles SimulateInto(const Scenario& scenario, const std::string& dir, boo
   return files;
 }
 
+std::string DescribeWritten(const std::vector<std::string>& files, const std::string& final_dir) {
+  std::string text;
+  for (const std::string& file : files) {
+    const std::string named = final_dir + "/" + fs::path(file).filename().string();
+    std::error_code error;
+    if (!fs::exists(named, error)) continue;
+    text += (text.empty() ? "wrote " : ", ") + named;
+  }
+  return text;
+}
+
 std::string DescribeResult(const RunResult& r) {
   std::ostringstream text;
-  const auto n = [](double x) { return FormatNumber(std::round(x * 1e6) / 1e6); };
+  // "n/a" where a figure is not defined (no guard sample timed, ...).
+  const auto n = [](double x) {
+    return std::isfinite(x) ? FormatNumber(std::round(x * 1e6) / 1e6) : std::string("n/a");
+  };
   text << "status: " << ToString(r.status);
   if (!r.error.empty()) text << " (" << r.error << ")";
   text << "\n";
@@ -79,9 +94,12 @@ std::string DescribeResult(const RunResult& r) {
   const auto& g = r.guard;
   const auto count = [](long c) { return c >= 0 ? std::to_string(c) : std::string("n/a"); };
   text << "guard: " << g.samples << " samples (track " << g.track << ", limit " << g.limit
-       << ", brake " << g.brake << ", faults " << count(g.faults) << "); time per sample median "
-       << n(g.time_us_median) << " us, p99 " << n(g.time_us_p99) << " us, max " << n(g.time_us_max)
-       << " us; boxes max " << count(g.boxes_max);
+       << ", brake " << g.brake << ", faults " << count(g.faults) << ")";
+  if (g.samples > 0) {
+    text << "; time per sample median " << n(g.time_us_median) << " us, p99 " << n(g.time_us_p99)
+         << " us, max " << n(g.time_us_max) << " us";
+  }
+  text << "; boxes max " << count(g.boxes_max);
   if (g.brake_unverified > 0) {
     text << "; " << g.brake_unverified
          << " BRAKE periods not verified to keep the controller brake (docs/method.md section 7)";
@@ -96,19 +114,23 @@ std::string DescribeResult(const RunResult& r) {
 
 int SimulateToDirectory(const Scenario& scenario, const std::string& source, const std::string& dir,
                         std::ostream& out, std::ostream& err) {
+  RunFolder folder("simulate", dir);
   RunResult result;
   SimulateFiles files;
   try {
-    files = SimulateInto(scenario, dir, /*plots=*/true, &result);
+    files = SimulateInto(scenario, folder.writing(), folder.final(), /*plots=*/true, &result);
+    folder.Commit();
   } catch (const std::exception& e) {
     out << "armguard simulate: " << source << " -> " << dir << "\n" << DescribeResult(result);
-    err << "armguard simulate: " << e.what() << "\n";
+    err << "armguard simulate: " << e.what() << "; what the run wrote is in " << folder.writing()
+        << "\n";
     return kExitFailure;
   }
-  out << "armguard simulate: " << source << " -> " << dir << "\n" << DescribeResult(result);
-  out << "wrote " << files.log_csv << ", " << files.summary_json << ", " << files.scenario_yaml;
-  for (const auto& png : files.plots) out << ", " << png;
-  out << "\n";
+  out << "armguard simulate: " << source << " -> " << folder.final() << "\n"
+      << DescribeResult(result);
+  std::vector<std::string> written = {files.log_csv, files.summary_json, files.scenario_yaml};
+  written.insert(written.end(), files.plots.begin(), files.plots.end());
+  out << DescribeWritten(written, folder.final()) << "\n";
   return ExitStatusOf(result, "simulate", err);
 }
 

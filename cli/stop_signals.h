@@ -4,6 +4,7 @@
 /// first asks for a controlled stop (the guard brings the arm to rest, then
 /// the motors go off: IEC 60204-1 category 1), the second for the motors
 /// off at once (category 0); a third one kills the process as usual.
+/// During a campaign the first ends it after the runs in progress.
 
 namespace armguard::cli {
 

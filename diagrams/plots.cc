@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -225,16 +226,27 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
                           const PlotSettings& p) {
   Check(p);
   if (series.empty()) throw std::invalid_argument("plots: no run to plot");
-  std::vector<Run> runs;
-  runs.reserve(series.size());
-  for (const PlotSeries& s : series) runs.push_back({s.csv_path, s.label, ReadColumns(s.csv_path)});
   PlotFiles files;
   files.script = prefix + ".gp";
+  // The script names every file relative to its own folder and is rendered
+  // from there, so that it still renders after the folder has moved (a run
+  // writes its folder beside --out and moves it into place).
+  const std::filesystem::path folder =
+      std::filesystem::absolute(files.script).lexically_normal().parent_path();
+  const auto local = [&](const std::string& path) {
+    return std::filesystem::absolute(path).lexically_normal().lexically_relative(folder).string();
+  };
+  std::vector<Run> runs;
+  runs.reserve(series.size());
+  for (const PlotSeries& s : series) {
+    runs.push_back({local(s.csv_path), s.label, ReadColumns(s.csv_path)});
+  }
   const std::string forbidden = prefix + "_forbidden.dat";
   WriteForbiddenRegion(forbidden, p);
   std::ofstream s(files.script);
   if (!s) throw std::runtime_error("plots: cannot write '" + files.script + "'");
-  s << "# Figures of " << runs.size() << " run(s); render with: gnuplot " << files.script
+  s << "# Figures of " << runs.size() << " run(s); render with: gnuplot "
+    << local(files.script) << " (in this folder)"
     << "\nset datafile separator ','\nset grid\nset key outside right top box opaque\nset lmargin "
        "10\nset rmargin at screen 0.78\n";
   const std::string title = p.title.empty() ? "" : " title " + Quote(p.title);
@@ -243,7 +255,7 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
   for (bool angles : {true, false}) {
     const std::string image = prefix + (angles ? "_angles.png" : "_rates.png");
     files.images.push_back(image);
-    s << "\n" << Header(p, image, p.height) << "set multiplot layout 2,1" << title << "\n";
+    s << "\n" << Header(p, local(image), p.height) << "set multiplot layout 2,1" << title << "\n";
     s << "set xlabel 't (s)'\n";
     for (int joint = 0; joint < 2; ++joint) JointPanel(s, runs, joint, p, angles);
     s << "unset multiplot\n";
@@ -253,7 +265,7 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
     const std::array<double, 2>& window = p.zoom_windows[k];
     const std::string image = prefix + "_zoom" + std::to_string(k + 1) + ".png";
     files.images.push_back(image);
-    s << "\n" << Header(p, image, p.height) << "set multiplot layout 2,1" << title << "\n";
+    s << "\n" << Header(p, local(image), p.height) << "set multiplot layout 2,1" << title << "\n";
     s << "set xlabel 't (s)'\nset xrange [" << Number(window[0]) << ":" << Number(window[1])
       << "]\n";
     for (int joint = 0; joint < 2; ++joint) JointPanel(s, runs, joint, p, true, true);
@@ -265,7 +277,7 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
     const std::string image = prefix + "_xy.png";
     files.images.push_back(image);
     const double reach = p.length1 + p.length2;
-    s << "\n" << Header(p, image, p.height) << "set size ratio -1\n";
+    s << "\n" << Header(p, local(image), p.height) << "set size ratio -1\n";
     if (!p.title.empty()) s << "set title " << Quote(p.title) << "\n";
     s << "set xlabel 'x (m)'\nset ylabel 'y (m)'\n";
     s << "set xrange [" << Number(-1.05 * reach) << ":" << Number(1.05 * reach) << "]\n";
@@ -273,7 +285,7 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
     s << "set palette defined (0 '#f2b8b8', 1 '#f2b8b8')\nunset colorbox\nset cbrange [0:1]\n";
     s << "set object 3 circle at 0,0 size " << Number(reach)
       << " fs empty border lc rgb 'gray50' dt 3\n";
-    s << "plot " << Quote(forbidden) << " using 1:2:3 with image notitle"
+    s << "plot " << Quote(local(forbidden)) << " using 1:2:3 with image notitle"
       << ", keyentry with boxes fs solid 1.0 fc rgb '#f2b8b8' title 'forbidden region'";
     s << ", " << Quote(runs[0].csv) << " skip 1 using "
       << EndEffector(p, runs[0].columns.at("qd1"), runs[0].columns.at("qd2"))
@@ -301,7 +313,7 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
   {
     const std::string image = prefix + "_torque.png";
     files.images.push_back(image);
-    s << "\n" << Header(p, image, p.height) << "set multiplot layout 3,1" << title << "\n";
+    s << "\n" << Header(p, local(image), p.height) << "set multiplot layout 3,1" << title << "\n";
     s << "set xlabel 't (s)'\n";
     for (int joint = 0; joint < 2; ++joint) {
       const std::string j = std::to_string(joint + 1);
@@ -336,8 +348,11 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
 }
 
 void RenderPlotScript(const std::string& script, const std::string& gnuplot) {
-  const std::string messages = script + ".log";
-  const std::string command = gnuplot + " " + Quote(script) + " > " + Quote(messages) + " 2>&1";
+  // From the script's folder: it names its files relative to it.
+  const std::filesystem::path path = std::filesystem::absolute(script);
+  const std::string messages = path.string() + ".log";
+  const std::string command = "cd " + Quote(path.parent_path().string()) + " && " + gnuplot + " " +
+                              Quote(path.filename().string()) + " > " + Quote(messages) + " 2>&1";
   const int status = std::system(command.c_str());
   if (status != 0) {
     std::ifstream in(messages);

@@ -245,6 +245,12 @@ TEST_F(ArmguardCommand, GuardOffIsReportedUnsafe) {
                      summary["min_limit_distance"][1].get<double>()),
             0.0);
   for (const LogRow& row : ReadLogCsv(Path("out/log.csv"))) EXPECT_EQ(row.mode, LogMode::kOff);
+  // No guard sample: its timings are undefined, and said so, never "nan".
+  EXPECT_NE(o.out.find("guard: 0 samples (track 0, limit 0, brake 0, faults n/a); boxes max n/a"),
+            std::string::npos)
+      << o.out;
+  EXPECT_EQ(o.out.find("nan"), std::string::npos) << o.out;
+  EXPECT_TRUE(summary["guard"]["time_us"]["median"].is_null());
 }
 
 // log.csv is flushed as it goes: a run killed half-way keeps its rows.
@@ -254,7 +260,8 @@ TEST_F(ArmguardCommand, InterruptedRunKeepsItsLog) {
                "simulation: {plant: simbody, duration: 600, rtol: 1e-10, atol: 1e-12}\n"
                "reference: {type: sinusoid, amplitude: [0.5, 0.5], frequency: [0.2, 0.3]}\n");
   const pid_t pid = Start({"simulate", file, "--out", Path("out")});
-  const fs::path log = dir_ / "out/log.csv";
+  // Until the run is done its files are beside --out (cli/run_folder.h).
+  const fs::path log = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline &&
          (!fs::exists(log) || fs::file_size(log) < 20000)) {

@@ -4,6 +4,11 @@
 // runs; the paper set writes its table and figures.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <thread>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -98,6 +103,89 @@ TEST_F(ArmguardRuns, CampaignOfShortRunsIsSafeAndReplayable) {
     };
     EXPECT_EQ(cut(la), cut(lb));
   }
+}
+
+// campaign.csv without the columns that time the run (guard_time_us_median,
+// guard_time_us_max, wall_s): what two runs of one campaign agree on.
+std::string WithoutTimings(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string kept;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream split(line);
+    for (std::string field; std::getline(split, field, ',');) fields.push_back(field);
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (k != 22 && k != 23 && k != 26) kept += fields[k] + ",";
+    }
+    kept += "\n";
+  }
+  return kept;
+}
+
+// Ctrl-C: the runs in progress finish, the finished ones are kept (the
+// CSV streamed row by row, a summary of them, exit 4), and --resume
+// continues to what the uninterrupted campaign gives.
+TEST_F(ArmguardRuns, AnInterruptedCampaignKeepsItsRunsAndResumesToTheSameResult) {
+  const std::string base = Scenario(
+      "base.yaml", "simulation: {plant: analytic, duration: 1.5}\nguard: {torque_reserve: 0.05}\n");
+  const std::vector<std::string> campaign = {"campaign", "--count", "150", "--seed", "77",
+                                             "--threads", "2", "--base", base, "--out"};
+  std::vector<std::string> args = campaign;
+  args.push_back(Path("c"));
+  const pid_t pid = Start(args);
+  const fs::path streamed = Path("c.incomplete-" + std::to_string(pid)) + "/campaign.csv";
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto records = [&] {
+    std::ifstream in(streamed);
+    int n = -1;  // the header
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
+  while (records() < 10 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGINT);
+  const Outcome interrupted = Wait(pid);
+  EXPECT_EQ(interrupted.status, 4) << interrupted.out << interrupted.err;
+  const json first = json::parse(ReadFile(dir_ / "c/campaign.json"));
+  EXPECT_TRUE(first["interrupted"].get<bool>());
+  const long long finished = first["finished"].get<long long>();
+  EXPECT_GE(finished, 10);
+  EXPECT_LT(finished, 150) << "the campaign ended before the signal: the test proves nothing";
+  EXPECT_EQ(first["totals"]["runs"].get<long long>(), finished);
+  const std::string kept = ReadFile(dir_ / "c/campaign.csv");
+  EXPECT_EQ(std::count(kept.begin(), kept.end(), '\n'), finished + 1);
+  EXPECT_NE(interrupted.out.find("interrupted (SIGINT) after " + std::to_string(finished) +
+                                 " of 150 runs; continue with: armguard campaign --count 150"),
+            std::string::npos)
+      << interrupted.out;
+
+  // Resuming with another seed is refused, and changes nothing.
+  std::vector<std::string> other = args;
+  other[4] = "78";
+  other.push_back("--resume");
+  const Outcome refused = Run(other);
+  EXPECT_EQ(refused.status, 2) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("has seed = 77, this command 78"), std::string::npos) << refused.err;
+  EXPECT_EQ(json::parse(ReadFile(dir_ / "c/campaign.json")), first);
+
+  args.push_back("--resume");
+  const Outcome resumed = Run(args);
+  EXPECT_EQ(resumed.status, 0) << resumed.out << resumed.err;
+  std::vector<std::string> whole = campaign;
+  whole.push_back(Path("whole"));
+  ASSERT_EQ(Run(whole).status, 0);
+  EXPECT_EQ(WithoutTimings(ReadFile(dir_ / "c/campaign.csv")),
+            WithoutTimings(ReadFile(dir_ / "whole/campaign.csv")));
+  json a = json::parse(ReadFile(dir_ / "c/campaign.json"));
+  json b = json::parse(ReadFile(dir_ / "whole/campaign.json"));
+  EXPECT_FALSE(a["interrupted"].get<bool>());
+  EXPECT_EQ(a["finished"], 150);
+  for (json* j : {&a, &b}) {
+    (*j)["totals"].erase("worst_guard_time_us");
+    for (const char* timing : {"wall_s", "runs_per_second"}) j->erase(timing);
+  }
+  EXPECT_EQ(a, b);
 }
 
 // A campaign whose base turns the guard off finds unsafe runs, writes their

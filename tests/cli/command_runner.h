@@ -57,12 +57,13 @@ class CommandTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
-  // Starts armguard with `args`; stdout and stderr go to files.
-  pid_t Start(const std::vector<std::string>& args) {
+  // Starts armguard with `args`; stdout and stderr go to files (named
+  // after `tag`, so that runs at the same time keep theirs apart).
+  pid_t Start(const std::vector<std::string>& args, const std::string& tag = "") {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    const std::string out = (dir_ / "stdout.txt").string();
-    const std::string err = (dir_ / "stderr.txt").string();
+    const std::string out = (dir_ / (tag + "stdout.txt")).string();
+    const std::string err = (dir_ / (tag + "stderr.txt")).string();
     posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     std::vector<std::string> storage = {ARMGUARD_EXECUTABLE};
@@ -76,13 +77,13 @@ class CommandTest : public ::testing::Test {
     return pid;
   }
 
-  Outcome Wait(pid_t pid) {
+  Outcome Wait(pid_t pid, const std::string& tag = "") {
     int status = 0;
     EXPECT_EQ(waitpid(pid, &status, 0), pid);
     Outcome outcome;
     outcome.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    outcome.out = ReadFile(dir_ / "stdout.txt");
-    outcome.err = ReadFile(dir_ / "stderr.txt");
+    outcome.out = ReadFile(dir_ / (tag + "stdout.txt"));
+    outcome.err = ReadFile(dir_ / (tag + "stderr.txt"));
     return outcome;
   }
 

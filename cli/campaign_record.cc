@@ -1,0 +1,265 @@
+#include "armguard/cli/campaign_record.h"
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "armguard/cli/scenario_parser.h"
+
+namespace armguard::cli {
+
+namespace {
+
+// The columns, in order: one list for the header, the writer and the reader.
+const char* const kColumns[] = {
+    "index", "kind", "plane", "period", "payload", "guard_payload_lo", "guard_payload_hi",
+    "controller_payload", "status", "collisions", "min_limit_distance1", "min_limit_distance2",
+    "max_torque_ratio1", "max_torque_ratio2", "rms_tracking_error", "max_plan_error1",
+    "max_plan_error2", "guard_samples", "track", "limit", "brake", "faults",
+    "guard_time_us_median", "guard_time_us_max", "boxes_max", "steps", "wall_s", "error"};
+constexpr std::size_t kColumnCount = std::size(kColumns);
+
+std::string Quoted(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    quoted += c;
+    if (c == '"') quoted += '"';
+  }
+  return quoted + "\"";
+}
+
+// A number, or nothing where it is not defined.
+std::string Number(double x) { return std::isfinite(x) ? FormatNumber(x) : std::string(); }
+// A count, or nothing where it was not measured (< 0).
+std::string Count(long c) { return c >= 0 ? std::to_string(c) : std::string(); }
+
+RunStatus StatusNamed(const std::string& name) {
+  for (RunStatus s : {RunStatus::kSafe, RunStatus::kCollision, RunStatus::kTorqueExceeded,
+                      RunStatus::kFailed, RunStatus::kInterrupted}) {
+    if (name == ToString(s)) return s;
+  }
+  throw std::invalid_argument("is not a run status (safe, collision, torque_exceeded, failed)");
+}
+
+// The fields of one record; false at the end of the input.
+bool ReadFields(std::istream& in, std::vector<std::string>* fields) {
+  fields->clear();
+  int c = in.get();
+  if (c == std::char_traits<char>::eof()) return false;
+  std::string field;
+  bool quoted = false;
+  for (; c != std::char_traits<char>::eof(); c = in.get()) {
+    if (quoted) {
+      if (c == '"') {
+        if (in.peek() == '"') {
+          field += static_cast<char>(in.get());
+        } else {
+          quoted = false;
+        }
+      } else {
+        field += static_cast<char>(c);
+      }
+    } else if (c == '"' && field.empty()) {
+      quoted = true;
+    } else if (c == ',') {
+      fields->push_back(field);
+      field.clear();
+    } else if (c == '\n') {
+      break;
+    } else {
+      field += static_cast<char>(c);
+    }
+  }
+  fields->push_back(field);
+  return true;
+}
+
+}  // namespace
+
+std::string CampaignCsvHeader() {
+  std::string header;
+  for (std::size_t k = 0; k < kColumnCount; ++k) header += (k ? "," : "") + std::string(kColumns[k]);
+  return header + "\n";
+}
+
+std::string CampaignCsvRecord(const CampaignRow& row) {
+  const RunResult& r = row.result;
+  std::vector<std::string> f;
+  f.reserve(kColumnCount);
+  f.push_back(std::to_string(row.index));
+  f.push_back(Quoted(row.kind));
+  if (row.drawn) {
+    const DrawnFigures& d = *row.drawn;
+    f.insert(f.end(), {d.vertical ? "vertical" : "horizontal", Number(d.period), Number(d.payload),
+                       Number(d.guard_payload[0]), Number(d.guard_payload[1]),
+                       Number(d.controller_payload)});
+  } else {
+    f.insert(f.end(), 6, "");
+  }
+  f.insert(f.end(),
+           {ToString(r.status), std::to_string(r.collisions.size()),
+            Number(r.min_limit_distance[0]), Number(r.min_limit_distance[1]),
+            Number(r.max_torque_ratio[0]), Number(r.max_torque_ratio[1]),
+            Number(r.rms_tracking_error), Number(r.max_plan_error[0]), Number(r.max_plan_error[1]),
+            std::to_string(r.guard.samples), std::to_string(r.guard.track),
+            std::to_string(r.guard.limit), std::to_string(r.guard.brake), Count(r.guard.faults),
+            Number(r.guard.time_us_median), Number(r.guard.time_us_max), Count(r.guard.boxes_max),
+            std::to_string(r.simulation.steps), Number(r.simulation.wall_s), Quoted(r.error)});
+  std::string record;
+  for (std::size_t k = 0; k < f.size(); ++k) record += (k ? "," : "") + f[k];
+  return record + "\n";
+}
+
+bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
+  std::vector<std::string> f;
+  if (!ReadFields(in, &f)) return false;
+  const std::string where = "campaign.csv record " + (f.empty() ? std::string("?") : f[0]);
+  if (f.size() != kColumnCount) {
+    throw std::invalid_argument(where + " has " + std::to_string(f.size()) + " fields; accepted: " +
+                                std::to_string(kColumnCount) + " (" + CampaignCsvHeader() + ")");
+  }
+  std::size_t column = 0;
+  const auto fail = [&](const std::string& why) {
+    throw std::invalid_argument(where + ": " + kColumns[column] + " = '" + f[column] + "' " + why);
+  };
+  const auto number = [&](std::size_t k) {
+    column = k;
+    if (f[k].empty()) return std::numeric_limits<double>::quiet_NaN();
+    double x = 0.0;
+    const auto end = f[k].data() + f[k].size();
+    const auto result = std::from_chars(f[k].data(), end, x);
+    if (result.ec != std::errc() || result.ptr != end) fail("is not a number");
+    return x;
+  };
+  const auto count = [&](std::size_t k) {
+    column = k;
+    if (f[k].empty()) return -1L;
+    long c = 0;
+    const auto end = f[k].data() + f[k].size();
+    const auto result = std::from_chars(f[k].data(), end, c);
+    if (result.ec != std::errc() || result.ptr != end || c < 0) fail("is not a count");
+    return c;
+  };
+  CampaignRow r;
+  r.index = count(0);
+  r.kind = f[1];
+  if (!f[2].empty()) {
+    column = 2;
+    if (f[2] != "vertical" && f[2] != "horizontal") fail("is not a plane (vertical, horizontal)");
+    r.drawn = DrawnFigures{f[2] == "vertical", number(3), number(4), {number(5), number(6)},
+                           number(7)};
+  }
+  RunResult& result = r.result;
+  column = 8;
+  try {
+    result.status = StatusNamed(f[8]);
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
+  result.collisions.resize(static_cast<std::size_t>(std::max(0L, count(9))));
+  result.min_limit_distance = {number(10), number(11)};
+  result.max_torque_ratio = {number(12), number(13)};
+  result.rms_tracking_error = number(14);
+  result.max_plan_error = {number(15), number(16)};
+  result.guard.samples = count(17);
+  result.guard.track = count(18);
+  result.guard.limit = count(19);
+  result.guard.brake = count(20);
+  result.guard.faults = count(21);
+  result.guard.time_us_median = number(22);
+  result.guard.time_us_max = number(23);
+  result.guard.boxes_max = count(24);
+  result.simulation.steps = count(25);
+  result.simulation.wall_s = number(26);
+  result.error = f[27];
+  *row = std::move(r);
+  return true;
+}
+
+std::string FailingName(long long index) {
+  std::ostringstream name;
+  name << "run_" << std::setw(6) << std::setfill('0') << index << ".yaml";
+  return name.str();
+}
+
+CampaignTotals::CampaignTotals(std::uint64_t seed, std::string failing_dir)
+    : seed_(seed),
+      failing_dir_(std::move(failing_dir)),
+      worst_distance_(std::numeric_limits<double>::infinity()),
+      worst_guard_us_(std::numeric_limits<double>::quiet_NaN()) {}
+
+void CampaignTotals::Add(const CampaignRow& row) {
+  const RunResult& r = row.result;
+  ++runs_;
+  switch (r.status) {
+    case RunStatus::kSafe:
+      ++safe_;
+      break;
+    case RunStatus::kCollision:
+      ++collision_;
+      break;
+    case RunStatus::kTorqueExceeded:
+      ++torque_;
+      break;
+    case RunStatus::kFailed:
+    case RunStatus::kInterrupted:  // only hardware runs are interrupted
+      break;
+  }
+  if (r.status != RunStatus::kSafe) {
+    // A scenario that could not be drawn has no file to replay.
+    const std::string file = failing_dir_ + "/" + FailingName(row.index);
+    const auto or_null = [&](const std::string& text) {
+      return row.drawn ? nlohmann::ordered_json(text) : nlohmann::ordered_json(nullptr);
+    };
+    failing_.push_back({{"index", row.index},
+                        {"seed", seed_},
+                        {"kind", row.kind},
+                        {"status", ToString(r.status)},
+                        {"error", r.error},
+                        {"scenario", or_null(file)},
+                        {"replay", or_null("armguard simulate " + file + " --out DIR")}});
+    if (row.drawn) ++failing_files_;
+  }
+  if (r.status == RunStatus::kFailed) return;
+  // fmin/fmax: an undefined figure (NaN) leaves the worst case as it is.
+  worst_distance_ =
+      std::fmin(worst_distance_, std::fmin(r.min_limit_distance[0], r.min_limit_distance[1]));
+  worst_ratio_ = std::fmax(worst_ratio_, std::fmax(r.max_torque_ratio[0], r.max_torque_ratio[1]));
+  worst_guard_us_ = std::fmax(worst_guard_us_, r.guard.time_us_max);
+  guard_samples_ += r.guard.samples;
+  brake_samples_ += r.guard.brake;
+  limit_samples_ += r.guard.limit;
+}
+
+nlohmann::ordered_json CampaignTotals::TotalsJson() const {
+  const auto finite_or_null = [](double x) {
+    return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+  };
+  return {{"runs", runs_},
+          {"safe", safe_},
+          {"unsafe", collision_ + torque_},
+          {"collision", collision_},
+          {"torque_exceeded", torque_},
+          {"failed", failed()},
+          {"worst_min_limit_distance", finite_or_null(worst_distance_)},
+          {"worst_max_torque_ratio", worst_ratio_},
+          {"worst_guard_time_us", finite_or_null(worst_guard_us_)},
+          {"guard_samples", guard_samples_},
+          {"guard_limit_samples", limit_samples_},
+          {"guard_brake_samples", brake_samples_}};
+}
+
+std::string CampaignTotals::WorstCases() const {
+  const auto n = [](double x, const char* unit) {
+    return std::isfinite(x) ? FormatNumber(x) + unit : std::string("n/a");
+  };
+  return "worst min limit distance " + n(worst_distance_, " rad") + ", worst torque ratio " +
+         FormatNumber(worst_ratio_) + ", worst guard time " + n(worst_guard_us_, " us");
+}
+
+}  // namespace armguard::cli
