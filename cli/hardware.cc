@@ -273,6 +273,7 @@ diagrams::HardwareOptions HardwareOptionsOf(const Scenario& scenario, const RunO
                                             const std::string& host, std::uint16_t port) {
   diagrams::HardwareOptions options;
   options.run = SimulationOptionsOf(scenario, outputs);
+  options.run.keep_log = true;  // the summary's limit crossings come from it
   if (!scenario.initial_state.on_reference &&
       (scenario.initial_state.v[0] != 0.0 || scenario.initial_state.v[1] != 0.0)) {
     std::ostringstream message;

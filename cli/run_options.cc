@@ -82,6 +82,7 @@ diagrams::SimulationOptions SimulationOptionsOf(const Scenario& s, const RunOutp
   o.integrator_settings.atol = s.simulation.atol;
   o.log_period = s.simulation.log_period;
   o.csv_path = outputs.log_csv;
+  o.keep_log = false;  // the command reads only log.csv and the metrics
   return o;
 }
 

@@ -1,11 +1,25 @@
 #include "armguard/diagrams/run_instruments.h"
 
+#include <algorithm>
+#include <climits>
 #include <memory>
 #include <vector>
 
 #include "armguard/systems/primitives/demultiplexer.h"
 
 namespace armguard::diagrams {
+
+namespace {
+
+// Room for `samples` samples, reserved up front so that the real-time path
+// (a hardware run) does not allocate as the log grows. What a run may ask
+// for is bounded by the scenario's rules (cli: duration over log period and
+// guard period); the int range bounds the rest.
+int ReserveFor(double samples) {
+  return static_cast<int>(std::min(samples + 2.0, static_cast<double>(INT_MAX)));
+}
+
+}  // namespace
 
 RunInstruments AddRunInstruments(systems::DiagramBuilder* builder, const SimulationOptions& run,
                                  const systems::OutputPort& arm_state,
@@ -26,9 +40,11 @@ RunInstruments AddRunInstruments(systems::DiagramBuilder* builder, const Simulat
   recorder_settings.column_names = LogColumnNames();
   recorder_settings.value_names = LogValueNames();
   recorder_settings.csv_path = run.csv_path;
-  // Every step: the number of steps is not known in advance.
+  recorder_settings.keep_in_memory = run.keep_log;
+  // Every step: the number of steps is not known in advance. Nothing kept,
+  // nothing reserved.
   recorder_settings.reserve =
-      log_period > 0.0 ? static_cast<int>(longest_run / log_period) + 2 : 4096;
+      !run.keep_log ? 0 : log_period > 0.0 ? ReserveFor(longest_run / log_period) : 4096;
   auto* recorder = builder->AddSystem(std::make_unique<systems::Recorder>(
       static_cast<int>(LogColumnNames().size()), recorder_settings));
   recorder->set_name("recorder");
@@ -43,7 +59,7 @@ RunInstruments AddRunInstruments(systems::DiagramBuilder* builder, const Simulat
     monitor_settings.statistics_boxes_index = safety::IntervalGuard::kBoxesEvaluated;
     monitor_settings.statistics_fault_index = safety::IntervalGuard::kFaultFlags;
     monitor_settings.statistics_brake_unverified_index = safety::IntervalGuard::kBrakeUnverified;
-    monitor_settings.reserve_samples = static_cast<int>(longest_run / run.guard.period) + 2;
+    monitor_settings.reserve_samples = ReserveFor(longest_run / run.guard.period);
   }
   auto* monitor =
       builder->AddSystem(std::make_unique<RunMonitor>(monitor_settings, ControllerStatisticsSize()));

@@ -100,6 +100,9 @@ struct SimulationOptions {
   double log_period = 0.0;
   /// When not empty, the log streams to this CSV file as it is taken.
   std::string csv_path;
+  /// Keep the log in memory too (SimulationResult::log). False: only the
+  /// CSV file has it, and memory does not grow with the run's length.
+  bool keep_log = true;
   /// How the metrics decide that a joint is on the reference.
   MetricsSettings metrics;
 };

@@ -72,8 +72,10 @@ std::string Recorder::HeaderRow() const {
 void Recorder::Log(const Context& context) const {
   VectorLog& log = context.get_mutable_record<VectorLog>(log_index_);
   const Eigen::VectorXd& u = EvalInput(context, 0);
-  log.times.push_back(context.get_time());
-  log.data.insert(log.data.end(), u.data(), u.data() + u.size());
+  if (settings_.keep_in_memory) {
+    log.times.push_back(context.get_time());
+    log.data.insert(log.data.end(), u.data(), u.data() + u.size());
+  }
   if (settings_.csv_path.empty()) return;
   if (!log.csv) {
     log.csv = std::make_shared<std::ofstream>(settings_.csv_path);

@@ -55,6 +55,10 @@ struct RecorderSettings {
   /// Samples to reserve room for up front: logging allocates nothing until
   /// the log grows beyond them.
   int reserve = 0;
+  /// False: the samples are only streamed to csv_path, and the log in the
+  /// Context stays empty, so that a run's memory does not grow with its
+  /// length (a long run from the command line).
+  bool keep_in_memory = true;
 };
 
 /// Logs its input (see the file comment).

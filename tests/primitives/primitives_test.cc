@@ -164,5 +164,35 @@ TEST(RecorderTest, StreamsCsvWithHeaderAsItGoes) {
   std::filesystem::remove(path);
 }
 
+// Not kept in memory: the same rows on disk, none in the Context, so that
+// a run's memory does not grow with its length.
+TEST(RecorderTest, StreamedOnlyKeepsNothingInMemory) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "armguard_recorder_streamed_only_test.csv";
+  DiagramBuilder builder;
+  auto* ramp = builder.AddNamedSystem<TrajectorySource>(
+      "ramp", std::make_shared<PiecewisePolynomial>(PiecewisePolynomial::FirstOrderHold(
+                  {0.0, 1.0}, Eigen::MatrixXd::Identity(2, 2))));
+  RecorderSettings settings;
+  settings.period = 0.01;
+  settings.csv_path = path.string();
+  settings.reserve = 0;
+  settings.keep_in_memory = false;
+  auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
+  builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
+  auto diagram = builder.Build();
+  Simulator simulator(*diagram);
+  simulator.AdvanceTo(1.0);
+  const VectorLog& log =
+      recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
+  EXPECT_EQ(log.num_samples(), 0);
+  EXPECT_EQ(log.data.capacity(), 0u);
+  std::ifstream in(path);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 102);  // the header and t = 0, 0.01, ..., 1
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace armguard::systems
