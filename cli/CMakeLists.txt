@@ -2,6 +2,12 @@
 # (scenario files, outputs, campaigns, subcommands) and a thin executable.
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 
+# Every cli/*.cc but the executable's main. Scenario files: scenario_parser.cc
+# (the document), scenario_reader.cc (YAML keys, duplicates, places),
+# scenario_tables.cc (each regular section's fields), scenario_sections.cc and
+# scenario_hardware_section.cc (reading the sections), scenario_checks.cc and
+# scenario_hardware_checks.cc (the rules on the resolved scenario),
+# scenario_writer.cc (ScenarioToYaml).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/armguard_main.cc)
 armguard_add_library(armguard_cli SOURCES ${cli_sources}

@@ -76,7 +76,7 @@ double R(double x) { return RunRandom::Round(x); }
 // plus an acceleration capacity about each joint, both for the heaviest
 // payload the guard assumes.
 void DrawTorqueLimits(RunRandom& rng, Scenario* s) {
-  const double payload = std::max(s->guard.payload[1], s->arm.payload);
+  const double payload = std::max(s->guard.payload_upper, s->arm.payload);
   const auto model = multibody::MakeArmModel<double>(s->arm, payload);
   // The largest |G| over the postures (cos = 1) and M at the stretched arm.
   const double gravity1 = model.gravity1 + model.gravity2;
@@ -162,7 +162,7 @@ void DrawReference(RunRandom& rng, Scenario* s, std::string* kind) {
 MismatchEstimate EstimateMismatch(const Scenario& s) {
   const auto& a = s.arm;
   const double l1 = a.links[0].length, l2 = a.links[1].length;
-  const auto model = multibody::MakeArmModel<double>(a, s.guard.payload[1]);
+  const auto model = multibody::MakeArmModel<double>(a, s.guard.payload_upper);
   // The smallest eigenvalue of M(q2) over the elbow angle.
   double smallest = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= 72; ++k) {
@@ -179,8 +179,8 @@ MismatchEstimate EstimateMismatch(const Scenario& s) {
   const double speed = s.limits.velocity[0] + s.limits.velocity[1];
   const double tip = reach * a1 + l2 * a2 + reach * speed * speed;
   // The torque the controller's model leaves out, D |J_i| (g + |a_tip|).
-  const double d = std::max(s.guard.payload[1] - s.controller.payload,
-                            s.controller.payload - s.guard.payload[0]);
+  const double d = std::max(s.guard.payload_upper - s.controller.payload,
+                            s.controller.payload - s.guard.payload_lower);
   const double force = d * (a.gravity + tip);
   MismatchEstimate estimate;
   estimate.tracking_error =
@@ -191,7 +191,7 @@ MismatchEstimate EstimateMismatch(const Scenario& s) {
 
 Scenario DefaultCampaignBase() {
   Scenario base = DefaultScenario();
-  base.simulation.plant = PlantKind::kAnalytic;
+  base.simulation.plant = diagrams::PlantKind::kAnalytic;
   base.simulation.duration = 3.0;
   // Even with an exact model the feedback answers the integration error:
   // planned with the whole torque, the command ends up to 1e-6 above it.
@@ -223,10 +223,12 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
     const double width = rng.Uniform(0.05, 0.5) * std::max(payload, 0.3);
     const double lower = R(std::max(0.0, payload - rng.Uniform(0.0, width)));
     const double upper = R(std::max(payload, lower + width));
-    s.guard.payload = {lower, upper};
+    s.guard.payload_lower = lower;
+    s.guard.payload_upper = upper;
     s.controller.payload = R(rng.Uniform(lower, upper));
   } else {
-    s.guard.payload = {payload, payload};
+    s.guard.payload_lower = payload;
+    s.guard.payload_upper = payload;
     s.controller.payload = payload;
   }
   for (int i = 0; i < 2; ++i) {
@@ -237,7 +239,7 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
   DrawTorqueLimits(rng, &s);
   DrawReference(rng, &s, &description);
   s.guard.period = R(rng.LogUniform(0.005, 0.2));
-  if (s.guard.payload[0] < s.guard.payload[1]) {
+  if (s.guard.payload_lower < s.guard.payload_upper) {
     // The controller's model is off: gains non-oscillatory over the whole
     // interval, and room for the tracking error the mismatch causes (as the
     // paper's payload runs, diagrams/paper_scenario.h).
@@ -245,7 +247,7 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
     s.guard.margin = std::max(s.guard.margin, R(rng.Uniform(kMismatchMargin, 4 * kMismatchMargin)));
     const auto robust_kp = [&s] {
       return controllers::RobustCriticallyDampedGains(s.arm, s.controller.payload,
-                                                      s.guard.payload[0], s.guard.payload[1],
+                                                      s.guard.payload_lower, s.guard.payload_upper,
                                                       s.controller.kv)
           .kp;
     };
@@ -263,12 +265,12 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
       if (!(k < 1.0)) break;
       k *= 0.98;
       const double p = s.arm.payload;
-      s.guard.payload = {R(std::max(0.0, p - k * (p - s.guard.payload[0]))),
-                         R(p + k * (s.guard.payload[1] - p))};
-      s.guard.payload[0] = std::min(s.guard.payload[0], p);
-      s.guard.payload[1] = std::max(s.guard.payload[1], p);
+      s.guard.payload_lower = R(std::max(0.0, p - k * (p - s.guard.payload_lower)));
+      s.guard.payload_upper = R(p + k * (s.guard.payload_upper - p));
+      s.guard.payload_lower = std::min(s.guard.payload_lower, p);
+      s.guard.payload_upper = std::max(s.guard.payload_upper, p);
       s.controller.payload =
-          std::clamp(R(p + k * (s.controller.payload - p)), s.guard.payload[0], s.guard.payload[1]);
+          std::clamp(R(p + k * (s.controller.payload - p)), s.guard.payload_lower, s.guard.payload_upper);
       s.controller.kp = robust_kp();
     }
   } else {
@@ -335,7 +337,8 @@ CampaignRow RunOne(const CampaignOptions& options, long long index, std::mutex& 
   try {
     scenario = CampaignScenario(options.base, options.seed, index, &row.kind);
     row.drawn = DrawnFigures{scenario.arm.gravity > 0, scenario.guard.period, scenario.arm.payload,
-                             scenario.guard.payload, scenario.controller.payload};
+                             {scenario.guard.payload_lower, scenario.guard.payload_upper},
+                             scenario.controller.payload};
     row.result = RunScenario(scenario, RunOutputs{});
   } catch (const std::exception& e) {
     row.result.status = RunStatus::kFailed;

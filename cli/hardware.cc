@@ -15,6 +15,7 @@
 #include "armguard/cli/hardware_scheduling.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/scenario_tables.h"
 #include "armguard/cli/simulate.h"
 #include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
@@ -29,7 +30,8 @@ using json = nlohmann::ordered_json;
 
 const char* const kUsage =
     "usage: armguard hardware SCENARIO.yaml [--address HOST:PORT] --out DIR\n"
-    "                         [--period S] [--max-late-cycles N] [--cycle-timeout-ms MS]\n"
+    "                         [--period S] [--max-late-cycles N] [--max-lateness-ms MS]\n"
+    "                         [--cycle-timeout-ms MS]\n"
     "                         [--loop-priority P] [--loop-cpus C] [--planner-priority P]\n"
     "                         [--planner-cpus C] [--lock-memory]\n\n"
     "Runs the scenario's controller diagram (reference -> guard -> controller, as\n"
@@ -45,11 +47,11 @@ const char* const kUsage =
     "voltage limit) and the stop (see cli/README.md; 'armguard check' prints it with\n"
     "every default). Precedence: a flag given here overrides the file's value\n"
     "(--address over hardware.address, --period over hardware.period,\n"
-    "--max-late-cycles over hardware.max_late_cycles, --cycle-timeout-ms over\n"
-    "hardware.cycle_timeout_ms), and the file's value overrides the default. The\n"
-    "address must come from one of the two. Without a hardware section the default\n"
-    "axes (the emulator's) are used, with a warning if they cannot make the\n"
-    "scenario's torque limits.\n\n"
+    "--max-late-cycles over hardware.max_late_cycles, --max-lateness-ms over\n"
+    "hardware.max_lateness_ms, --cycle-timeout-ms over hardware.cycle_timeout_ms),\n"
+    "and the file's value overrides the default. The address must come from one of\n"
+    "the two. Without a hardware section the default axes (the emulator's) are\n"
+    "used, with a warning if they cannot make the scenario's torque limits.\n\n"
     "Writes into DIR as 'simulate' does (log.csv streamed, summary.json, scenario.yaml\n"
     "with the settings used, plots), plus driver.log (start-up, stop, shutdown,\n"
     "faults; streamed), the loop statistics in summary.json \"loop\" (the guard's\n"
@@ -170,51 +172,14 @@ json StopJson(const diagrams::HardwareResult& r) {
 
 // The hardware section as the run used it (flags folded in).
 json HardwareJson(const HardwareSpec& h) {
-  json axes = json::array();
-  for (const auto& a : h.axes) {
-    axes.push_back({{"axis", std::string(1, a.axis)},
-                    {"counts_per_radian", a.counts_per_radian},
-                    {"amplifier_gain", a.amplifier_gain},
-                    {"torque_constant", a.torque_constant},
-                    {"direction", a.direction},
-                    {"position_offset", a.position_offset},
-                    {"voltage_offset", a.voltage_offset},
-                    {"voltage_limit", a.voltage_limit}});
-  }
-  return json{{"given", h.given},
-              {"address", h.address},
-              {"period", h.period},
-              {"cycle_timeout_ms", h.cycle_timeout_ms},
-              {"setup_timeout_ms", h.setup_timeout_ms},
-              {"connect_timeout_ms", h.connect_timeout_ms},
-              {"max_late_cycles", h.max_late_cycles},
-              {"velocity_source",
-               h.velocity_source == HardwareVelocitySource::kControllerTV ? "tv" : "differentiated"},
-              {"define_positions", h.define_positions},
-              {"require_watchdog", h.require_watchdog},
-              {"heartbeat_every", h.heartbeat_every},
-              {"axes", axes},
-              {"stop", {{"time_constant", h.stop.time_constant},
-                        {"speed", h.stop.speed},
-                        {"timeout", h.stop.timeout}}},
-              {"start", {{"speed", h.start.speed},
-                         {"interval", h.start.speed_interval},
-                         {"pose_check", h.start.pose_check == HardwarePoseCheck::kRequired ? "required"
-                                        : h.start.pose_check == HardwarePoseCheck::kOff  ? "off"
-                                                                                         : "auto"},
-                         {"pose_tolerance", h.start.pose_tolerance},
-                         {"sole_client", h.start.sole_client}}},
-              {"controller_brake", {{"guard_keeps", h.controller_brake.guard_keeps},
-                                    {"watchdog_ms", h.controller_brake.watchdog_ms},
-                                    {"loop_ms", h.controller_brake.loop_ms},
-                                    {"margin", h.controller_brake.margin},
-                                    {"position_allowance", h.controller_brake.position_allowance},
-                                    {"velocity_allowance", h.controller_brake.velocity_allowance},
-                                    {"feedback_torque",
-                                     h.controller_brake.feedback_torque
-                                         ? json::array({(*h.controller_brake.feedback_torque)[0],
-                                                        (*h.controller_brake.feedback_torque)[1]})
-                                         : json(nullptr)}}}};
+  json hardware{{"given", h.given}};
+  hardware.update(FieldsJson(HardwareFields(), h));
+  hardware["axes"] = json::array();
+  for (const auto& a : h.axes) hardware["axes"].push_back(FieldsJson(AxisFields(), a));
+  hardware["stop"] = FieldsJson(StopFields(), h.stop);
+  hardware["start"] = FieldsJson(StartFields(), h.start);
+  hardware["controller_brake"] = FieldsJson(ControllerBrakeFields(), h.controller_brake);
+  return hardware;
 }
 
 }  // namespace
@@ -250,6 +215,7 @@ drivers::GalilArmDriverOptions DriverSettingsOf(const HardwareSpec& h) {
   d.setup_timeout = ns(h.setup_timeout_ms);
   d.connect_timeout = ns(h.connect_timeout_ms);
   d.max_consecutive_deadline_misses = h.max_late_cycles;
+  d.max_lateness = ns(h.max_lateness_ms);
   d.velocity_source = h.velocity_source == HardwareVelocitySource::kControllerTV
                           ? drivers::GalilVelocitySource::kControllerTV
                           : drivers::GalilVelocitySource::kDifferentiatedPositions;
@@ -355,6 +321,9 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       "driver cycle, s (overrides hardware.period; default 0.001: 1 kHz)")(
       "max-late-cycles", po::value<std::string>(),
       "late cycles in a row that are a fault (overrides hardware.max_late_cycles; default 10)")(
+      "max-lateness-ms", po::value<std::string>(),
+      "a cycle this far behind its schedule is a fault, however many late cycles in a row "
+      "are allowed, ms (overrides hardware.max_lateness_ms; default 100)")(
       "cycle-timeout-ms", po::value<std::string>(),
       "timeout of each command of a cycle, ms (overrides hardware.cycle_timeout_ms; "
       "default 10)")(
@@ -446,6 +415,10 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     if (values.count("max-late-cycles")) {
       spec.max_late_cycles = static_cast<int>(
           PositiveInteger("max-late-cycles", values["max-late-cycles"].as<std::string>(), 1000000));
+    }
+    if (values.count("max-lateness-ms")) {
+      spec.max_lateness_ms =
+          PositiveNumber("max-lateness-ms", values["max-lateness-ms"].as<std::string>(), 60000);
     }
     if (values.count("cycle-timeout-ms")) {
       spec.cycle_timeout_ms =

@@ -46,6 +46,14 @@ std::shared_ptr<const systems::Trajectory> MakeReference(const ReferenceSpec& re
 // The metrics (even of a run cut short) as the summary reports them.
 }  // namespace
 
+safety::GuardSettings GuardSettingsOf(const Scenario& s) {
+  safety::GuardSettings g = s.guard;
+  g.limits = s.limits;
+  // The refinement is part of the budget: a smaller max_boxes bounds it.
+  g.refinement_boxes = std::min(g.refinement_boxes, g.max_boxes);
+  return g;
+}
+
 diagrams::SimulationOptions SimulationOptionsOf(const Scenario& s, const RunOutputs& outputs) {
   diagrams::SimulationOptions o;
   o.arm = s.arm;
@@ -57,26 +65,13 @@ diagrams::SimulationOptions SimulationOptionsOf(const Scenario& s, const RunOutp
   o.initial_velocity = s.initial_state.v;
 
   o.guard_enabled = s.guard.enabled;
-  safety::GuardSettings& g = o.guard;
-  g.period = s.guard.period;
-  g.margin = s.guard.margin;
-  g.lambda = s.guard.lambda;
-  g.epsilon = s.guard.epsilon;
-  g.max_boxes = s.guard.max_boxes;
-  g.refinement_boxes = std::min(g.refinement_boxes, s.guard.max_boxes);
-  g.check_method = s.guard.check == GuardCheck::kPaper ? safety::CheckMethod::kPaperBox
-                                                       : safety::CheckMethod::kPath;
-  g.payload_lower = s.guard.payload[0];
-  g.payload_upper = s.guard.payload[1];
-  g.torque_reserve = s.guard.torque_reserve;
-  g.limits = s.limits;
+  o.guard = GuardSettingsOf(s);
 
   o.gains.kv = s.controller.kv;
   o.gains.kp = s.controller.kp;
   o.nominal_payload = s.controller.payload;
 
-  o.plant = s.simulation.plant == PlantKind::kSimbody ? diagrams::PlantKind::kSimbody
-                                                      : diagrams::PlantKind::kAnalytic;
+  o.plant = s.simulation.plant;
   o.integrator = s.simulation.integrator;
   o.integrator_settings.rtol = s.simulation.rtol;
   o.integrator_settings.atol = s.simulation.atol;
@@ -106,21 +101,12 @@ Scenario ScenarioOf(const diagrams::SimulationOptions& o) {
   s.initial_state.on_reference = o.initial_state_from_reference;
   s.initial_state.q = o.initial_state_from_reference ? JointPair{0, 0} : o.initial_position;
   s.initial_state.v = o.initial_state_from_reference ? JointPair{0, 0} : o.initial_velocity;
+  static_cast<safety::GuardSettings&>(s.guard) = o.guard;
   s.guard.enabled = o.guard_enabled;
-  s.guard.period = o.guard.period;
-  s.guard.margin = o.guard.margin;
-  s.guard.lambda = o.guard.lambda;
-  s.guard.epsilon = o.guard.epsilon;
-  s.guard.max_boxes = o.guard.max_boxes;
-  s.guard.check = o.guard.check_method == safety::CheckMethod::kPaperBox ? GuardCheck::kPaper
-                                                                         : GuardCheck::kPath;
-  s.guard.payload = {o.guard.payload_lower, o.guard.payload_upper};
-  s.guard.torque_reserve = o.guard.torque_reserve;
   s.controller.kv = o.gains.kv;
   s.controller.kp = o.gains.kp;
   s.controller.payload = o.nominal_payload;
-  s.simulation.plant =
-      o.plant == diagrams::PlantKind::kSimbody ? PlantKind::kSimbody : PlantKind::kAnalytic;
+  s.simulation.plant = o.plant;
   s.simulation.integrator = o.integrator;
   s.simulation.rtol = o.integrator_settings.rtol;
   s.simulation.atol = o.integrator_settings.atol;

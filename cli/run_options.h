@@ -16,6 +16,10 @@
 
 namespace armguard::cli {
 
+/// The guard's settings of `scenario`: its guard section on its limits
+/// (no controller brake: the hardware run adds it).
+safety::GuardSettings GuardSettingsOf(const Scenario& scenario);
+
 /// The run options of `scenario`; the log streams to outputs.log_csv.
 diagrams::SimulationOptions SimulationOptionsOf(const Scenario& scenario,
                                                 const RunOutputs& outputs);

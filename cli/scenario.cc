@@ -71,7 +71,8 @@ Scenario DefaultScenario() {
   scenario.preset = ArmPreset::kPaper;
   scenario.arm = PresetArm(ArmPreset::kPaper);
   scenario.limits = PresetLimits(ArmPreset::kPaper);
-  scenario.guard.payload = {scenario.arm.payload, scenario.arm.payload};
+  scenario.guard.payload_lower = scenario.arm.payload;
+  scenario.guard.payload_upper = scenario.arm.payload;
   scenario.controller.payload = scenario.arm.payload;
   for (int i = 0; i < 2; ++i) {
     scenario.controller.kp[i] = scenario.controller.kv[i] * scenario.controller.kv[i] / 4.0;
@@ -99,26 +100,6 @@ const char* ToString(ReferenceType type) {
       return "knots";
     case ReferenceType::kSinusoid:
       return "sinusoid";
-  }
-  return "?";
-}
-
-const char* ToString(GuardCheck check) {
-  switch (check) {
-    case GuardCheck::kPath:
-      return "path";
-    case GuardCheck::kPaper:
-      return "paper";
-  }
-  return "?";
-}
-
-const char* ToString(PlantKind plant) {
-  switch (plant) {
-    case PlantKind::kSimbody:
-      return "simbody";
-    case PlantKind::kAnalytic:
-      return "analytic";
   }
   return "?";
 }

@@ -17,7 +17,7 @@
 ///                   rtol, atol, log_period
 ///   initial_state:  reference | {q x2, v x2}
 ///   hardware:       address, period, cycle_timeout_ms, setup_timeout_ms,
-///                   connect_timeout_ms, max_late_cycles,
+///                   connect_timeout_ms, max_late_cycles, max_lateness_ms,
 ///                   velocity_source differentiated | tv, define_positions,
 ///                   require_watchdog, heartbeat_every,
 ///                   axes [{axis, counts_per_radian, amplifier_gain,
@@ -31,9 +31,11 @@
 #include <string>
 #include <vector>
 
+#include "armguard/diagrams/simulation_diagram.h"
 #include "armguard/drivers/galil/galil_axis_scaling.h"
 #include "armguard/multibody/arm_parameters.h"
 #include "armguard/systems/analysis/integrator.h"
+#include "armguard/systems/safety/guard_settings.h"
 
 namespace armguard::cli {
 
@@ -73,25 +75,15 @@ struct ReferenceSpec {
   JointPair phase{0.0, 0.0};        ///< rad
 };
 
-/// Which stop check the guard uses (file names: "path", "paper").
-enum class GuardCheck {
-  kPath,   ///< "path": safety::CheckMethod::kPath
-  kPaper   ///< "paper": safety::CheckMethod::kPaperBox
-};
-
-/// The interval guard's settings as the scenario file gives them.
-struct GuardSpec {
-  bool enabled = true;    ///< false: the controller tracks the raw reference
-  double period = 0.01;   ///< s, > 0
-  double margin = 1e-3;   ///< rad, >= 0, 2 margin < each joint's range
-  double lambda = 0.0;    ///< weight of (53), in [0, 1]
-  double epsilon = 1e-3;  ///< rad/s, > 0
-  int max_boxes = 400;    ///< candidate evaluations per sample, [1, 10^6]
-  GuardCheck check = GuardCheck::kPath;  ///< the stop check
-  /// The payload interval [lo, hi] (kg) the guard is safe for. Default: the
-  /// arm's payload, [payload, payload].
-  JointPair payload{0.0, 0.0};
-  double torque_reserve = 0.0;  ///< fraction of each torque limit, [0, 1)
+/// The interval guard as the scenario gives it: the library's settings
+/// (the file sets period, margin, lambda, epsilon, max_boxes, check_method
+/// as "check", payload_lower/upper as "payload", torque_reserve; the rest
+/// keep their defaults) and whether the guard runs at all. `limits` and
+/// `controller_brake` are not the scenario's: GuardSettingsOf
+/// (run_options.h) fills them from Scenario::limits and the hardware run.
+/// The payload interval defaults to the arm's payload, [payload, payload].
+struct GuardSpec : safety::GuardSettings {
+  bool enabled = true;  ///< false: the controller tracks the raw reference
 };
 
 /// The computed-torque controller (4): gains and its model's payload.
@@ -101,16 +93,10 @@ struct ControllerSpec {
   double payload = 0.0;        ///< kg the controller's model assumes; default arm.payload
 };
 
-/// Which plant integrates the true dynamics.
-enum class PlantKind {
-  kSimbody,   ///< "simbody": diagrams::PlantKind::kSimbody
-  kAnalytic   ///< "analytic": diagrams::PlantKind::kAnalytic
-};
-
 /// The simulation: length, plant, integrator and logging.
 struct SimulationSpec {
   double duration = 4.0;  ///< s, > 0
-  PlantKind plant = PlantKind::kSimbody;  ///< which plant
+  diagrams::PlantKind plant = diagrams::PlantKind::kSimbody;  ///< which plant
   systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;  ///< which integrator
   double rtol = 1e-8;        ///< in (0, 1)
   double atol = 1e-10;       ///< > 0
@@ -195,6 +181,9 @@ struct HardwareSpec {
   double setup_timeout_ms = 500.0;   ///< start-up / shutdown commands, (0, 60000]
   double connect_timeout_ms = 2000.0;  ///< TCP connect, (0, 60000]
   int max_late_cycles = 10;          ///< late cycles in a row that are a fault, [1, 10^6]
+  /// A cycle this far behind its schedule is a fault, however many late
+  /// cycles in a row are allowed; (0, 60000]
+  double max_lateness_ms = 100.0;
   /// Where the joint velocities come from.
   HardwareVelocitySource velocity_source = HardwareVelocitySource::kDifferentiated;
   bool define_positions = true;      ///< DP at start-up from the start pose
@@ -244,9 +233,5 @@ Scenario DefaultScenario();
 const char* ToString(ArmPreset preset);
 /// "paper", "knots", "sinusoid".
 const char* ToString(ReferenceType type);
-/// "path", "paper".
-const char* ToString(GuardCheck check);
-/// "simbody", "analytic".
-const char* ToString(PlantKind plant);
 
 }  // namespace armguard::cli

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "armguard/cli/scenario_tables.h"
+
 namespace armguard::cli {
 namespace {
 
@@ -58,26 +60,9 @@ json ScenarioJson(const Scenario& s) {
     reference["phase"] = Pair(s.reference.phase);
   }
 
-  const GuardSpec& g = s.guard;
-  json guard = {{"enabled", g.enabled},
-                {"period", g.period},
-                {"margin", g.margin},
-                {"lambda", g.lambda},
-                {"epsilon", g.epsilon},
-                {"max_boxes", g.max_boxes},
-                {"check", ToString(g.check)},
-                {"payload", Pair(g.payload)},
-                {"torque_reserve", g.torque_reserve}};
-  json controller = {{"kv", Pair(s.controller.kv)},
-                     {"kp", Pair(s.controller.kp)},
-                     {"payload", s.controller.payload}};
-  const SimulationSpec& sim = s.simulation;
-  json simulation = {{"duration", sim.duration},
-                     {"plant", ToString(sim.plant)},
-                     {"integrator", systems::ToString(sim.integrator)},
-                     {"rtol", sim.rtol},
-                     {"atol", sim.atol},
-                     {"log_period", sim.log_period}};
+  const json guard = FieldsJson(GuardFields(), s.guard);
+  const json controller = FieldsJson(ControllerFields(), s.controller);
+  const json simulation = FieldsJson(SimulationFields(), s.simulation);
   json initial_state = s.initial_state.on_reference
                            ? json("reference")
                            : json{{"q", Pair(s.initial_state.q)}, {"v", Pair(s.initial_state.v)}};

@@ -113,7 +113,7 @@ TEST_F(ArmguardCommand, BadInputExitsTwoAndWritesNothing) {
        "arm.links[0].mass", "-2", "> 0 (kg)"},  // negative mass
       {"limits:\n  position: [[-1, 1], [0.5, -0.5]]\n", 2, "limits.position[1]", "[0.5, -0.5]",
        "lo < hi"},                                                   // lo >= hi
-      {"guard:\n  period: 0\n", 2, "guard.period", "0", "> 0 (s)"},  // period <= 0
+      {"guard:\n  period: 0\n", 2, "guard.period", "0", "> 0 s"},  // period <= 0
       {"initial_state: {q: [0.1, 2.5], v: [0, 0]}\n", 1, "initial_state.q[1]", "2.5",
        "limits.position[1]"},  // outside limits
       {"guard: {period: 0.01\nlimits: [\n", 2, "(document)", "limits: [",

@@ -31,7 +31,7 @@ TEST(CampaignScenarios, DrawsAreValidDeterministicAndVaried) {
     // What the base fixes stays.
     EXPECT_EQ(s.simulation.duration, base.simulation.duration);
     EXPECT_EQ(s.simulation.plant, base.simulation.plant);
-    if (s.guard.payload[0] < s.guard.payload[1]) {
+    if (s.guard.payload_lower < s.guard.payload_upper) {
       EXPECT_GE(s.guard.margin, std::max(base.guard.margin, kMismatchMargin));
       EXPECT_LE(s.guard.margin, std::max(base.guard.margin, 4 * kMismatchMargin));
       // The interval fits the margin: the error it can cause, as the
@@ -53,13 +53,13 @@ TEST(CampaignScenarios, DrawsAreValidDeterministicAndVaried) {
 
     ++types[static_cast<int>(s.reference.type)];
     vertical += s.arm.gravity > 0;
-    mismatch += s.guard.payload[0] != s.guard.payload[1];
-    EXPECT_EQ(kind.find("mismatch") != std::string::npos, s.guard.payload[0] != s.guard.payload[1]);
+    mismatch += s.guard.payload_lower != s.guard.payload_upper;
+    EXPECT_EQ(kind.find("mismatch") != std::string::npos, s.guard.payload_lower != s.guard.payload_upper);
     // The true payload lies in the guard's interval; so does the controller's.
-    EXPECT_GE(s.arm.payload, s.guard.payload[0]);
-    EXPECT_LE(s.arm.payload, s.guard.payload[1]);
-    EXPECT_GE(s.controller.payload, s.guard.payload[0]);
-    EXPECT_LE(s.controller.payload, s.guard.payload[1]);
+    EXPECT_GE(s.arm.payload, s.guard.payload_lower);
+    EXPECT_LE(s.arm.payload, s.guard.payload_upper);
+    EXPECT_GE(s.controller.payload, s.guard.payload_lower);
+    EXPECT_LE(s.controller.payload, s.guard.payload_upper);
     EXPECT_GE(s.guard.period, 0.005);
     EXPECT_LE(s.guard.period, 0.2);
 
@@ -88,7 +88,7 @@ TEST(CampaignScenarios, DrawsAreValidDeterministicAndVaried) {
     // the guard plans with: the worst gravity torque with the heaviest
     // payload, times 1.3, is below each limit.
     const auto& a = s.arm;
-    const double heaviest = s.guard.payload[1];
+    const double heaviest = s.guard.payload_upper;
     const double m2c2 = a.links[1].mass * a.links[1].com + heaviest * a.links[1].length;
     const double g1 = a.gravity * (a.links[0].mass * a.links[0].com +
                                    (a.links[1].mass + heaviest) * a.links[0].length + m2c2);
@@ -118,7 +118,7 @@ TEST(CampaignScenarios, BaseSettingsAreKept) {
   base.simulation.duration = 1.25;
   base.simulation.integrator = systems::IntegratorKind::kArkodeDormandPrince;
   base.guard.lambda = 0.3;
-  base.guard.check = GuardCheck::kPaper;
+  base.guard.check_method = safety::CheckMethod::kPaperBox;
   base.guard.torque_reserve = 0.1;
   base.controller.kv = {14, 18};
   for (int index = 0; index < 50; ++index) {
@@ -126,7 +126,7 @@ TEST(CampaignScenarios, BaseSettingsAreKept) {
     EXPECT_EQ(s.simulation.duration, 1.25);
     EXPECT_EQ(s.simulation.integrator, systems::IntegratorKind::kArkodeDormandPrince);
     EXPECT_EQ(s.guard.lambda, 0.3);
-    EXPECT_EQ(s.guard.check, GuardCheck::kPaper);
+    EXPECT_EQ(s.guard.check_method, safety::CheckMethod::kPaperBox);
     EXPECT_EQ(s.guard.torque_reserve, 0.1);
     EXPECT_EQ(s.controller.kv[0], 14);
     EXPECT_EQ(s.controller.kv[1], 18);

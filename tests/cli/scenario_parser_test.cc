@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -88,8 +89,8 @@ TEST(ScenarioDefaults, PresetsAndDependentDefaults) {
   EXPECT_EQ(vertical.limits.torque, limits.torque);
   EXPECT_EQ(vertical.limits.position_lower, limits.position_lower);
   // Unless given, the guard assumes and the controller uses the true payload.
-  EXPECT_EQ(vertical.guard.payload[0], 2.0);
-  EXPECT_EQ(vertical.guard.payload[1], 2.0);
+  EXPECT_EQ(vertical.guard.payload_lower, 2.0);
+  EXPECT_EQ(vertical.guard.payload_upper, 2.0);
   EXPECT_EQ(vertical.controller.payload, 2.0);
 
   const Scenario custom = ParseScenarioText(
@@ -152,12 +153,13 @@ TEST(ScenarioRoundTrip, WrittenFormReadsBackBitForBit) {
   s.reference.type = ReferenceType::kKnots;
   s.reference.knots = {{0.0, {0.1, 0.2}}, {0.5, {0.1, 0.2}}, {1.0 / 3.0 + 1, {2.9, -2.5}}};
   s.guard.enabled = false;
-  s.guard.check = GuardCheck::kPaper;
-  s.guard.payload = {0.2, 0.7};
+  s.guard.check_method = safety::CheckMethod::kPaperBox;
+  s.guard.payload_lower = 0.2;
+  s.guard.payload_upper = 0.7;
   s.guard.max_boxes = 1234;
   s.guard.torque_reserve = 0.05;
   s.controller.payload = 0.45;
-  s.simulation.plant = PlantKind::kAnalytic;
+  s.simulation.plant = diagrams::PlantKind::kAnalytic;
   s.simulation.integrator = systems::IntegratorKind::kArkodeDormandPrince;
   s.simulation.rtol = 1e-9;
   s.initial_state = {false, {0.2, -0.1}, {0.5, 1e-300}};
@@ -171,7 +173,7 @@ TEST(ScenarioRoundTrip, WrittenFormReadsBackBitForBit) {
   EXPECT_EQ(back.reference.knots[2].t, 1.0 / 3.0 + 1);
   EXPECT_EQ(back.initial_state.v[1], 1e-300);
   EXPECT_FALSE(back.guard.enabled);
-  EXPECT_EQ(back.guard.check, GuardCheck::kPaper);
+  EXPECT_EQ(back.guard.check_method, safety::CheckMethod::kPaperBox);
   EXPECT_EQ(back.simulation.integrator, systems::IntegratorKind::kArkodeDormandPrince);
 
   Scenario sine = DefaultScenario();
@@ -251,10 +253,12 @@ TEST(ScenarioErrors, OutOfRange) {
               "lo < hi");
   ExpectError("limits:\n  velocity: [3, 0]\n", 2, "limits.velocity[1]", "0", "> 0 (rad/s)");
   ExpectError("limits:\n  torque: [-2.5, 1]\n", 2, "limits.torque[0]", "-2.5", "> 0 (Nm)");
-  ExpectError("guard:\n  period: 0\n", 2, "guard.period", "0", "> 0 (s)");
-  ExpectError("guard:\n  period: -0.01\n", 2, "guard.period", "-0.01", "> 0 (s)");
+  // The guard's ranges are safety::Validate(GuardSettings)'s, on the keys.
+  ExpectError("guard:\n  period: 0\n", 2, "guard.period", "0", "> 0 s");
+  ExpectError("guard:\n  period: -0.01\n", 2, "guard.period", "-0.01", "> 0 s");
   ExpectError("guard:\n  margin: -0.001\n", 2, "guard.margin", "-0.001", ">= 0");
-  ExpectError("guard:\n  margin: 2.5\n", 2, "guard.margin", "2.5", "half the joint's range");
+  ExpectError("guard:\n  margin: 2.5\n", 2, "guard.margin", "2.5",
+              "less than half of joint 0's range");
   ExpectError("guard:\n  lambda: 1.5\n", 2, "guard.lambda", "1.5", "[0, 1]");
   ExpectError("guard:\n  epsilon: 0\n", 2, "guard.epsilon", "0", "> 0");
   ExpectError("guard:\n  max_boxes: 0\n", 2, "guard.max_boxes", "0", "[1, 1000000]");
@@ -382,6 +386,7 @@ TEST(ScenarioHardware, DefaultsAreTheDriversAndTheHardwareDiagrams) {
     EXPECT_EQ(h.setup_timeout_ms * 1e6, static_cast<double>(driver.setup_timeout.count()));
     EXPECT_EQ(h.connect_timeout_ms * 1e6, static_cast<double>(driver.connect_timeout.count()));
     EXPECT_EQ(h.max_late_cycles, driver.max_consecutive_deadline_misses);
+    EXPECT_EQ(h.max_lateness_ms * 1e6, static_cast<double>(driver.max_lateness.count()));
     EXPECT_EQ(h.velocity_source, HardwareVelocitySource::kDifferentiated);
     EXPECT_EQ(driver.velocity_source, drivers::GalilVelocitySource::kDifferentiatedPositions);
     EXPECT_EQ(h.define_positions, driver.define_positions);
@@ -418,6 +423,7 @@ const char* const kFullHardware =
     "  setup_timeout_ms: 750\n"
     "  connect_timeout_ms: 1500\n"
     "  max_late_cycles: 25\n"
+    "  max_lateness_ms: 250\n"
     "  velocity_source: tv\n"
     "  define_positions: false\n"
     "  require_watchdog: false\n"
@@ -450,6 +456,7 @@ TEST(ScenarioHardware, EveryFieldIsRead) {
   EXPECT_EQ(h.setup_timeout_ms, 750.0);
   EXPECT_EQ(h.connect_timeout_ms, 1500.0);
   EXPECT_EQ(h.max_late_cycles, 25);
+  EXPECT_EQ(h.max_lateness_ms, 250.0);
   EXPECT_EQ(h.velocity_source, HardwareVelocitySource::kControllerTV);
   EXPECT_FALSE(h.define_positions);
   EXPECT_FALSE(h.require_watchdog);
@@ -470,6 +477,7 @@ TEST(ScenarioHardware, EveryFieldIsRead) {
   EXPECT_EQ((*h.controller_brake.feedback_torque)[1], 0.125);
   // And into the driver's options.
   const drivers::GalilArmDriverOptions d = DriverSettingsOf(h);
+  EXPECT_EQ(d.max_lateness, std::chrono::milliseconds(250));
   EXPECT_EQ(d.start_speed_limit, 0.03);
   EXPECT_EQ(d.start_speed_interval, 0.1);
   EXPECT_EQ(d.start_pose_check, drivers::GalilStartPoseCheck::kRequired);
@@ -554,6 +562,12 @@ TEST(ScenarioHardware, BadValuesNameTheKey) {
               "[1, 1000000]");
   ExpectError(WithHardware("  max_late_cycles: 2.5\n"), 4, "hardware.max_late_cycles", "2.5",
               "integer");
+  ExpectError(WithHardware("  max_lateness_ms: 0\n"), 4, "hardware.max_lateness_ms", "0",
+              "a number in (0, 60000] (ms)");
+  ExpectError(WithHardware("  max_lateness_ms: 70000\n"), 4, "hardware.max_lateness_ms", "70000",
+              "a number in (0, 60000] (ms)");
+  ExpectError(WithHardware("  max_lateness_ms: late\n"), 4, "hardware.max_lateness_ms", "late",
+              "(0, 60000]");
   ExpectError(WithHardware("  heartbeat_every: 0\n"), 4, "hardware.heartbeat_every", "0",
               "[1, 1000000]");
   ExpectError(WithHardware("  velocity_source: encoder\n"), 4, "hardware.velocity_source",
@@ -674,7 +688,7 @@ TEST(ScenarioHardware, AxesMustMakeTheTorqueLimits) {
   // the flow map's second line is where voltage_limit is written.
   std::string full = kFullHardware;
   full.replace(full.find("voltage_limit: 8.5"), 18, "voltage_limit: 8");
-  ExpectError(full, 22, "hardware.axes[1].voltage_limit", "8",
+  ExpectError(full, 23, "hardware.axes[1].voltage_limit", "8",
               "limits.torque[1] <= 0.9975 Nm");
   // Without a section the defaults are not held against the limits (the
   // command warns instead).

@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
       options.brake_margin = brake.margin;
       if (!given("watchdog-ms")) options.controller.watchdog_timeout_ms = brake.watchdog_ms;
       options.controller.program_loop_ms = brake.loop_ms;
-      options.plant = scenario.simulation.plant == armguard::cli::PlantKind::kAnalytic
+      options.plant = scenario.simulation.plant == armguard::diagrams::PlantKind::kAnalytic
                           ? GalilEmulatedPlant::kAnalytic
                           : GalilEmulatedPlant::kSimbody;
     }
