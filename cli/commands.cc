@@ -16,6 +16,7 @@
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/hardware.h"
 #include "armguard/cli/paper_runs.h"
+#include "armguard/cli/printable_text.h"
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
@@ -287,20 +288,20 @@ int RunCommandLine(int argc, const char* const* argv, std::ostream& out, std::os
     if (command == "paper") return Paper(args, out, err);
     if (command == "campaign") return Campaign(args, out, err);
     if (command == "hardware") return HardwareCommand(args, out, err);
-    err << "armguard: unknown subcommand '" << command
+    err << "armguard: unknown subcommand '" << PrintableText(command)
         << "'; accepted: simulate, paper, campaign, check, hardware (see 'armguard --help')\n";
     return kExitBadInput;
   } catch (const UsageError& e) {
-    err << e.what() << "\n";
+    err << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   } catch (const ScenarioError& e) {
-    err << "armguard: " << e.what() << "\n";
+    err << "armguard: " << e.what() << "\n";  // already printable
     return kExitBadInput;
   } catch (const OutputFolderError& e) {
-    err << e.what() << "\n";
+    err << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    err << "armguard: internal error: " << e.what() << "\n";
+    err << "armguard: internal error: " << PrintableText(e.what()) << "\n";
     return kExitFailure;
   } catch (...) {
     err << "armguard: internal error: unknown exception\n";

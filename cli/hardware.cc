@@ -13,6 +13,7 @@
 
 #include "armguard/cli/commands.h"
 #include "armguard/cli/hardware_scheduling.h"
+#include "armguard/cli/printable_text.h"
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
@@ -217,19 +218,13 @@ drivers::GalilArmDriverOptions DriverSettingsOf(const HardwareSpec& h) {
   d.connect_timeout = ns(h.connect_timeout_ms);
   d.max_consecutive_deadline_misses = h.max_late_cycles;
   d.max_lateness = ns(h.max_lateness_ms);
-  d.velocity_source = h.velocity_source == HardwareVelocitySource::kControllerTV
-                          ? drivers::GalilVelocitySource::kControllerTV
-                          : drivers::GalilVelocitySource::kDifferentiatedPositions;
+  d.velocity_source = h.velocity_source;
   d.define_positions = h.define_positions;
   d.require_watchdog = h.require_watchdog;
   d.heartbeat_every = h.heartbeat_every;
   d.start_speed_limit = h.start.speed;
   d.start_speed_interval = h.start.speed_interval;
-  d.start_pose_check = h.start.pose_check == HardwarePoseCheck::kRequired
-                           ? drivers::GalilStartPoseCheck::kRequired
-                       : h.start.pose_check == HardwarePoseCheck::kOff
-                           ? drivers::GalilStartPoseCheck::kOff
-                           : drivers::GalilStartPoseCheck::kAuto;
+  d.start_pose_check = h.start.pose_check;
   d.start_pose_tolerance = h.start.pose_tolerance;
   d.require_sole_client = h.start.sole_client;
   return d;
@@ -390,10 +385,10 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       Usage(e.what());
     }
   } catch (const po::error& e) {
-    err << "armguard hardware: " << e.what() << " (see 'armguard hardware --help')\n";
+    err << "armguard hardware: " << PrintableText(e.what()) << " (see 'armguard hardware --help')\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    err << e.what() << "\n";
+    err << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   }
   // A scenario that does not validate throws ScenarioError (exit 2).
@@ -426,7 +421,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
           PositiveNumber("cycle-timeout-ms", values["cycle-timeout-ms"].as<std::string>(), 10000);
     }
   } catch (const std::invalid_argument& e) {
-    err << e.what() << "\n";
+    err << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   }
   // The scenario with the flags folded in must still be valid (e.g. a
@@ -445,7 +440,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     diagrams::Validate(hardware);
     diagrams::DriverOptionsOf(hardware);
   } catch (const std::invalid_argument& e) {
-    err << "armguard hardware: " << path << ": " << e.what() << "\n";
+    err << "armguard hardware: " << PrintableText(path) << ": " << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   }
   if (!spec.given) {

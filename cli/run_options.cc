@@ -22,14 +22,21 @@ std::shared_ptr<const systems::Trajectory> MakeReference(const ReferenceSpec& re
   switch (reference.type) {
     case ReferenceType::kPaper:
       return nullptr;  // the diagrams' default: (51)-(52)
-    case ReferenceType::kKnots: {
-      Eigen::MatrixXd knots(static_cast<int>(reference.knots.size()), 3);
+    case ReferenceType::kKnots:
+    case ReferenceType::kCsv: {
+      const bool cubic = reference.velocities.size() == reference.knots.size();
+      Eigen::MatrixXd knots(static_cast<int>(reference.knots.size()), cubic ? 5 : 3);
       for (std::size_t k = 0; k < reference.knots.size(); ++k) {
-        knots.row(static_cast<int>(k)) << reference.knots[k].t, reference.knots[k].q[0],
-            reference.knots[k].q[1];
+        const Knot& knot = reference.knots[k];
+        knots.row(static_cast<int>(k)).head(3) << knot.t, knot.q[0], knot.q[1];
+        if (cubic) {
+          knots.row(static_cast<int>(k)).tail(2) << reference.velocities[k][0],
+              reference.velocities[k][1];
+        }
       }
       return std::make_shared<systems::PiecewisePolynomial>(
-          systems::MakePiecewiseLinearTrajectory(knots, systems::KnotEnds::kHold));
+          cubic ? systems::MakeCubicHermiteTrajectory(knots, systems::KnotEnds::kHold)
+                : systems::MakePiecewiseLinearTrajectory(knots, systems::KnotEnds::kHold));
     }
     case ReferenceType::kSinusoid: {
       std::vector<systems::SinusoidComponent> components(2);

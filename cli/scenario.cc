@@ -1,9 +1,11 @@
 #include "armguard/cli/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "armguard/cli/presets.h"
+#include "armguard/systems/primitives/trajectory.h"
 
 namespace armguard::cli {
 
@@ -20,32 +22,41 @@ JointState EvaluateReference(const ReferenceSpec& reference, double t) {
         state.v = {-0.5, -1.0 / 3.0};
       }
       break;
-    case ReferenceType::kKnots: {
+    case ReferenceType::kKnots:
+    case ReferenceType::kCsv: {
       const auto& knots = reference.knots;
-      if (knots.empty()) break;
-      if (t <= knots.front().t) {
+      if (knots.size() < 2) break;
+      const bool cubic = reference.velocities.size() == knots.size();
+      if (t < knots.front().t) {
         state.q = knots.front().q;
-        // On the first knot the reference leaves along the first segment
-        // (a run starting there starts with that velocity).
-        if (t == knots.front().t && knots.size() > 1) {
-          for (int i = 0; i < 2; ++i) {
-            state.v[i] = (knots[1].q[i] - knots[0].q[i]) / (knots[1].t - knots[0].t);
-          }
-        }
         break;
       }
       if (t >= knots.back().t) {
         state.q = knots.back().q;
         break;
       }
-      std::size_t k = 1;
-      while (knots[k].t <= t) ++k;
+      // The segment [a, b) holding t; on the first knot the reference
+      // leaves along the first segment (a run starting there starts with
+      // its velocity).
+      const auto after = std::upper_bound(knots.begin(), knots.end(), t,
+                                          [](double time, const Knot& k) { return time < k.t; });
+      const std::size_t k = static_cast<std::size_t>(after - knots.begin());
       const Knot& a = knots[k - 1];
       const Knot& b = knots[k];
-      const double s = (t - a.t) / (b.t - a.t);
+      const double h = b.t - a.t;
+      const double s = (t - a.t) / h;
       for (int i = 0; i < 2; ++i) {
-        state.q[i] = a.q[i] + s * (b.q[i] - a.q[i]);
-        state.v[i] = (b.q[i] - a.q[i]) / (b.t - a.t);
+        if (!cubic) {
+          state.q[i] = a.q[i] + s * (b.q[i] - a.q[i]);
+          state.v[i] = (b.q[i] - a.q[i]) / h;
+          continue;
+        }
+        // The cubic Hermite segment (MakeCubicHermiteTrajectory's).
+        const auto c = systems::CubicHermiteCoefficients(
+            a.q[i], b.q[i], reference.velocities[k - 1][i], reference.velocities[k][i], h);
+        const double d = t - a.t;
+        state.q[i] = c[0] + d * (c[1] + d * (c[2] + d * c[3]));
+        state.v[i] = c[1] + d * (2.0 * c[2] + 3.0 * d * c[3]);
       }
       break;
     }
@@ -100,6 +111,8 @@ const char* ToString(ReferenceType type) {
       return "knots";
     case ReferenceType::kSinusoid:
       return "sinusoid";
+    case ReferenceType::kCsv:
+      return "csv";
   }
   return "?";
 }

@@ -7,8 +7,9 @@
 ///
 ///   arm:            links [{mass, length, com, inertia}] x2 | preset, gravity, payload
 ///   limits:         position [[lo, hi]] x2, velocity x2, torque x2
-///   reference:      type paper | knots | sinusoid, knots [[t, q1, q2], ...],
-///                   offset, amplitude, frequency, phase (x2 each)
+///   reference:      type paper | knots | sinusoid | csv, knots [[t, q1, q2], ...],
+///                   file (csv: t,q1,q2[,v1,v2]), offset, amplitude, frequency,
+///                   phase (x2 each)
 ///   guard:          enabled, period, margin, lambda, epsilon, max_boxes,
 ///                   check path | paper, payload [lo, hi], torque_reserve
 ///   controller:     kv x2, kp x2, payload
@@ -32,6 +33,7 @@
 #include <vector>
 
 #include "armguard/diagrams/simulation_diagram.h"
+#include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_axis_scaling.h"
 #include "armguard/multibody/arm_parameters.h"
 #include "armguard/systems/analysis/integrator.h"
@@ -53,7 +55,8 @@ enum class ArmPreset {
 enum class ReferenceType {
   kPaper,     ///< "paper": the paper's reference (51)-(52)
   kKnots,     ///< "knots": piecewise linear through `knots`
-  kSinusoid   ///< "sinusoid": one sinusoid per joint
+  kSinusoid,  ///< "sinusoid": one sinusoid per joint
+  kCsv        ///< "csv": a recorded reference in `file` (reference_csv.h)
 };
 
 /// One knot of a piecewise-linear reference: time (s) and both angles (rad).
@@ -65,9 +68,16 @@ struct Knot {
 /// The raw reference the guard filters. Only the fields of `type` are used.
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kPaper;  ///< which shape (and fields)
-  /// kKnots: at least two, times strictly increasing from t >= 0; the
-  /// reference holds the first knot before it and the last knot after it.
+  /// kKnots and kCsv: at least two, times strictly increasing from t >= 0;
+  /// the reference holds the first knot before it and the last knot after
+  /// it.
   std::vector<Knot> knots;
+  /// kCsv: the file (an absolute path once read) ...
+  std::string file;
+  /// ... and the velocity at each knot when the file gives them (then the
+  /// reference is a cubic through each knot's position and velocity); empty:
+  /// straight segments, as for kKnots.
+  std::vector<JointPair> velocities;
   /// kSinusoid: q_i(t) = offset_i + amplitude_i sin(2 pi frequency_i t + phase_i).
   JointPair offset{0.0, 0.0};       ///< rad
   JointPair amplitude{2.5, 2.5};    ///< rad, >= 0
@@ -110,26 +120,11 @@ struct InitialStateSpec {
   JointPair v{0.0, 0.0};  ///< rad/s (only when !on_reference)
 };
 
-/// Where the hardware run's joint velocities come from (file names
-/// "differentiated", "tv"; drivers::GalilVelocitySource).
-enum class HardwareVelocitySource {
-  kDifferentiated,  ///< "differentiated": finite differences of the positions
-  kControllerTV     ///< "tv": the controller's TV (filtered) velocity
-};
-
 /// The stop before the motors go off (diagrams::HardwareOptions stop_*).
 struct HardwareStopSpec {
   double time_constant = 0.1;  ///< s, > 0: the controlled stop's time constant
   double speed = 0.01;         ///< rad/s, > 0: at rest below this
   double timeout = 2.0;        ///< s, in [0, 60]: longest stop
-};
-
-/// When start-up compares the encoders with the start pose (file names
-/// "auto", "required", "off"; drivers::GalilStartPoseCheck).
-enum class HardwarePoseCheck {
-  kAuto,      ///< "auto": when define_positions is off (the counts are the pose)
-  kRequired,  ///< "required": also before DP (encoders referenced earlier)
-  kOff        ///< "off": never
 };
 
 /// What start-up refuses (drivers::GalilArmDriverOptions start_*,
@@ -138,7 +133,9 @@ struct HardwareStartSpec {
   double speed = 0.02;      ///< rad/s, > 0: the arm must be slower than this at start-up
   /// s, in (0, 1]: between the speed check's two position reads (key "interval")
   double speed_interval = 0.05;
-  HardwarePoseCheck pose_check = HardwarePoseCheck::kAuto;  ///< when the pose is checked
+  /// When the encoders are compared with the start pose (file names "auto",
+  /// "required", "off").
+  drivers::GalilStartPoseCheck pose_check = drivers::GalilStartPoseCheck::kAuto;
   double pose_tolerance = 0.01;  ///< rad, > 0: largest |q - start pose| accepted
   bool sole_client = true;  ///< refuse when another client is on the controller (TH)
 };
@@ -185,7 +182,9 @@ struct HardwareSpec {
   /// cycles in a row are allowed; (0, 60000]
   double max_lateness_ms = 100.0;
   /// Where the joint velocities come from.
-  HardwareVelocitySource velocity_source = HardwareVelocitySource::kDifferentiated;
+  /// Where the joint velocities come from (file names "differentiated", "tv").
+  drivers::GalilVelocitySource velocity_source =
+      drivers::GalilVelocitySource::kDifferentiatedPositions;
   bool define_positions = true;      ///< DP at start-up from the start pose
   bool require_watchdog = true;      ///< start-up fails without the watchdog program
   int heartbeat_every = 10;          ///< cycles between heartbeats, [1, 10^6]

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "armguard/cli/run_bounds.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_sections.h"
 #include "armguard/cli/scenario_tables.h"
@@ -31,7 +32,8 @@ void CheckScenario(const Reader& r, const Scenario& s) {
     require(link.inertia + link.mass * link.com * link.com > 0, path + ".inertia", link.inertia,
             "leaves the link without inertia about its joint", "inertia > 0 when com = 0");
   }
-  require(s.arm.gravity >= 0, "arm.gravity", s.arm.gravity, out, "a finite number >= 0 (m/s^2)");
+  require(s.arm.gravity >= 0 && s.arm.gravity <= kMostGravity, "arm.gravity", s.arm.gravity, out,
+          "a number in [0, " + FormatNumber(kMostGravity) + "] (m/s^2)");
   require(s.arm.payload >= 0, "arm.payload", s.arm.payload, out, "a finite number >= 0 (kg)");
 
   const auto& lim = s.limits;
@@ -98,6 +100,24 @@ void CheckScenario(const Reader& r, const Scenario& s) {
   require(sim.log_period > 0 && sim.log_period <= sim.duration, "simulation.log_period",
           sim.log_period, out,
           "a number in (0, simulation.duration = " + FormatNumber(sim.duration) + "] (s)");
+
+  // What the run costs (run_bounds.h): checked here so that a file `check`
+  // accepts runs to completion.
+  const std::string most_rows = std::to_string(static_cast<long>(kMostLogRows));
+  require(sim.duration / sim.log_period <= kMostLogRows, "simulation.log_period", sim.log_period,
+          "makes more than " + most_rows + " rows of log.csv",
+          "a log period >= simulation.duration / " + most_rows + " = " +
+              FormatNumber(sim.duration / kMostLogRows) + " s");
+  if (s.guard.enabled) {
+    const std::string most_samples = std::to_string(static_cast<long>(kMostGuardSamples));
+    require(s.guard.period >= kShortestGuardPeriod, "guard.period", s.guard.period,
+            "is shorter than the guard can be paced",
+            ">= " + FormatNumber(kShortestGuardPeriod) + " s");
+    require(sim.duration / s.guard.period <= kMostGuardSamples, "guard.period", s.guard.period,
+            "makes more than " + most_samples + " guard samples in the run",
+            "a period >= simulation.duration / " + most_samples + " = " +
+                FormatNumber(sim.duration / kMostGuardSamples) + " s");
+  }
 
   // The run must start inside the limits: a state outside them is a
   // collision before the first sample.

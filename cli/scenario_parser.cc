@@ -7,10 +7,12 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "armguard/cli/run_bounds.h"
 #include "armguard/cli/scenario_reader.h"
 #include "armguard/cli/scenario_sections.h"
 
@@ -117,10 +119,22 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
 }
 
 Scenario ParseScenarioFile(const std::string& path) {
+  const char* const accepted = "a readable YAML scenario file";
+  std::error_code error;
+  // A folder opens as an empty stream: it would read as the default scenario.
+  if (std::filesystem::is_directory(path, error)) {
+    throw ScenarioError(path, 0, 0, "(file)", "'" + path + "'", "is a folder", accepted);
+  }
+  const auto size = std::filesystem::file_size(path, error);
+  if (!error && size > kMostScenarioBytes) {
+    throw ScenarioError(path, 0, 0, "(file)", std::to_string(size) + " bytes",
+                        "is larger than a scenario file may be",
+                        "at most " + std::to_string(kMostScenarioBytes) +
+                            " bytes; a long reference goes in a CSV file (reference type csv)");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ScenarioError(path, 0, 0, "(file)", "'" + path + "'", "cannot be opened",
-                        "a readable YAML scenario file");
+    throw ScenarioError(path, 0, 0, "(file)", "'" + path + "'", "cannot be opened", accepted);
   }
   std::ostringstream text;
   text << in.rdbuf();

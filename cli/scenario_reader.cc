@@ -7,13 +7,17 @@
 #include <set>
 #include <utility>
 
+#include "armguard/cli/printable_text.h"
+
 namespace armguard::cli {
 
 ScenarioError::ScenarioError(std::string file, int line, int column, std::string key,
                              std::string value, std::string problem, std::string accepted)
-    : std::invalid_argument(file + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                            ": " + key + " = " + value + ": " + problem +
-                            "; accepted: " + accepted),
+    // Every part may echo the file's bytes: the message shows them escaped
+    // (a NUL would cut it short, an escape sequence reach the terminal).
+    : std::invalid_argument(PrintableText(file + ":" + std::to_string(line) + ":" +
+                                          std::to_string(column) + ": " + key + " = " + value +
+                                          ": " + problem + "; accepted: " + accepted)),
       file_(std::move(file)),
       line_(line),
       column_(column),

@@ -3,9 +3,12 @@
 // by hand (their shapes are their own), guard, controller and simulation
 // from their tables (scenario_tables.h). Types and shapes only; the values
 // are judged in scenario_checks.cc.
+#include <filesystem>
 #include <string>
 
 #include "armguard/cli/presets.h"
+#include "armguard/cli/reference_csv.h"
+#include "armguard/cli/run_bounds.h"
 #include "armguard/cli/scenario_sections.h"
 #include "armguard/cli/scenario_tables.h"
 
@@ -105,12 +108,13 @@ void ReadLimits(Reader& r, const YAML::Node& node, Scenario* s) {
 
 void ReadReference(Reader& r, const YAML::Node& node, Scenario* s) {
   if (!node) return;
-  r.ExpectMap(node, "reference", {"type", "knots", "offset", "amplitude", "frequency", "phase"});
+  r.ExpectMap(node, "reference",
+              {"type", "knots", "file", "offset", "amplitude", "frequency", "phase"});
   r.RememberKeys(node, "reference");
   ReferenceSpec& ref = s->reference;
   if (node["type"]) {
     ref.type = static_cast<ReferenceType>(
-        r.Choice(node["type"], "reference.type", {"paper", "knots", "sinusoid"}));
+        r.Choice(node["type"], "reference.type", {"paper", "knots", "sinusoid", "csv"}));
   }
   // Keys of another reference type are a mistake (they would be ignored).
   const char* const type_name = ToString(ref.type);
@@ -122,6 +126,7 @@ void ReadReference(Reader& r, const YAML::Node& node, Scenario* s) {
     }
   };
   only_with("knots", ReferenceType::kKnots);
+  only_with("file", ReferenceType::kCsv);
   for (const char* key : {"offset", "amplitude", "frequency", "phase"}) {
     only_with(key, ReferenceType::kSinusoid);
   }
@@ -136,11 +141,36 @@ void ReadReference(Reader& r, const YAML::Node& node, Scenario* s) {
     if (!knots.IsSequence() || knots.size() < 2) {
       r.FailNode(knots, "reference.knots", "is not a list of at least two knots", accepted);
     }
+    if (knots.size() > kMostKnots) {
+      r.FailNode(knots, "reference.knots", "has " + std::to_string(knots.size()) + " knots",
+                 "at most " + std::to_string(kMostKnots) +
+                     " knots in a scenario file; a longer reference goes in a CSV file: "
+                     "reference: {type: csv, file: FILE.csv} with the header t,q1,q2 or "
+                     "t,q1,q2,v1,v2");
+    }
     for (std::size_t k = 0; k < knots.size(); ++k) {
       const auto values =
           r.Numbers(knots[k], Index("reference.knots", static_cast<int>(k)), 3, accepted);
       ref.knots.push_back(Knot{values[0], {values[1], values[2]}});
     }
+  }
+  if (ref.type == ReferenceType::kCsv) {
+    const char* const accepted =
+        "the path of a CSV file (t,q1,q2 or t,q1,q2,v1,v2), relative to the scenario file's "
+        "folder or absolute";
+    const YAML::Node file = node["file"];
+    if (!file) {
+      r.FailNode(node["type"], "reference.file", "is missing (type csv needs a file)", accepted);
+    }
+    if (!file.IsScalar() || file.Scalar().empty()) {
+      r.FailNode(file, "reference.file", "is not a path", accepted);
+    }
+    // Relative to the scenario file, so that a scenario and its reference
+    // move together.
+    std::filesystem::path path = file.Scalar();
+    if (path.is_relative()) path = std::filesystem::path(r.file()).parent_path() / path;
+    ref.file = std::filesystem::absolute(path).lexically_normal().string();
+    ReadReferenceCsv(ref.file, "reference.file", &ref);
   }
   if (ref.type == ReferenceType::kSinusoid) {
     if (node["offset"])

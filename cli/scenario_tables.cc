@@ -3,6 +3,8 @@
 
 #include <limits>
 
+#include "armguard/cli/run_bounds.h"
+
 namespace armguard::cli {
 namespace {
 
@@ -66,7 +68,8 @@ const Fields<SimulationSpec>& SimulationFields() {
     return std::pair<std::string, PlantKind>{diagrams::ToString(kind), kind};
   };
   static const Fields<S> fields{
-      {.key = "duration", .member = &S::duration, .bounds = kPositive, .unit = "s"},
+      {.key = "duration", .member = &S::duration, .bounds = Bounds{0.0, kMostDuration, true},
+       .unit = "s"},
       {.key = "plant",
        .member = Names<S, PlantKind>(&S::plant,
                                      {plant(PlantKind::kSimbody), plant(PlantKind::kAnalytic)})},
@@ -109,9 +112,10 @@ const Fields<HardwareSpec>& HardwareFields() {
        .bounds = Bounds{0.0, 60000.0, true}, .unit = "ms", .library_fields = {"max_lateness"},
        .library_text = false},
       {.key = "velocity_source",
-       .member = Names<H, HardwareVelocitySource>(
-           &H::velocity_source, {{"differentiated", HardwareVelocitySource::kDifferentiated},
-                                 {"tv", HardwareVelocitySource::kControllerTV}})},
+       .member = Names<H, drivers::GalilVelocitySource>(
+           &H::velocity_source,
+           {{"differentiated", drivers::GalilVelocitySource::kDifferentiatedPositions},
+            {"tv", drivers::GalilVelocitySource::kControllerTV}})},
       {.key = "define_positions", .member = &H::define_positions},
       {.key = "require_watchdog", .member = &H::require_watchdog},
       {.key = "heartbeat_every", .member = &H::heartbeat_every, .bounds = kCount,
@@ -167,10 +171,10 @@ const Fields<HardwareStartSpec>& StartFields() {
       {.key = "interval", .member = &S::speed_interval, .accepted = "a number in (0, 1] (s)",
        .library_fields = {"start_speed_interval"}},
       {.key = "pose_check",
-       .member = Names<S, HardwarePoseCheck>(&S::pose_check,
-                                             {{"auto", HardwarePoseCheck::kAuto},
-                                              {"required", HardwarePoseCheck::kRequired},
-                                              {"off", HardwarePoseCheck::kOff}})},
+       .member = Names<S, drivers::GalilStartPoseCheck>(
+           &S::pose_check, {{"auto", drivers::GalilStartPoseCheck::kAuto},
+                            {"required", drivers::GalilStartPoseCheck::kRequired},
+                            {"off", drivers::GalilStartPoseCheck::kOff}})},
       {.key = "pose_tolerance", .member = &S::pose_tolerance,
        .accepted = "a finite number > 0 (rad)", .library_fields = {"start_pose_tolerance"}},
       {.key = "sole_client", .member = &S::sole_client},

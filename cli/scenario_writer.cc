@@ -65,6 +65,9 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& comment) {
       out << "    - [" << n(knot.t) << ", " << n(knot.q[0]) << ", " << n(knot.q[1]) << "]\n";
     }
   }
+  if (s.reference.type == ReferenceType::kCsv) {
+    out << "  file: \"" << s.reference.file << "\"\n";
+  }
   if (s.reference.type == ReferenceType::kSinusoid) {
     out << "  offset: " << pair(s.reference.offset) << "\n";
     out << "  amplitude: " << pair(s.reference.amplitude) << "\n";

@@ -53,6 +53,11 @@ json ScenarioJson(const Scenario& s) {
       reference["knots"].push_back(json::array({k.t, k.q[0], k.q[1]}));
     }
   }
+  if (s.reference.type == ReferenceType::kCsv) {
+    reference["file"] = s.reference.file;
+    reference["rows"] = s.reference.knots.size();
+    reference["velocities"] = !s.reference.velocities.empty();
+  }
   if (s.reference.type == ReferenceType::kSinusoid) {
     reference["offset"] = Pair(s.reference.offset);
     reference["amplitude"] = Pair(s.reference.amplitude);

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "armguard/systems/framework/configuration_error.h"
+
 namespace armguard::diagrams {
 
 safety::ControllerBrakeParameters ControllerBrakeParametersOf(
@@ -36,8 +38,7 @@ GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters &arm,
                                             double watchdog_ms, double loop_ms,
                                             double position_allowance, double velocity_allowance) {
   auto reject = [](const char *field, double value, const char *accepted) {
-    throw std::invalid_argument(std::string("controller brake: ") + field + " = " +
-                                std::to_string(value) + " is not accepted; accepted: " + accepted);
+    systems::RejectValue("controller brake", field, value, accepted);
   };
   if (!(watchdog_ms > 0.0 && watchdog_ms <= 10000.0)) {
     reject("watchdog_ms", watchdog_ms, "in (0, 10000] ms");

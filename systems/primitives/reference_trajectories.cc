@@ -1,5 +1,6 @@
 #include "armguard/systems/primitives/reference_trajectories.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -35,36 +36,85 @@ void CheckKnots(const Eigen::MatrixXd& knots, int min_rows, const char* what) {
 /// A constant segment of `value` (column vector).
 Eigen::MatrixXd Constant(const Eigen::VectorXd& value) { return value; }
 
+/// The segments through the knots [t, q_1, ..., q_n, ...] in one array of
+/// `columns` coefficients per element (trajectory.h: a recorded reference
+/// has a million segments), between the constant segments that kHold puts
+/// before the first knot and after the last (PiecewisePolynomial extends
+/// its first and last segment).
+class HeldSegments {
+ public:
+  HeldSegments(const Eigen::MatrixXd& knots, Eigen::Index n, int columns, KnotEnds ends)
+      : knots_(knots), n_(n), columns_(columns), hold_(ends == KnotEnds::kHold) {
+    const auto count = static_cast<std::size_t>(knots.rows() - 1 + (hold_ ? 2 : 0));
+    breaks_.reserve(count + 1);
+    coefficients_.assign(count * static_cast<std::size_t>(n * columns), 0.0);
+    if (hold_) Constant(0, knots(0, 0) - Span());
+  }
+  /// The next segment, from `start`: its n x columns coefficients, row-major.
+  double* Next(double start) {
+    breaks_.push_back(start);
+    return &coefficients_[(breaks_.size() - 1) * static_cast<std::size_t>(n_ * columns_)];
+  }
+  PiecewisePolynomial Finish() {
+    const Eigen::Index last = knots_.rows() - 1;
+    if (hold_) Constant(last, knots_(last, 0));
+    breaks_.push_back(hold_ ? knots_(last, 0) + Span() : knots_(last, 0));
+    return PiecewisePolynomial(std::move(breaks_), static_cast<int>(n_), columns_,
+                               std::move(coefficients_));
+  }
+
+ private:
+  double Span() const { return knots_(knots_.rows() - 1, 0) - knots_(0, 0); }
+  void Constant(Eigen::Index k, double start) {
+    double* c = Next(start);
+    for (Eigen::Index row = 0; row < n_; ++row) c[row * columns_] = knots_(k, 1 + row);
+  }
+
+  const Eigen::MatrixXd& knots_;
+  Eigen::Index n_;
+  int columns_;
+  bool hold_;
+  std::vector<double> breaks_;
+  std::vector<double> coefficients_;
+};
+
 }  // namespace
 
 PiecewisePolynomial MakePiecewiseLinearTrajectory(const Eigen::MatrixXd& knots, KnotEnds ends) {
   CheckKnots(knots, 2, "MakePiecewiseLinearTrajectory");
   const Eigen::Index n = knots.cols() - 1;
   const Eigen::Index last = knots.rows() - 1;
-  std::vector<double> breaks;
-  std::vector<Eigen::MatrixXd> coefficients;
-  const double span = knots(last, 0) - knots(0, 0);
-  if (ends == KnotEnds::kHold) {
-    // A constant segment before the first knot; PiecewisePolynomial extends
-    // the first segment backwards from its first break.
-    breaks.push_back(knots(0, 0) - span);
-    coefficients.push_back(Constant(knots.row(0).tail(n).transpose()));
-  }
+  HeldSegments segments(knots, n, 2, ends);
   for (Eigen::Index k = 0; k < last; ++k) {
-    breaks.push_back(knots(k, 0));
-    Eigen::MatrixXd c(n, 2);
-    c.col(0) = knots.row(k).tail(n).transpose();
-    c.col(1) = (knots.row(k + 1).tail(n) - knots.row(k).tail(n)).transpose() /
-               (knots(k + 1, 0) - knots(k, 0));
-    coefficients.push_back(c);
+    double* c = segments.Next(knots(k, 0));
+    for (Eigen::Index row = 0; row < n; ++row) {
+      c[row * 2] = knots(k, 1 + row);
+      c[row * 2 + 1] = (knots(k + 1, 1 + row) - knots(k, 1 + row)) / (knots(k + 1, 0) - knots(k, 0));
+    }
   }
-  breaks.push_back(knots(last, 0));
-  if (ends == KnotEnds::kHold) {
-    // ... and one after the last knot, extended for ever.
-    coefficients.push_back(Constant(knots.row(last).tail(n).transpose()));
-    breaks.push_back(knots(last, 0) + span);
+  return segments.Finish();
+}
+
+PiecewisePolynomial MakeCubicHermiteTrajectory(const Eigen::MatrixXd& knots, KnotEnds ends) {
+  CheckKnots(knots, 2, "MakeCubicHermiteTrajectory");
+  if (knots.cols() < 3 || knots.cols() % 2 == 0) {
+    throw std::invalid_argument("MakeCubicHermiteTrajectory: knots has " +
+                                std::to_string(knots.cols()) +
+                                " columns; need [t, q_1, ..., q_n, v_1, ..., v_n]");
   }
-  return PiecewisePolynomial(std::move(breaks), std::move(coefficients));
+  const Eigen::Index n = (knots.cols() - 1) / 2;
+  const Eigen::Index last = knots.rows() - 1;
+  HeldSegments segments(knots, n, 4, ends);
+  for (Eigen::Index k = 0; k < last; ++k) {
+    const double h = knots(k + 1, 0) - knots(k, 0);
+    double* c = segments.Next(knots(k, 0));
+    for (Eigen::Index row = 0; row < n; ++row) {
+      const auto cubic = CubicHermiteCoefficients(knots(k, 1 + row), knots(k + 1, 1 + row),
+                                                  knots(k, 1 + n + row), knots(k + 1, 1 + n + row), h);
+      std::copy(cubic.begin(), cubic.end(), c + row * 4);
+    }
+  }
+  return segments.Finish();
 }
 
 PiecewisePolynomial MakeStepTrajectory(const Eigen::MatrixXd& knots) {

@@ -5,6 +5,8 @@
 ///
 /// * MakePiecewiseLinearTrajectory: straight segments through knots
 ///   [t, q_1, ..., q_n];
+/// * MakeCubicHermiteTrajectory: cubics through knots with velocities
+///   [t, q_1, ..., q_n, v_1, ..., v_n];
 /// * MakeStepTrajectory: piecewise constant values (a step at each knot);
 /// * MakePaperReference: the paper's reference (51)-(52) (docs/method.md
 ///   section 6).
@@ -28,6 +30,16 @@ enum class KnotEnds {
 /// values). Throws std::invalid_argument naming the row and column.
 PiecewisePolynomial MakePiecewiseLinearTrajectory(const Eigen::MatrixXd& knots,
                                                   KnotEnds ends = KnotEnds::kHold);
+
+/// Cubic segments through knots with given velocities, one knot per row
+/// [t, q_1, ..., q_n, v_1, ..., v_n] (at least 2 rows, an odd number >= 3
+/// of columns; a recorded trajectory): position and velocity continuous,
+/// each segment the cubic Hermite polynomial of its ends. Outside the
+/// knots, kHold keeps the first / last position (at rest), kExtrapolate
+/// continues the first / last cubic. Throws std::invalid_argument naming
+/// the row and column.
+PiecewisePolynomial MakeCubicHermiteTrajectory(const Eigen::MatrixXd& knots,
+                                               KnotEnds ends = KnotEnds::kHold);
 
 /// Piecewise constant: row k [t_k, q_1, ..., q_n] of `knots` holds from t_k
 /// to t_{k+1}; the first row's value also holds before t_0, the last row's

@@ -26,14 +26,64 @@ void CheckTimes(const std::vector<double>& times, long columns, const char* what
 
 PiecewisePolynomial::PiecewisePolynomial(std::vector<double> breaks,
                                          std::vector<Eigen::MatrixXd> coefficients)
-    : breaks_(std::move(breaks)), coefficients_(std::move(coefficients)) {
-  if (coefficients_.empty() || breaks_.size() != coefficients_.size() + 1) {
+    : breaks_(std::move(breaks)) {
+  if (coefficients.empty() || breaks_.size() != coefficients.size() + 1) {
     std::ostringstream message;
-    message << "PiecewisePolynomial: " << breaks_.size() << " breaks for "
-            << coefficients_.size() << " segments; need segments + 1 breaks and >= 1 segment";
+    message << "PiecewisePolynomial: " << breaks_.size() << " breaks for " << coefficients.size()
+            << " segments; need segments + 1 breaks and >= 1 segment";
     throw std::invalid_argument(message.str());
   }
-  rows_ = static_cast<int>(coefficients_.front().rows());
+  Check();  // the breaks first: equal breaks make coefficients that are not finite
+  rows_ = static_cast<int>(coefficients.front().rows());
+  for (const Eigen::MatrixXd& c : coefficients) {
+    columns_ = std::max(columns_, static_cast<int>(c.cols()));
+  }
+  for (std::size_t k = 0; k < coefficients.size(); ++k) {
+    const Eigen::MatrixXd& c = coefficients[k];
+    if (c.rows() != rows_ || c.cols() < 1 || !c.allFinite()) {
+      std::ostringstream message;
+      message << "PiecewisePolynomial: segment " << k << " has " << c.rows() << "x" << c.cols()
+              << " coefficients; need " << rows_ << " rows, >= 1 column, all finite";
+      throw std::invalid_argument(message.str());
+    }
+  }
+  coefficients_.assign(coefficients.size() * static_cast<std::size_t>(rows_ * columns_), 0.0);
+  for (std::size_t k = 0; k < coefficients.size(); ++k) {
+    for (int row = 0; row < rows_; ++row) {
+      for (int j = 0; j < coefficients[k].cols(); ++j) {
+        coefficients_[(k * rows_ + row) * columns_ + j] = coefficients[k](row, j);
+      }
+    }
+  }
+}
+
+PiecewisePolynomial::PiecewisePolynomial(std::vector<double> breaks, int rows, int columns,
+                                         std::vector<double> coefficients)
+    : breaks_(std::move(breaks)),
+      rows_(rows),
+      columns_(columns),
+      coefficients_(std::move(coefficients)) {
+  if (rows < 1 || columns < 1 || breaks_.size() < 2 ||
+      coefficients_.size() != (breaks_.size() - 1) * static_cast<std::size_t>(rows * columns)) {
+    std::ostringstream message;
+    message << "PiecewisePolynomial: " << breaks_.size() << " breaks, " << rows << " rows, "
+            << columns << " columns and " << coefficients_.size()
+            << " coefficients; need >= 2 breaks, >= 1 row and column, and (breaks - 1) x rows x "
+               "columns coefficients";
+    throw std::invalid_argument(message.str());
+  }
+  Check();
+  for (std::size_t i = 0; i < coefficients_.size(); ++i) {
+    if (!std::isfinite(coefficients_[i])) {
+      std::ostringstream message;
+      message << "PiecewisePolynomial: segment " << i / static_cast<std::size_t>(rows * columns)
+              << " has a coefficient that is not finite";
+      throw std::invalid_argument(message.str());
+    }
+  }
+}
+
+void PiecewisePolynomial::Check() const {
   for (std::size_t k = 0; k < breaks_.size(); ++k) {
     if (!std::isfinite(breaks_[k]) || (k > 0 && !(breaks_[k] > breaks_[k - 1]))) {
       std::ostringstream message;
@@ -42,16 +92,12 @@ PiecewisePolynomial::PiecewisePolynomial(std::vector<double> breaks,
       throw std::invalid_argument(message.str());
     }
   }
-  for (std::size_t k = 0; k < coefficients_.size(); ++k) {
-    if (coefficients_[k].rows() != rows_ || coefficients_[k].cols() < 1 ||
-        !coefficients_[k].allFinite()) {
-      std::ostringstream message;
-      message << "PiecewisePolynomial: segment " << k << " has " << coefficients_[k].rows()
-              << "x" << coefficients_[k].cols() << " coefficients; need " << rows_
-              << " rows, >= 1 column, all finite";
-      throw std::invalid_argument(message.str());
-    }
-  }
+}
+
+std::array<double, 4> CubicHermiteCoefficients(double p0, double p1, double v0, double v1,
+                                               double h) {
+  return {p0, v0, (3.0 * (p1 - p0) / h - 2.0 * v0 - v1) / h,
+          (2.0 * (p0 - p1) / h + v0 + v1) / (h * h)};
 }
 
 PiecewisePolynomial PiecewisePolynomial::FirstOrderHold(const std::vector<double>& times,
@@ -85,13 +131,12 @@ PiecewisePolynomial PiecewisePolynomial::CubicHermite(const std::vector<double>&
   std::vector<Eigen::MatrixXd> coefficients;
   for (std::size_t k = 0; k + 1 < times.size(); ++k) {
     const double h = times[k + 1] - times[k];
-    const Eigen::VectorXd p0 = values.col(k), p1 = values.col(k + 1);
-    const Eigen::VectorXd m0 = derivatives.col(k), m1 = derivatives.col(k + 1);
     Eigen::MatrixXd c(values.rows(), 4);
-    c.col(0) = p0;
-    c.col(1) = m0;
-    c.col(2) = (3.0 * (p1 - p0) / h - 2.0 * m0 - m1) / h;
-    c.col(3) = (2.0 * (p0 - p1) / h + m0 + m1) / (h * h);
+    for (Eigen::Index row = 0; row < values.rows(); ++row) {
+      const auto segment = CubicHermiteCoefficients(values(row, k), values(row, k + 1),
+                                                    derivatives(row, k), derivatives(row, k + 1), h);
+      for (int j = 0; j < 4; ++j) c(row, j) = segment[j];
+    }
     coefficients.push_back(c);
   }
   return PiecewisePolynomial(times, std::move(coefficients));
@@ -106,15 +151,15 @@ int PiecewisePolynomial::SegmentIndex(double t) const {
 
 void PiecewisePolynomial::Eval(double t, int order, Eigen::Ref<Eigen::VectorXd> out) const {
   const int k = SegmentIndex(t);
-  const Eigen::MatrixXd& c = coefficients_[k];
   const double s = t - breaks_[k];
   for (int row = 0; row < rows_; ++row) {
+    const double* c = &coefficients_[(static_cast<std::size_t>(k) * rows_ + row) * columns_];
     // Horner's rule on the order-th derivative's coefficients.
     double value = 0.0;
-    for (int j = static_cast<int>(c.cols()) - 1; j >= order; --j) {
+    for (int j = columns_ - 1; j >= order; --j) {
       double factor = 1.0;
       for (int m = 0; m < order; ++m) factor *= static_cast<double>(j - m);
-      value = value * s + factor * c(row, j);
+      value = value * s + factor * c[j];
     }
     out[row] = value;
   }

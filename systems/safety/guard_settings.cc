@@ -37,15 +37,15 @@ void Validate(const GuardSettings& s) {
     const double range = s.limits.position_upper[i] - s.limits.position_lower[i];
     if (!(2.0 * s.margin < range)) {
       Fail("margin", s.margin,
-           "less than half of joint " + std::to_string(i) + "'s range (" +
-               std::to_string(range) + " rad)");
+           "< " + systems::FormatValue(range / 2.0) + " rad (half of joint " +
+               std::to_string(i + 1) + "'s range)");
     }
   }
   RequireFinite("position_slack", s.position_slack);
   const double slack_max = s.margin > 0.0 ? s.margin / 10.0 : 1e-9;
   if (!(s.position_slack >= 0.0 && s.position_slack <= slack_max)) {
     Fail("position_slack", s.position_slack,
-         "in [0, " + std::to_string(slack_max) + "] rad (at most margin / 10)");
+         "in [0, " + systems::FormatValue(slack_max) + "] rad (at most margin / 10)");
   }
   RequireFinite("lambda", s.lambda);
   if (!(s.lambda >= 0.0 && s.lambda <= 1.0)) Fail("lambda", s.lambda, "in [0, 1]");
@@ -63,7 +63,7 @@ void Validate(const GuardSettings& s) {
   if (!(s.payload_lower >= 0.0)) Fail("payload_lower", s.payload_lower, ">= 0 kg");
   if (!(s.payload_upper >= s.payload_lower)) {
     Fail("payload_upper", s.payload_upper,
-         ">= payload_lower (" + std::to_string(s.payload_lower) + " kg)");
+         ">= payload_lower (" + systems::FormatValue(s.payload_lower) + " kg)");
   }
   RequireFinite("torque_reserve", s.torque_reserve);
   if (!(s.torque_reserve >= 0.0 && s.torque_reserve < 1.0)) {
@@ -90,7 +90,7 @@ void Validate(const GuardSettings& s) {
       const double needed = std::max(lower_gap, upper_gap);
       if (!(s.margin >= needed)) {
         Fail("margin", s.margin,
-             "at least " + std::to_string(needed) + " rad with a controller brake whose targets "
+             "at least " + systems::FormatValue(needed) + " rad with a controller brake whose targets "
              "lie that far inside joint " + std::to_string(i + 1) + "'s limits");
       }
     }

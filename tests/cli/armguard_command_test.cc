@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "armguard/cli/log_csv.h"
@@ -251,6 +252,133 @@ TEST_F(ArmguardCommand, GuardOffIsReportedUnsafe) {
       << o.out;
   EXPECT_EQ(o.out.find("nan"), std::string::npos) << o.out;
   EXPECT_TRUE(summary["guard"]["time_us"]["median"].is_null());
+}
+
+// A folder given as the scenario file is bad input in every command that
+// reads one (it opened as an empty file: the default scenario ran).
+TEST_F(ArmguardCommand, AFolderGivenAsTheScenarioIsBadInput) {
+  const std::string folder = Path("a_folder");
+  fs::create_directories(folder);
+  const std::vector<std::vector<std::string>> commands = {
+      {"check", folder},
+      {"simulate", folder, "--out", Path("out")},
+      {"campaign", "--count", "2", "--seed", "1", "--base", folder, "--out", Path("c")},
+      {"hardware", folder, "--address", "127.0.0.1:1", "--out", Path("hw")}};
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0]);
+    const Outcome o = Run(args);
+    EXPECT_EQ(o.status, 2) << o.out << o.err;
+    EXPECT_NE(o.err.find("(file) = '" + folder + "': is a folder; accepted: a readable YAML "
+                         "scenario file"),
+              std::string::npos)
+        << o.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("out")));
+  EXPECT_FALSE(fs::exists(Path("c")));
+  EXPECT_FALSE(fs::exists(Path("hw")));
+}
+
+// Files `check` used to accept although no run could complete them: each
+// is bad input now, in check as in simulate and hardware (which write
+// nothing and never connect), with the bound in the message.
+TEST_F(ArmguardCommand, WhatCheckAcceptsCanRun) {
+  std::string huge = "reference:\n  type: knots\n  knots:\n";
+  while (huge.size() < 2000000) huge += "    - [0, 0, 0]\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulation: {duration: 1e9}\n",
+       "simulation.duration = 1e+09: is out of range; accepted: a number in (0, 10000] (s)"},
+      {"simulation: {log_period: 1e-12}\n",
+       "simulation.log_period = 1e-12: makes more than 1000000 rows of log.csv"},
+      {"guard: {period: 1e-9}\n",
+       "guard.period = 1e-09: is shorter than the guard can be paced; accepted: >= 1e-04 s"},
+      {"arm: {gravity: 1e12}\n",
+       "arm.gravity = 1e+12: is out of range; accepted: a number in [0, 100] (m/s^2)"},
+      {huge, "is larger than a scenario file may be; accepted: at most 1048576 bytes"}};
+  int k = 0;
+  for (const auto& [text, message] : cases) {
+    SCOPED_TRACE(message);
+    const std::string file = Scenario("case" + std::to_string(k++) + ".yaml", text);
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"check", file},
+          std::vector<std::string>{"simulate", file, "--out", Path("out")},
+          std::vector<std::string>{"hardware", file, "--address", "127.0.0.1:1", "--out",
+                                   Path("hw")}}) {
+      const Outcome o = Run(args);
+      EXPECT_EQ(o.status, 2) << args[0] << ": " << o.out << o.err;
+      EXPECT_NE(o.err.find(message), std::string::npos) << args[0] << ": " << o.err;
+      EXPECT_EQ(o.err.find("driver:"), std::string::npos) << o.err;  // never connected
+    }
+    EXPECT_FALSE(fs::exists(Path("out")));
+    EXPECT_FALSE(fs::exists(Path("hw")));
+  }
+}
+
+// Bytes that are not text in a scenario file: the message is whole (a
+// reason and what is accepted) and prints no control character.
+TEST_F(ArmguardCommand, BinaryBytesInAFileGiveAWholeMessageShownEscaped) {
+  const char bytes[] = "guard:\n  period: \x01\x02\0\x1b[2J\x9b\n";
+  const std::string file = Scenario("binary.yaml", std::string(bytes, sizeof bytes - 1));
+  const Outcome o = Run({"check", file});
+  EXPECT_EQ(o.status, 2) << o.err;
+  // Where the bytes are, shown escaped, and why, and what is accepted.
+  EXPECT_NE(o.err.find("binary.yaml:2:"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("'  period: \\x01\\x02\\x00\\x1b[2J\\x9b'"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("is not valid YAML"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("; accepted: "), std::string::npos) << o.err;
+  for (char c : o.err) {
+    EXPECT_TRUE(c == '\n' || (static_cast<unsigned char>(c) >= 0x20 && c != 0x7f))
+        << "control byte " << static_cast<int>(static_cast<unsigned char>(c)) << " in " << o.err;
+  }
+}
+
+// A guard period longer than the run: one sample, at t = 0, and the
+// summary's modes are the log's.
+TEST_F(ArmguardCommand, GuardStatisticsAgreeWithTheLog) {
+  const std::string file =
+      Scenario("long_period.yaml", "guard: {period: 5}\nsimulation: {plant: analytic, duration: 4}\n");
+  const Outcome o = Run({"simulate", file, "--out", Path("out")});
+  EXPECT_EQ(o.status, 0) << o.out << o.err;
+  const json summary = json::parse(ReadFile(dir_ / "out/summary.json"));
+  const json& guard = summary["guard"];
+  EXPECT_EQ(guard["samples"], 1);
+  long rows[3] = {0, 0, 0};
+  for (const LogRow& row : ReadLogCsv(Path("out/log.csv"))) {
+    ASSERT_LT(static_cast<int>(row.mode), 3);
+    ++rows[static_cast<int>(row.mode)];
+  }
+  const char* const modes[] = {"track", "limit", "brake"};
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_EQ(rows[m] > 0, guard[modes[m]].get<long>() > 0) << modes[m];
+  }
+  EXPECT_FALSE(guard["time_us"]["median"].is_null());
+  EXPECT_EQ(o.out.find("nan"), std::string::npos) << o.out;
+}
+
+// A recorded reference from a CSV file runs like knots; check names the
+// file it read.
+TEST_F(ArmguardCommand, ACsvReferenceRuns) {
+  std::string rows = "t,q1,q2,v1,v2\n";
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.005 * k;
+    rows += std::to_string(t) + "," + std::to_string(-0.5 + 0.4 * std::sin(t)) + "," +
+            std::to_string(0.4 + 0.3 * std::sin(2 * t)) + "," + std::to_string(0.4 * std::cos(t)) +
+            "," + std::to_string(0.6 * std::cos(2 * t)) + "\n";
+  }
+  WriteFile(dir_ / "recorded.csv", rows);
+  const std::string file = Scenario(
+      "csv.yaml", "reference: {type: csv, file: recorded.csv}\nsimulation: {plant: analytic, "
+                  "duration: 2}\n");
+  const Outcome check = Run({"check", file});
+  EXPECT_EQ(check.status, 0) << check.err;
+  EXPECT_NE(check.out.find("file: \"" + (dir_ / "recorded.csv").string() + "\""),
+            std::string::npos)
+      << check.out;
+  const Outcome run = Run({"simulate", file, "--out", Path("out")});
+  EXPECT_EQ(run.status, 0) << run.out << run.err;
+  const json summary = json::parse(ReadFile(dir_ / "out/summary.json"));
+  EXPECT_EQ(summary["scenario"]["reference"]["rows"], 401);
+  EXPECT_TRUE(summary["scenario"]["reference"]["velocities"].get<bool>());
+  EXPECT_LT(summary["rms_tracking_error"].get<double>(), 0.01);
 }
 
 // log.csv is flushed as it goes: a run killed half-way keeps its rows.

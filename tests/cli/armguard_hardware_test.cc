@@ -94,14 +94,6 @@ std::string WithTestWatchdog(const std::string& text) {
   return out;
 }
 
-int CountLines(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) ++n;
-  return n;
-}
-
 class ArmguardHardware : public CommandTest {
  protected:
   std::string HardwareFile(const std::string& name, const std::string& text) const {

@@ -25,16 +25,9 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 
 using ArmguardRunFolder = testing::CommandTest;
+using testing::CountLines;
 using testing::Outcome;
 using testing::ReadFile;
-
-int CountLines(const fs::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) ++n;
-  return n;
-}
 
 // Waits (up to 60 s) until `file` has more than `lines` lines.
 bool WaitForLines(const fs::path& file, int lines) {

@@ -38,6 +38,14 @@ inline std::string ReadFile(const fs::path& path) {
   return text.str();
 }
 
+inline int CountLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
 inline void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;

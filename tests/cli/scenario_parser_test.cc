@@ -258,7 +258,7 @@ TEST(ScenarioErrors, OutOfRange) {
   ExpectError("guard:\n  period: -0.01\n", 2, "guard.period", "-0.01", "> 0 s");
   ExpectError("guard:\n  margin: -0.001\n", 2, "guard.margin", "-0.001", ">= 0");
   ExpectError("guard:\n  margin: 2.5\n", 2, "guard.margin", "2.5",
-              "less than half of joint 0's range");
+              "< 2.0943951023931953 rad (half of joint 1's range)");
   ExpectError("guard:\n  lambda: 1.5\n", 2, "guard.lambda", "1.5", "[0, 1]");
   ExpectError("guard:\n  epsilon: 0\n", 2, "guard.epsilon", "0", "> 0");
   ExpectError("guard:\n  max_boxes: 0\n", 2, "guard.max_boxes", "0", "[1, 1000000]");
@@ -268,7 +268,7 @@ TEST(ScenarioErrors, OutOfRange) {
   ExpectError("controller:\n  kv: [20, -1]\n", 2, "controller.kv[1]", "-1", "> 0");
   ExpectError("controller:\n  kp: [0, 100]\n", 2, "controller.kp[0]", "0", "> 0");
   ExpectError("controller:\n  payload: -1\n", 2, "controller.payload", "-1", ">= 0");
-  ExpectError("simulation:\n  duration: 0\n", 2, "simulation.duration", "0", "> 0");
+  ExpectError("simulation:\n  duration: 0\n", 2, "simulation.duration", "0", "(0, 10000]");
   ExpectError("simulation:\n  rtol: 1\n", 2, "simulation.rtol", "1", "(0, 1)");
   ExpectError("simulation:\n  atol: 0\n", 2, "simulation.atol", "0", "> 0");
   ExpectError("simulation:\n  duration: 1\n  log_period: 2\n", 3, "simulation.log_period", "2",
@@ -387,7 +387,7 @@ TEST(ScenarioHardware, DefaultsAreTheDriversAndTheHardwareDiagrams) {
     EXPECT_EQ(h.connect_timeout_ms * 1e6, static_cast<double>(driver.connect_timeout.count()));
     EXPECT_EQ(h.max_late_cycles, driver.max_consecutive_deadline_misses);
     EXPECT_EQ(h.max_lateness_ms * 1e6, static_cast<double>(driver.max_lateness.count()));
-    EXPECT_EQ(h.velocity_source, HardwareVelocitySource::kDifferentiated);
+    EXPECT_EQ(h.velocity_source, drivers::GalilVelocitySource::kDifferentiatedPositions);
     EXPECT_EQ(driver.velocity_source, drivers::GalilVelocitySource::kDifferentiatedPositions);
     EXPECT_EQ(h.define_positions, driver.define_positions);
     EXPECT_EQ(h.require_watchdog, driver.require_watchdog);
@@ -398,7 +398,7 @@ TEST(ScenarioHardware, DefaultsAreTheDriversAndTheHardwareDiagrams) {
     EXPECT_EQ(h.stop.timeout, diagram.stop_timeout);
     EXPECT_EQ(h.start.speed, driver.start_speed_limit);
     EXPECT_EQ(h.start.speed_interval, driver.start_speed_interval);
-    EXPECT_EQ(h.start.pose_check, HardwarePoseCheck::kAuto);
+    EXPECT_EQ(h.start.pose_check, drivers::GalilStartPoseCheck::kAuto);
     EXPECT_EQ(driver.start_pose_check, drivers::GalilStartPoseCheck::kAuto);
     EXPECT_EQ(h.start.pose_tolerance, driver.start_pose_tolerance);
     EXPECT_EQ(h.start.sole_client, driver.require_sole_client);
@@ -457,13 +457,13 @@ TEST(ScenarioHardware, EveryFieldIsRead) {
   EXPECT_EQ(h.connect_timeout_ms, 1500.0);
   EXPECT_EQ(h.max_late_cycles, 25);
   EXPECT_EQ(h.max_lateness_ms, 250.0);
-  EXPECT_EQ(h.velocity_source, HardwareVelocitySource::kControllerTV);
+  EXPECT_EQ(h.velocity_source, drivers::GalilVelocitySource::kControllerTV);
   EXPECT_FALSE(h.define_positions);
   EXPECT_FALSE(h.require_watchdog);
   EXPECT_EQ(h.heartbeat_every, 4);
   EXPECT_EQ(h.start.speed, 0.03);
   EXPECT_EQ(h.start.speed_interval, 0.1);
-  EXPECT_EQ(h.start.pose_check, HardwarePoseCheck::kRequired);
+  EXPECT_EQ(h.start.pose_check, drivers::GalilStartPoseCheck::kRequired);
   EXPECT_EQ(h.start.pose_tolerance, 0.002);
   EXPECT_FALSE(h.start.sole_client);
   EXPECT_FALSE(h.controller_brake.guard_keeps);

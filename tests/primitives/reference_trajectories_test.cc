@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <vector>
 
 #include "armguard/systems/primitives/sinusoid_trajectory.h"
 #include "armguard/systems/primitives/trajectory_source.h"
@@ -71,6 +72,44 @@ TEST(PiecewiseLinearTest, ThroughKnotsWithHeldOrExtrapolatedEnds) {
   const PiecewisePolynomial extended = MakePiecewiseLinearTrajectory(knots, KnotEnds::kExtrapolate);
   EXPECT_NEAR(At(extended, 5.0, 0)[0], -2.0, 1e-14);
   EXPECT_NEAR(At(extended, 0.0, 0)[0], -1.0, 1e-14);
+}
+
+// Cubic Hermite through knots with velocities: each knot's position and
+// velocity met, agreeing with PiecewisePolynomial::CubicHermite between the
+// knots, a cubic reproduced exactly, held at rest outside.
+TEST(CubicHermiteTest, MeetsEveryKnotsPositionAndVelocityAndHoldsOutside) {
+  // q(t) = t^3 - t on one joint (a cubic: reproduced exactly), a line on
+  // the other.
+  const auto q = [](double t) { return t * t * t - t; };
+  const auto v = [](double t) { return 3.0 * t * t - 1.0; };
+  Eigen::MatrixXd knots(4, 5);
+  const double times[] = {0.0, 0.3, 1.0, 1.6};
+  for (int k = 0; k < 4; ++k) {
+    const double t = times[k];
+    knots.row(k) << t, q(t), 2.0 * t, v(t), 2.0;
+  }
+  const PiecewisePolynomial held = MakeCubicHermiteTrajectory(knots);
+  for (double t = 0.0; t <= 1.6; t += 0.05) {
+    EXPECT_NEAR(At(held, t, 0)[0], q(t), 1e-13) << t;
+    EXPECT_NEAR(At(held, t, 1)[0], v(t), 1e-12) << t;
+    EXPECT_NEAR(At(held, t, 2)[0], 6.0 * t, 1e-11) << t;
+    EXPECT_NEAR(At(held, t, 0)[1], 2.0 * t, 1e-13) << t;
+  }
+  Eigen::MatrixXd values(2, 4), derivatives(2, 4);
+  for (int k = 0; k < 4; ++k) {
+    values.col(k) = knots.row(k).segment(1, 2).transpose();
+    derivatives.col(k) = knots.row(k).segment(3, 2).transpose();
+  }
+  const PiecewisePolynomial reference = PiecewisePolynomial::CubicHermite(
+      std::vector<double>(std::begin(times), std::end(times)), values, derivatives);
+  for (double t = 0.01; t < 1.6; t += 0.07) {
+    EXPECT_NEAR(At(held, t, 0)[0], At(reference, t, 0)[0], 1e-13) << t;
+  }
+  EXPECT_EQ(At(held, -5.0, 0)[0], q(0.0));
+  EXPECT_EQ(At(held, -5.0, 1)[0], 0.0);
+  EXPECT_EQ(At(held, 50.0, 0)[0], q(1.6));
+  EXPECT_EQ(At(held, 50.0, 1)[1], 0.0);
+  EXPECT_THROW(MakeCubicHermiteTrajectory(Eigen::MatrixXd::Zero(3, 4)), std::invalid_argument);
 }
 
 TEST(PiecewiseLinearTest, RejectsBadKnotsNamingTheEntry) {
