@@ -34,15 +34,16 @@ namespace {
 namespace bi = boost::numeric::interval_lib;
 // Every operation saves the mode, switches to the direction each bound
 // needs and restores it (Boost's rounded_transc_std under save_state).
-using SwitchingInterval = boost::numeric::interval<
-    double, bi::policies<bi::save_state<bi::rounded_transc_std<double>>,
-                         bi::checking_base<double>>>;
+using SwitchingInterval =
+    boost::numeric::interval<double, bi::policies<bi::save_state<bi::rounded_transc_std<double>>,
+                                                  bi::checking_base<double>>>;
 // The "opposite" trick (round up only, negate for down) with the mode set
 // once by a scope object around a whole evaluation.
 using ScopedRounding = bi::save_state<bi::rounded_transc_opp<double>>;
-using ScopedInterval = boost::numeric::interval<
-    double, bi::policies<bi::save_state_nothing<bi::rounded_transc_opp<double>>,
-                         bi::checking_base<double>>>;
+using ScopedInterval =
+    boost::numeric::interval<double,
+                             bi::policies<bi::save_state_nothing<bi::rounded_transc_opp<double>>,
+                                          bi::checking_base<double>>>;
 
 constexpr int kStates = 1024;
 
@@ -53,8 +54,7 @@ struct States {
 const States& RandomStates() {
   static const States states = [] {
     std::mt19937_64 rng(1);
-    std::uniform_real_distribution<double> angle(-2.0, 2.0), speed(-3.0, 3.0),
-        accel(-20.0, 20.0);
+    std::uniform_real_distribution<double> angle(-2.0, 2.0), speed(-3.0, 3.0), accel(-20.0, 20.0);
     States s;
     for (int i = 0; i < kStates; ++i) {
       s.q.push_back({angle(rng), angle(rng)});
@@ -140,8 +140,7 @@ void BM_Dynamics(benchmark::State& state) {
   }
 }
 
-#define ARMGUARD_DOUBLE(quantity) \
-  BENCHMARK(BM_Dynamics<double, Quantity::quantity>)->Arg(0)
+#define ARMGUARD_DOUBLE(quantity) BENCHMARK(BM_Dynamics<double, Quantity::quantity>)->Arg(0)
 // Point boxes, the guard's narrow boxes (1e-3) and wide boxes (0.5 rad).
 #define ARMGUARD_INTERVAL(type, quantity) \
   BENCHMARK(BM_Dynamics<type, Quantity::quantity>)->Arg(0)->Arg(1000)->Arg(500000)

@@ -136,8 +136,7 @@ void BM_TrackOnReference(benchmark::State& state) {
   GuardStatistics statistics;
   for (auto _ : state) {
     GuardState guard = on_reference;
-    GuardStep(model, &search, t, PaperReference(t), PaperReference(t + 0.01), &guard,
-              &statistics);
+    GuardStep(model, &search, t, PaperReference(t), PaperReference(t + 0.01), &guard, &statistics);
     benchmark::DoNotOptimize(guard);
   }
   state.counters["enclosures"] = static_cast<double>(statistics.torque_enclosures);
@@ -195,9 +194,8 @@ void BM_StopCheck(benchmark::State& state) {
   const double timed_enclosures = static_cast<double>(counters.torque_enclosures);
   long accepted = 0, truly = 0, accepted_truly = 0, accepted_false = 0;
   for (std::size_t k = 0; k < states.q.size(); ++k) {
-    const bool ok =
-        CheckStopPoint(model, states.q[k], states.v[k], method, pieces, &counters) ==
-        Verdict::kValid;
+    const bool ok = CheckStopPoint(model, states.q[k], states.v[k], method, pieces, &counters) ==
+                    Verdict::kValid;
     accepted += ok;
     truly += states.truly_valid[k];
     accepted_truly += ok && states.truly_valid[k];

@@ -129,9 +129,9 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
   const GuardModel model = MakeGuardModel(options.arm, settings);
   VelocitySearch search(model);
   const std::shared_ptr<const systems::Trajectory> reference =
-      options.reference ? options.reference
-                        : std::make_shared<systems::PiecewisePolynomial>(
-                              systems::MakePaperReference());
+      options.reference
+          ? options.reference
+          : std::make_shared<systems::PiecewisePolynomial>(systems::MakePaperReference());
   const ReferenceSample start = Sample(*reference, 0.0);
   Vec2<double> q0 = start.q, v0 = start.v;
   if (!options.initial_state_from_reference) {

@@ -51,9 +51,8 @@ void BM_HarmonicOscillator(benchmark::State& state) {
   state.counters["f_evals"] = static_cast<double>(stats.derivative_evaluations) * per_run;
   state.counters["error"] =
       std::max(std::abs(x[0] - std::cos(kEnd)), std::abs(x[1] + std::sin(kEnd)));
-  state.counters["time_per_step"] =
-      benchmark::Counter(static_cast<double>(stats.steps),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_step"] = benchmark::Counter(
+      static_cast<double>(stats.steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // A Simulator-like pattern: the oscillator with a Reinitialize() at every
@@ -117,10 +116,7 @@ BENCHMARK(BM_PeriodicReinitialize)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMicrosecond);
 
-BENCHMARK(BM_Initialize)
-    ->ArgName("kind")
-    ->DenseRange(0, 2)
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Initialize)->ArgName("kind")->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace armguard::systems

@@ -73,7 +73,8 @@ void BM_PlantDerivative(benchmark::State& state) {
   benchmark::DoNotOptimize(sink);
 }
 BENCHMARK_TEMPLATE(BM_PlantDerivative, AnalyticArmPlant)->Name("derivative/analytic_plant");
-BENCHMARK_TEMPLATE(BM_PlantDerivative, SimbodyArmPlant)->Name("derivative/simbody_plant")
+BENCHMARK_TEMPLATE(BM_PlantDerivative, SimbodyArmPlant)
+    ->Name("derivative/simbody_plant")
     ->Unit(benchmark::kMicrosecond);
 
 // The models alone, without the framework around them.
@@ -83,8 +84,8 @@ void BM_ClosedFormForwardDynamics(benchmark::State& state) {
   double sink = 0;
   int k = 0;
   for (auto _ : state) {
-    const Vec2<double> a = ForwardDynamics(model, {0.2 + 1e-3 * (k & 1), 1.0}, {3.0, -4.0},
-                                           {0.5, -0.3});
+    const Vec2<double> a =
+        ForwardDynamics(model, {0.2 + 1e-3 * (k & 1), 1.0}, {3.0, -4.0}, {0.5, -0.3});
     sink += a[0];
     ++k;
   }
@@ -104,7 +105,8 @@ void BM_SimbodyForwardDynamics(benchmark::State& state) {
   }
   benchmark::DoNotOptimize(sink);
 }
-BENCHMARK(BM_SimbodyForwardDynamics)->Name("forward_dynamics/simbody")
+BENCHMARK(BM_SimbodyForwardDynamics)
+    ->Name("forward_dynamics/simbody")
     ->Unit(benchmark::kMicrosecond);
 
 void BM_SimbodyMassMatrix(benchmark::State& state) {
@@ -173,15 +175,19 @@ void BM_FreeSwingSimbodyOwn(benchmark::State& state) {
   const double accuracy = std::pow(10.0, -static_cast<double>(state.range(0)));
   const SimbodyArm arm(Arm());
   SimbodyRunResult run;
-  for (auto _ : state) run = arm.SimulateWithSimbodyIntegrator(kQ0, kV0, {0, 0}, kDuration, accuracy, kKind);
+  for (auto _ : state)
+    run = arm.SimulateWithSimbodyIntegrator(kQ0, kV0, {0, 0}, kDuration, accuracy, kKind);
   state.counters["steps"] = static_cast<double>(run.steps_taken);
   state.counters["derivs"] = static_cast<double>(run.realizations);
   state.counters["error"] = ErrorFrom(Reference(), run.q, run.v);
 }
 
-#define ARMGUARD_FREE_SWING(plant, kind, name)                                      \
-  BENCHMARK_TEMPLATE(BM_FreeSwing, plant, IntegratorKind::kind)                      \
-      ->Name("free_swing_4s/" name)->ArgName("rtol_exp")->Arg(8)->Arg(10)           \
+#define ARMGUARD_FREE_SWING(plant, kind, name)                  \
+  BENCHMARK_TEMPLATE(BM_FreeSwing, plant, IntegratorKind::kind) \
+      ->Name("free_swing_4s/" name)                             \
+      ->ArgName("rtol_exp")                                     \
+      ->Arg(8)                                                  \
+      ->Arg(10)                                                 \
       ->Unit(benchmark::kMillisecond)
 ARMGUARD_FREE_SWING(AnalyticArmPlant, kCvodeBdf, "analytic/cvode_bdf");
 ARMGUARD_FREE_SWING(AnalyticArmPlant, kCvodeAdams, "analytic/cvode_adams");
@@ -190,10 +196,16 @@ ARMGUARD_FREE_SWING(SimbodyArmPlant, kCvodeBdf, "simbody/cvode_bdf");
 ARMGUARD_FREE_SWING(SimbodyArmPlant, kCvodeAdams, "simbody/cvode_adams");
 ARMGUARD_FREE_SWING(SimbodyArmPlant, kArkodeDormandPrince, "simbody/arkode_dp5");
 BENCHMARK_TEMPLATE(BM_FreeSwingSimbodyOwn, SimbodyIntegratorKind::kRungeKuttaMerson)
-    ->Name("free_swing_4s/simbody/own_rk_merson")->ArgName("rtol_exp")->Arg(8)->Arg(10)
+    ->Name("free_swing_4s/simbody/own_rk_merson")
+    ->ArgName("rtol_exp")
+    ->Arg(8)
+    ->Arg(10)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_FreeSwingSimbodyOwn, SimbodyIntegratorKind::kCPodes)
-    ->Name("free_swing_4s/simbody/own_cpodes_bdf")->ArgName("rtol_exp")->Arg(8)->Arg(10)
+    ->Name("free_swing_4s/simbody/own_cpodes_bdf")
+    ->ArgName("rtol_exp")
+    ->Arg(8)
+    ->Arg(10)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -25,12 +25,11 @@ class StampingCounter final : public LeafSystem {
   explicit StampingCounter(double period) {
     DeclareDiscreteState(Eigen::VectorXd::Zero(1));
     stamps_ = DeclareRecord(std::vector<Clock::time_point>{});
-    DeclarePeriodicDiscreteUpdateEvent(period, 0.0,
-                                       [this](const Context& c, Eigen::Ref<Eigen::VectorXd> next) {
-                                         next[0] += 1.0;
-                                         c.get_mutable_record<std::vector<Clock::time_point>>(stamps_)
-                                             .push_back(Clock::now());
-                                       });
+    DeclarePeriodicDiscreteUpdateEvent(
+        period, 0.0, [this](const Context& c, Eigen::Ref<Eigen::VectorXd> next) {
+          next[0] += 1.0;
+          c.get_mutable_record<std::vector<Clock::time_point>>(stamps_).push_back(Clock::now());
+        });
   }
   const std::vector<Clock::time_point>& stamps(const Context& c) const {
     return c.get_record<std::vector<Clock::time_point>>(stamps_);
@@ -64,8 +63,8 @@ void BM_RealtimePacing(benchmark::State& state) {
     std::vector<double> lateness_us;
     for (std::size_t k = 0; k < stamps.size(); ++k) {
       const double scheduled = k * period;
-      lateness_us.push_back(
-          std::chrono::duration<double, std::micro>(stamps[k] - start).count() - scheduled * 1e6);
+      lateness_us.push_back(std::chrono::duration<double, std::micro>(stamps[k] - start).count() -
+                            scheduled * 1e6);
     }
     std::sort(lateness_us.begin(), lateness_us.end());
     state.counters["late_median_us"] = lateness_us[lateness_us.size() / 2];

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <condition_variable>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -24,8 +24,8 @@
 #include "armguard/cli/campaign_record.h"
 #include "armguard/cli/commands.h"
 #include "armguard/cli/run_folder.h"
-#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
 #include "armguard/multibody/arm_model.h"
 #include "armguard/systems/controllers/robust_gains.h"
@@ -173,8 +173,8 @@ MismatchEstimate EstimateMismatch(const Scenario& s) {
   for (int k = 0; k <= 72; ++k) {
     const double q2 = -std::numbers::pi + 2.0 * std::numbers::pi * k / 72;
     const auto m = multibody::MassMatrix(model, {0.0, q2});
-    smallest = std::min(smallest, 0.5 * (m(0, 0) + m(1, 1)) -
-                                      std::hypot(0.5 * (m(0, 0) - m(1, 1)), m(0, 1)));
+    smallest = std::min(smallest,
+                        0.5 * (m(0, 0) + m(1, 1)) - std::hypot(0.5 * (m(0, 0) - m(1, 1)), m(0, 1)));
   }
   // The tip's acceleration: each joint's acceleration capacity about the
   // stretched arm, plus the centripetal part at the speed limits.
@@ -274,8 +274,8 @@ Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long in
       s.guard.payload_upper = R(p + k * (s.guard.payload_upper - p));
       s.guard.payload_lower = std::min(s.guard.payload_lower, p);
       s.guard.payload_upper = std::max(s.guard.payload_upper, p);
-      s.controller.payload =
-          std::clamp(R(p + k * (s.controller.payload - p)), s.guard.payload_lower, s.guard.payload_upper);
+      s.controller.payload = std::clamp(R(p + k * (s.controller.payload - p)),
+                                        s.guard.payload_lower, s.guard.payload_upper);
       s.controller.kp = robust_kp();
     }
   } else {
@@ -300,7 +300,6 @@ std::string Duration(double seconds) {
   return text.str();
 }
 
-
 // Draws and runs run `index`; a run that is not safe has its scenario
 // written to `writing`/failing/ at once, so an interrupted campaign keeps
 // its findings (`files` serialises the writes). Its replay command names
@@ -312,7 +311,9 @@ CampaignRow RunOne(const CampaignOptions& options, const std::string& writing, l
   Scenario scenario;
   try {
     scenario = CampaignScenario(options.base, options.seed, index, &row.kind);
-    row.drawn = DrawnFigures{scenario.arm.gravity > 0, scenario.guard.period, scenario.arm.payload,
+    row.drawn = DrawnFigures{scenario.arm.gravity > 0,
+                             scenario.guard.period,
+                             scenario.arm.payload,
                              {scenario.guard.payload_lower, scenario.guard.payload_upper},
                              scenario.controller.payload};
     row.result = RunScenario(scenario, RunOutputs{});
@@ -331,8 +332,8 @@ CampaignRow RunOne(const CampaignOptions& options, const std::string& writing, l
     comment << "campaign seed " << options.seed << ", run " << index << " (" << row.kind
             << "): " << ToString(row.result.status);
     if (!row.result.error.empty()) comment << ": " << row.result.error;
-    comment << "\nreplay: armguard simulate " << options.out_dir << "/failing/" << FailingName(index)
-            << " --out DIR";
+    comment << "\nreplay: armguard simulate " << options.out_dir << "/failing/"
+            << FailingName(index) << " --out DIR";
     file << ScenarioToYaml(scenario, comment.str());
   }
   return row;
@@ -542,7 +543,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   for (auto& thread : pool) thread.join();
   if (write_error) std::rethrow_exception(write_error);
   const double wall =
-      earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      earlier_wall +
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const long long finished = writer.written();
   const bool interrupted = finished < count;
 

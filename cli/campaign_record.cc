@@ -15,12 +15,34 @@ namespace armguard::cli {
 namespace {
 
 // The columns, in order: one list for the header, the writer and the reader.
-const char* const kColumns[] = {
-    "index", "kind", "plane", "period", "payload", "guard_payload_lo", "guard_payload_hi",
-    "controller_payload", "status", "collisions", "min_limit_distance1", "min_limit_distance2",
-    "max_torque_ratio1", "max_torque_ratio2", "rms_tracking_error", "max_plan_error1",
-    "max_plan_error2", "guard_samples", "track", "limit", "brake", "faults",
-    "guard_time_us_median", "guard_time_us_max", "boxes_max", "steps", "wall_s", "error"};
+const char* const kColumns[] = {"index",
+                                "kind",
+                                "plane",
+                                "period",
+                                "payload",
+                                "guard_payload_lo",
+                                "guard_payload_hi",
+                                "controller_payload",
+                                "status",
+                                "collisions",
+                                "min_limit_distance1",
+                                "min_limit_distance2",
+                                "max_torque_ratio1",
+                                "max_torque_ratio2",
+                                "rms_tracking_error",
+                                "max_plan_error1",
+                                "max_plan_error2",
+                                "guard_samples",
+                                "track",
+                                "limit",
+                                "brake",
+                                "faults",
+                                "guard_time_us_median",
+                                "guard_time_us_max",
+                                "boxes_max",
+                                "steps",
+                                "wall_s",
+                                "error"};
 constexpr std::size_t kColumnCount = std::size(kColumns);
 
 std::string Quoted(const std::string& text) {
@@ -83,7 +105,8 @@ bool ReadFields(std::istream& in, std::vector<std::string>* fields) {
 
 std::string CampaignCsvHeader() {
   std::string header;
-  for (std::size_t k = 0; k < kColumnCount; ++k) header += (k ? "," : "") + std::string(kColumns[k]);
+  for (std::size_t k = 0; k < kColumnCount; ++k)
+    header += (k ? "," : "") + std::string(kColumns[k]);
   return header + "\n";
 }
 
@@ -101,15 +124,26 @@ std::string CampaignCsvRecord(const CampaignRow& row) {
   } else {
     f.insert(f.end(), 6, "");
   }
-  f.insert(f.end(),
-           {ToString(r.status), std::to_string(r.collisions.size()),
-            Number(r.min_limit_distance[0]), Number(r.min_limit_distance[1]),
-            Number(r.max_torque_ratio[0]), Number(r.max_torque_ratio[1]),
-            Number(r.rms_tracking_error), Number(r.max_plan_error[0]), Number(r.max_plan_error[1]),
-            std::to_string(r.guard.samples), std::to_string(r.guard.track),
-            std::to_string(r.guard.limit), std::to_string(r.guard.brake), Count(r.guard.faults),
-            Number(r.guard.time_us_median), Number(r.guard.time_us_max), Count(r.guard.boxes_max),
-            std::to_string(r.simulation.steps), Number(r.simulation.wall_s), Quoted(r.error)});
+  f.insert(f.end(), {ToString(r.status),
+                     std::to_string(r.collisions.size()),
+                     Number(r.min_limit_distance[0]),
+                     Number(r.min_limit_distance[1]),
+                     Number(r.max_torque_ratio[0]),
+                     Number(r.max_torque_ratio[1]),
+                     Number(r.rms_tracking_error),
+                     Number(r.max_plan_error[0]),
+                     Number(r.max_plan_error[1]),
+                     std::to_string(r.guard.samples),
+                     std::to_string(r.guard.track),
+                     std::to_string(r.guard.limit),
+                     std::to_string(r.guard.brake),
+                     Count(r.guard.faults),
+                     Number(r.guard.time_us_median),
+                     Number(r.guard.time_us_max),
+                     Count(r.guard.boxes_max),
+                     std::to_string(r.simulation.steps),
+                     Number(r.simulation.wall_s),
+                     Quoted(r.error)});
   std::string record;
   for (std::size_t k = 0; k < f.size(); ++k) record += (k ? "," : "") + f[k];
   return record + "\n";
@@ -151,8 +185,8 @@ bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
   if (!f[2].empty()) {
     column = 2;
     if (f[2] != "vertical" && f[2] != "horizontal") fail("is not a plane (vertical, horizontal)");
-    r.drawn = DrawnFigures{f[2] == "vertical", number(3), number(4), {number(5), number(6)},
-                           number(7)};
+    r.drawn =
+        DrawnFigures{f[2] == "vertical", number(3), number(4), {number(5), number(6)}, number(7)};
   }
   RunResult& result = r.result;
   column = 8;

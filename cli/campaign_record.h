@@ -20,9 +20,9 @@ namespace armguard::cli {
 
 /// What campaign.csv says of a run's scenario, kept from the draw.
 struct DrawnFigures {
-  bool vertical = false;     ///< gravity on (a vertical plane)
-  double period = 0.0;       ///< the guard's period, s
-  double payload = 0.0;      ///< the true payload, kg
+  bool vertical = false;                  ///< gravity on (a vertical plane)
+  double period = 0.0;                    ///< the guard's period, s
+  double payload = 0.0;                   ///< the true payload, kg
   std::array<double, 2> guard_payload{};  ///< the guard's interval, kg
   double controller_payload = 0.0;        ///< the controller's model, kg
 };
@@ -30,7 +30,7 @@ struct DrawnFigures {
 /// One run of a campaign.
 struct CampaignRow {
   long long index = 0;
-  std::string kind;  ///< "vertical sinusoid, mismatch", ...
+  std::string kind;                   ///< "vertical sinusoid, mismatch", ...
   std::optional<DrawnFigures> drawn;  ///< empty when drawing the scenario failed
   /// The run's result. Read back from campaign.csv it holds what the row
   /// says: the collisions' number (not their times), the figures, the

@@ -262,13 +262,13 @@ int ExitStatusOf(const RunResult& result, const std::string& command, std::ostre
 void StoreArguments(const std::vector<std::string>& args, const po::options_description& options,
                     const po::positional_options_description& positional,
                     po::variables_map* values) {
-  po::store(po::command_line_parser(args)
-                .options(options)
-                .positional(positional)
-                .style(po::command_line_style::default_style &
-                       ~po::command_line_style::allow_guessing)
-                .run(),
-            *values);
+  po::store(
+      po::command_line_parser(args)
+          .options(options)
+          .positional(positional)
+          .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+          .run(),
+      *values);
 }
 
 int RunCommandLine(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {

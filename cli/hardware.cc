@@ -1,5 +1,6 @@
 #include "armguard/cli/hardware.h"
 
+#include <pthread.h>
 #include <boost/program_options.hpp>
 #include <charconv>
 #include <chrono>
@@ -7,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <pthread.h>
 #include <sstream>
 #include <stdexcept>
 
@@ -110,19 +110,19 @@ long PositiveInteger(const std::string& name, const std::string& text, long high
 }
 
 json LoopJson(const drivers::GalilLoopStatistics& s) {
-  return json{{"cycles", s.cycles},
-              {"achieved_rate_hz", s.achieved_rate_hz},
-              {"latency_us", {{"median", s.latency_median_us},
-                              {"p99", s.latency_p99_us},
-                              {"max", s.latency_max_us}}},
-              {"deadline_misses", s.deadline_misses},
-              {"max_consecutive_misses", s.max_consecutive_misses},
-              {"lateness_max_us", s.lateness_max_us},
-              {"wall_s", s.wall_seconds},
-              {"voltage_clamps", s.voltage_clamps},
-              {"heartbeats", s.heartbeats},
-              {"failed_cycles", s.failed_cycles},
-              {"resynchronizations", s.resynchronizations}};
+  return json{
+      {"cycles", s.cycles},
+      {"achieved_rate_hz", s.achieved_rate_hz},
+      {"latency_us",
+       {{"median", s.latency_median_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
+      {"deadline_misses", s.deadline_misses},
+      {"max_consecutive_misses", s.max_consecutive_misses},
+      {"lateness_max_us", s.lateness_max_us},
+      {"wall_s", s.wall_seconds},
+      {"voltage_clamps", s.voltage_clamps},
+      {"heartbeats", s.heartbeats},
+      {"failed_cycles", s.failed_cycles},
+      {"resynchronizations", s.resynchronizations}};
 }
 
 // The guard's planner thread (null with the guard off).
@@ -164,12 +164,12 @@ json DriverJson(const diagrams::HardwareResult& r, const diagrams::HardwareOptio
 // off where it could).
 json StopJson(const diagrams::HardwareResult& r) {
   if (r.faulted) return json(nullptr);
-  return json{{"seconds", r.stop_seconds},
-              {"wall_s", r.stop_wall_seconds},
-              {"late_cycles", r.stop_deadline_misses},
-              {"at_rest", r.stopped_at_rest},
-              {"speed_at_motors_off",
-               json::array({r.speed_at_motors_off[0], r.speed_at_motors_off[1]})}};
+  return json{
+      {"seconds", r.stop_seconds},
+      {"wall_s", r.stop_wall_seconds},
+      {"late_cycles", r.stop_deadline_misses},
+      {"at_rest", r.stopped_at_rest},
+      {"speed_at_motors_off", json::array({r.speed_at_motors_off[0], r.speed_at_motors_off[1]})}};
 }
 
 // The hardware section as the run used it (flags folded in).
@@ -194,10 +194,9 @@ void ParseAddress(const std::string& address, std::string* host, std::uint16_t* 
   }
   const std::string port_text = address.substr(colon + 1);
   unsigned value = 0;
-  const auto result =
-      std::from_chars(port_text.data(), port_text.data() + port_text.size(), value);
-  if (result.ec != std::errc() || result.ptr != port_text.data() + port_text.size() ||
-      value < 1 || value > 65535) {
+  const auto result = std::from_chars(port_text.data(), port_text.data() + port_text.size(), value);
+  if (result.ec != std::errc() || result.ptr != port_text.data() + port_text.size() || value < 1 ||
+      value > 65535) {
     throw std::invalid_argument("--address = '" + address + "': port '" + port_text +
                                 "' is not accepted" + accepted);
   }
@@ -263,11 +262,11 @@ diagrams::HardwareOptions HardwareOptionsOf(const Scenario& scenario, const RunO
     condition.command_payload = scenario.controller.payload;
     const safety::GuardSettings& guard = options.run.guard;
     condition.feedback_torque =
-        b.feedback_torque ? *b.feedback_torque
-                          : diagrams::FeedbackTorqueBound(
-                                scenario.arm, guard.payload_lower, guard.payload_upper,
-                                scenario.controller.kp, scenario.controller.kv,
-                                b.position_allowance, b.velocity_allowance);
+        b.feedback_torque
+            ? *b.feedback_torque
+            : diagrams::FeedbackTorqueBound(scenario.arm, guard.payload_lower, guard.payload_upper,
+                                            scenario.controller.kp, scenario.controller.kv,
+                                            b.position_allowance, b.velocity_allowance);
     options.run.guard.controller_brake = condition;
     options.driver.expected_brake = brake.constants;
     options.driver.expected_watchdog_ms = b.watchdog_ms;
@@ -282,9 +281,8 @@ std::vector<std::string> TorqueShortfalls(const Scenario& scenario) {
     const double most = (a.voltage_limit - std::abs(a.voltage_offset)) * a.torque_per_volt();
     if (!(most >= scenario.limits.torque[j])) {
       problems.push_back("hardware.axes[" + std::to_string(j) + "] makes at most " +
-                         FormatNumber(most) + " Nm, less than limits.torque[" +
-                         std::to_string(j) + "] = " + FormatNumber(scenario.limits.torque[j]) +
-                         " Nm");
+                         FormatNumber(most) + " Nm, less than limits.torque[" + std::to_string(j) +
+                         "] = " + FormatNumber(scenario.limits.torque[j]) + " Nm");
     }
   }
   return problems;
@@ -323,16 +321,15 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       "are allowed, ms (overrides hardware.max_lateness_ms; default 100)")(
       "cycle-timeout-ms", po::value<std::string>(),
       "timeout of each command of a cycle, ms (overrides hardware.cycle_timeout_ms; "
-      "default 10)")(
-      "loop-priority", po::value<std::string>(),
-      "SCHED_FIFO priority of the servo loop's thread, 1-99 (default 0: as it is)")(
+      "default 10)")("loop-priority", po::value<std::string>(),
+                     "SCHED_FIFO priority of the servo loop's thread, 1-99 (default 0: as it is)")(
       "loop-cpus", po::value<std::string>(), "CPUs of the servo loop's thread, e.g. 3 or 2,3")(
       "planner-priority", po::value<std::string>(),
       "SCHED_FIFO priority of the guard's planner thread, 1-99 (default 0: as it is)")(
       "planner-cpus", po::value<std::string>(), "CPUs of the guard's planner thread")(
-      "lock-memory", "lock the process's memory in RAM (mlockall), so the loop never waits "
-                     "for a page")(
-      "scenario", po::value<std::string>(), "scenario file (YAML)");
+      "lock-memory",
+      "lock the process's memory in RAM (mlockall), so the loop never waits "
+      "for a page")("scenario", po::value<std::string>(), "scenario file (YAML)");
   po::positional_options_description positional;
   positional.add("scenario", 1);
   po::variables_map values;
@@ -372,7 +369,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       if (values.count("loop-priority")) {
         scheduling.loop.fifo_priority = ParsePriority("loop-priority", text("loop-priority"));
       }
-      if (values.count("loop-cpus")) scheduling.loop.cpus = ParseCpuList("loop-cpus", text("loop-cpus"));
+      if (values.count("loop-cpus"))
+        scheduling.loop.cpus = ParseCpuList("loop-cpus", text("loop-cpus"));
       if (values.count("planner-priority")) {
         scheduling.planner.fifo_priority =
             ParsePriority("planner-priority", text("planner-priority"));
@@ -385,7 +383,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
       Usage(e.what());
     }
   } catch (const po::error& e) {
-    err << "armguard hardware: " << PrintableText(e.what()) << " (see 'armguard hardware --help')\n";
+    err << "armguard hardware: " << PrintableText(e.what())
+        << " (see 'armguard hardware --help')\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     err << PrintableText(e.what()) << "\n";
@@ -399,8 +398,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   } else if (!spec.address.empty()) {
     ParseAddress(spec.address, &host, &port);  // the parser checked it
   } else {
-    err << "armguard hardware: no address: give --address HOST:PORT or hardware.address in "
-        << path << " (see 'armguard hardware --help')\n";
+    err << "armguard hardware: no address: give --address HOST:PORT or hardware.address in " << path
+        << " (see 'armguard hardware --help')\n";
     return kExitBadInput;
   }
   try {
@@ -470,10 +469,11 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   };
   {
     std::ofstream yaml(files.scenario_yaml);
-    yaml << ScenarioToYaml(scenario, "resolved scenario of this hardware run; replay with:\n"
-                                     "  armguard hardware " +
-                                         SimulateFilesIn(folder.final()).scenario_yaml +
-                                         " --address HOST:PORT --out DIR");
+    yaml << ScenarioToYaml(scenario,
+                           "resolved scenario of this hardware run; replay with:\n"
+                           "  armguard hardware " +
+                               SimulateFilesIn(folder.final()).scenario_yaml +
+                               " --address HOST:PORT --out DIR");
     if (!yaml) {
       err << "armguard hardware: cannot write " << files.scenario_yaml << "\n";
       return kExitFailure;
@@ -556,8 +556,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
         << "\n";
     return kExitFailure;
   }
-  out << "armguard hardware: " << path << " on " << host << ":" << port << " -> "
-      << folder.final() << "\n"
+  out << "armguard hardware: " << path << " on " << host << ":" << port << " -> " << folder.final()
+      << "\n"
       << DescribeResult(result) << "loop: " << run.loop.Summary() << "\n";
   std::vector<std::string> written = {files.log_csv, files.summary_json, files.scenario_yaml,
                                       driver_log_path};

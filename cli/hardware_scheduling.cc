@@ -13,8 +13,8 @@ constexpr int kHighestCpu = 1023;  // CPU_SETSIZE - 1 on Linux
 
 [[noreturn]] void Reject(const std::string& flag, const std::string& text,
                          const std::string& accepted) {
-  throw std::invalid_argument("--" + flag + " = '" + text + "' is not accepted; accepted: " +
-                              accepted);
+  throw std::invalid_argument("--" + flag + " = '" + text +
+                              "' is not accepted; accepted: " + accepted);
 }
 
 bool ParseInt(const std::string& text, int* value) {
@@ -46,8 +46,9 @@ json ThreadJson(const drivers::ThreadScheduling& asked,
 bool Asks(const drivers::ThreadScheduling& s) { return s.fifo_priority != 0 || !s.cpus.empty(); }
 
 // Why a thread that was asked for has no outcome.
-std::vector<std::string> NotApplied(const char* which, const drivers::ThreadScheduling& asked,
-                                    const std::optional<drivers::ThreadSchedulingGranted>& granted) {
+std::vector<std::string> NotApplied(
+    const char* which, const drivers::ThreadScheduling& asked,
+    const std::optional<drivers::ThreadSchedulingGranted>& granted) {
   if (granted || !Asks(asked)) return {};
   return {std::string(which) + ": " + drivers::Describe(asked) +
           " asked, but this run has no such thread to apply it to"};
@@ -114,8 +115,8 @@ json SchedulingJson(const SchedulingRequest& request, const SchedulingOutcome& o
     lock["warning"] = nullptr;
   }
   return json{
-      {"loop", ThreadJson(request.loop, outcome.loop, NotApplied("loop thread", request.loop,
-                                                                 outcome.loop))},
+      {"loop", ThreadJson(request.loop, outcome.loop,
+                          NotApplied("loop thread", request.loop, outcome.loop))},
       {"planner", ThreadJson(request.planner, outcome.planner,
                              NotApplied("planner thread", request.planner, outcome.planner))},
       {"lock_memory", lock}};

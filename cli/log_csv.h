@@ -27,14 +27,14 @@ const char* ToString(LogMode mode);
 
 /// One row of log.csv.
 struct LogRow {
-  double t = 0.0;              ///< time, s
-  std::array<double, 2> q{},  ///< measured (plant) position, rad
-      v{},                    ///< measured velocity, rad/s
-      qd{},                   ///< raw reference position, rad
-      qr{},                   ///< guarded (desired) position, rad
-      vr{},                   ///< guarded velocity, rad/s
-      ar{},                   ///< guarded acceleration, rad/s^2
-      tau{};                  ///< commanded torque, Nm
+  double t = 0.0;                  ///< time, s
+  std::array<double, 2> q{},       ///< measured (plant) position, rad
+      v{},                         ///< measured velocity, rad/s
+      qd{},                        ///< raw reference position, rad
+      qr{},                        ///< guarded (desired) position, rad
+      vr{},                        ///< guarded velocity, rad/s
+      ar{},                        ///< guarded acceleration, rad/s^2
+      tau{};                       ///< commanded torque, Nm
   LogMode mode = LogMode::kTrack;  ///< the controller's mode
 };
 

@@ -88,8 +88,7 @@ int RunPaperSet(const std::string& dir, const std::string& plant, std::ostream& 
     WriteText(files.scenario_yaml,
               ScenarioToYaml(scenario, "paper run " + run.name + ": " + run.description +
                                            "\nreplay: armguard simulate " + folder.final() + "/" +
-                                           run.name + "/scenario.yaml" +
-                                           " --out DIR"));
+                                           run.name + "/scenario.yaml" + " --out DIR"));
     diagrams::SimulationResult detail;
     const RunResult result = RunSimulationOptions(run.options, &detail);
     WriteJsonFile(files.summary_json, SummaryJson(scenario, result));

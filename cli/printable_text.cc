@@ -36,8 +36,8 @@ std::size_t Utf8Length(std::string_view text, std::size_t k) {
     if ((byte(k + i) & 0xc0u) != 0x80u) return 0;
     code = (code << 6) | (byte(k + i) & 0x3fu);
   }
-  const bool shortest = (length == 3 && code >= 0x800) || (length == 4 && code >= 0x10000) ||
-                        length == 2;
+  const bool shortest =
+      (length == 3 && code >= 0x800) || (length == 4 && code >= 0x10000) || length == 2;
   const bool valid = shortest && code <= 0x10ffff && !(code >= 0xd800 && code <= 0xdfff);
   const bool c1_control = code >= 0x80 && code <= 0x9f;
   return valid && !c1_control ? length : 0;

@@ -86,7 +86,8 @@ void ReadReferenceCsv(const std::string& path, const std::string& key, Reference
         throw ScenarioError(path, line_number, static_cast<int>(position) + 1, names[column],
                             "'" + std::string(field) + "'", problem, accepted);
       };
-      const auto result = std::from_chars(field.data(), field.data() + field.size(), values[column]);
+      const auto result =
+          std::from_chars(field.data(), field.data() + field.size(), values[column]);
       if (result.ec != std::errc() || result.ptr != field.data() + field.size() ||
           !std::isfinite(values[column])) {
         fail_field("is not a finite number", "a finite number");

@@ -40,7 +40,8 @@ RunFolder::RunFolder(const std::string& command, const std::string& out)
   fs::create_directories(parent, error);
   if (error) {
     throw OutputFolderError(flag + "cannot be created: " + parent.string() + ": " +
-                            error.message() + "; accepted: a folder this user can create and write");
+                            error.message() +
+                            "; accepted: a folder this user can create and write");
   }
 
   // The lock. The file is removed when the run ends, so a lock taken on a
@@ -71,8 +72,9 @@ RunFolder::RunFolder(const std::string& command, const std::string& out)
     } else {
       ::close(fd);
       if (attempt > 100) {
-        throw OutputFolderError(flag + "could not be locked: " + lock_.path +
-                                " keeps being replaced; accepted: a folder no other run writes into");
+        throw OutputFolderError(
+            flag + "could not be locked: " + lock_.path +
+            " keeps being replaced; accepted: a folder no other run writes into");
       }
     }
   }
@@ -140,8 +142,8 @@ void RunFolder::Commit() {
   }
   fs::rename(writing_, target, error);
   if (error) {
-    throw OutputFolderError("armguard " + command_ + ": cannot move " + writing_ + " to " +
-                            final_ + ": " + error.message());
+    throw OutputFolderError("armguard " + command_ + ": cannot move " + writing_ + " to " + final_ +
+                            ": " + error.message());
   }
   committed_ = true;
 }

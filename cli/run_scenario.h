@@ -34,15 +34,15 @@ struct CollisionRecord {
 
 /// The guard's per-sample statistics over the run.
 struct GuardRunStatistics {
-  long samples = 0;  ///< samples timed (0 with the guard off)
-  long track = 0;    ///< samples in TRACK
-  long limit = 0;    ///< samples in LIMIT
-  long brake = 0;    ///< samples in BRAKE
-  long faults = -1;  ///< samples with a fault; -1: not measured
+  long samples = 0;             ///< samples timed (0 with the guard off)
+  long track = 0;               ///< samples in TRACK
+  long limit = 0;               ///< samples in LIMIT
+  long brake = 0;               ///< samples in BRAKE
+  long faults = -1;             ///< samples with a fault; -1: not measured
   double time_us_median = 0.0;  ///< median time per sample, us (NaN: none timed)
   double time_us_p99 = 0.0;     ///< 99th percentile, us (NaN: none timed)
   double time_us_max = 0.0;     ///< longest sample, us (NaN: none timed)
-  long boxes_max = -1;  ///< most boxes evaluated in a sample; -1: not measured
+  long boxes_max = -1;          ///< most boxes evaluated in a sample; -1: not measured
   /// BRAKE samples not verified to keep the controller-brake condition
   /// (hardware runs with hardware.controller_brake.guard_keeps); -1: not measured
   long brake_unverified = -1;
@@ -50,16 +50,16 @@ struct GuardRunStatistics {
 
 /// The simulator's counters.
 struct SimulationRunStatistics {
-  long steps = 0;  ///< integrator steps (or discrete time advances)
+  long steps = 0;                   ///< integrator steps (or discrete time advances)
   long derivative_evaluations = 0;  ///< from the integrator
-  double wall_s = 0.0;  ///< wall time inside the simulator, s
-  double realtime_factor = 0.0;  ///< simulated seconds per wall second
+  double wall_s = 0.0;              ///< wall time inside the simulator, s
+  double realtime_factor = 0.0;     ///< simulated seconds per wall second
 };
 
 /// Everything summary.json reports about a run.
 struct RunResult {
   RunStatus status = RunStatus::kFailed;  ///< the verdict (Classify())
-  std::string error;  ///< why the run failed (status kFailed)
+  std::string error;                      ///< why the run failed (status kFailed)
   /// The run was ended early on request (status kInterrupted unless worse).
   bool interrupted = false;
   std::vector<CollisionRecord> collisions;  ///< the plant's (or arm's) limit crossings
@@ -75,9 +75,9 @@ struct RunResult {
   /// Per joint, max |q_i - q_r,i|: how far the plant strayed from the
   /// guarded reference it tracks (what the margin must absorb), rad.
   JointPair max_plan_error{};
-  GuardRunStatistics guard;  ///< the guard's samples
+  GuardRunStatistics guard;            ///< the guard's samples
   SimulationRunStatistics simulation;  ///< the simulator's counters
-  double simulated_s = 0.0;  ///< time reached
+  double simulated_s = 0.0;            ///< time reached
 };
 
 /// The verdict from the metrics: a collision dominates a torque excess,

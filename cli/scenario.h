@@ -105,19 +105,19 @@ struct ControllerSpec {
 
 /// The simulation: length, plant, integrator and logging.
 struct SimulationSpec {
-  double duration = 4.0;  ///< s, > 0
-  diagrams::PlantKind plant = diagrams::PlantKind::kSimbody;  ///< which plant
+  double duration = 4.0;                                                    ///< s, > 0
+  diagrams::PlantKind plant = diagrams::PlantKind::kSimbody;                ///< which plant
   systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;  ///< which integrator
-  double rtol = 1e-8;        ///< in (0, 1)
-  double atol = 1e-10;       ///< > 0
-  double log_period = 0.01;  ///< s, in (0, duration]
+  double rtol = 1e-8;                                                       ///< in (0, 1)
+  double atol = 1e-10;                                                      ///< > 0
+  double log_period = 0.01;                                                 ///< s, in (0, duration]
 };
 
 /// The state at t = 0: on the reference with its velocity, or given.
 struct InitialStateSpec {
   bool on_reference = true;  ///< start on the reference at t = 0 (q, v unused)
-  JointPair q{0.0, 0.0};  ///< rad (only when !on_reference)
-  JointPair v{0.0, 0.0};  ///< rad/s (only when !on_reference)
+  JointPair q{0.0, 0.0};     ///< rad (only when !on_reference)
+  JointPair v{0.0, 0.0};     ///< rad/s (only when !on_reference)
 };
 
 /// The stop before the motors go off (diagrams::HardwareOptions stop_*).
@@ -130,14 +130,14 @@ struct HardwareStopSpec {
 /// What start-up refuses (drivers::GalilArmDriverOptions start_*,
 /// require_sole_client).
 struct HardwareStartSpec {
-  double speed = 0.02;      ///< rad/s, > 0: the arm must be slower than this at start-up
+  double speed = 0.02;  ///< rad/s, > 0: the arm must be slower than this at start-up
   /// s, in (0, 1]: between the speed check's two position reads (key "interval")
   double speed_interval = 0.05;
   /// When the encoders are compared with the start pose (file names "auto",
   /// "required", "off").
   drivers::GalilStartPoseCheck pose_check = drivers::GalilStartPoseCheck::kAuto;
   double pose_tolerance = 0.01;  ///< rad, > 0: largest |q - start pose| accepted
-  bool sole_client = true;  ///< refuse when another client is on the controller (TH)
+  bool sole_client = true;       ///< refuse when another client is on the controller (TH)
 };
 
 /// The controller's own brake for a lost link (drivers/galil/watchdog.dmc)
@@ -172,12 +172,12 @@ struct HardwareSpec {
   /// rest, ...) apply, and ScenarioToYaml writes the section as keys (else
   /// as a comment showing the defaults `armguard hardware` would use).
   bool given = false;
-  std::string address;  ///< "HOST:PORT"; empty: the --address flag must give it
-  double period = 0.001;             ///< s, servo loop period, in (0, 1]
-  double cycle_timeout_ms = 10.0;    ///< each command of a cycle, (0, 10000]
-  double setup_timeout_ms = 500.0;   ///< start-up / shutdown commands, (0, 60000]
+  std::string address;                 ///< "HOST:PORT"; empty: the --address flag must give it
+  double period = 0.001;               ///< s, servo loop period, in (0, 1]
+  double cycle_timeout_ms = 10.0;      ///< each command of a cycle, (0, 10000]
+  double setup_timeout_ms = 500.0;     ///< start-up / shutdown commands, (0, 60000]
   double connect_timeout_ms = 2000.0;  ///< TCP connect, (0, 60000]
-  int max_late_cycles = 10;          ///< late cycles in a row that are a fault, [1, 10^6]
+  int max_late_cycles = 10;            ///< late cycles in a row that are a fault, [1, 10^6]
   /// A cycle this far behind its schedule is a fault, however many late
   /// cycles in a row are allowed; (0, 60000]
   double max_lateness_ms = 100.0;
@@ -185,13 +185,13 @@ struct HardwareSpec {
   /// Where the joint velocities come from (file names "differentiated", "tv").
   drivers::GalilVelocitySource velocity_source =
       drivers::GalilVelocitySource::kDifferentiatedPositions;
-  bool define_positions = true;      ///< DP at start-up from the start pose
-  bool require_watchdog = true;      ///< start-up fails without the watchdog program
-  int heartbeat_every = 10;          ///< cycles between heartbeats, [1, 10^6]
+  bool define_positions = true;  ///< DP at start-up from the start pose
+  bool require_watchdog = true;  ///< start-up fails without the watchdog program
+  int heartbeat_every = 10;      ///< cycles between heartbeats, [1, 10^6]
   /// Joint j on axes[j] (drivers::GalilAxisScaling; DefaultGalilAxes()).
   std::array<drivers::GalilAxisScaling, 2> axes = drivers::DefaultGalilAxes();
-  HardwareStopSpec stop;  ///< the stop before the motors go off
-  HardwareStartSpec start;  ///< what start-up refuses
+  HardwareStopSpec stop;                         ///< the stop before the motors go off
+  HardwareStartSpec start;                       ///< what start-up refuses
   HardwareControllerBrakeSpec controller_brake;  ///< the controller's brake
 };
 
@@ -200,14 +200,14 @@ struct Scenario {
   /// The preset the arm and the default limits came from (informational;
   /// `arm` and `limits` always hold the resolved values).
   ArmPreset preset = ArmPreset::kPaper;
-  multibody::ArmParameters arm;  ///< com / inertia resolved (never < 0)
-  multibody::ArmLimits limits;      ///< positions, speeds, torques
-  ReferenceSpec reference;          ///< the raw reference
-  GuardSpec guard;                  ///< the interval guard
-  ControllerSpec controller;        ///< the computed-torque controller
-  SimulationSpec simulation;        ///< length, plant, integrator, log
-  InitialStateSpec initial_state;   ///< the state at t = 0
-  HardwareSpec hardware;            ///< the Galil controller (hardware runs)
+  multibody::ArmParameters arm;    ///< com / inertia resolved (never < 0)
+  multibody::ArmLimits limits;     ///< positions, speeds, torques
+  ReferenceSpec reference;         ///< the raw reference
+  GuardSpec guard;                 ///< the interval guard
+  ControllerSpec controller;       ///< the computed-torque controller
+  SimulationSpec simulation;       ///< length, plant, integrator, log
+  InitialStateSpec initial_state;  ///< the state at t = 0
+  HardwareSpec hardware;           ///< the Galil controller (hardware runs)
 };
 
 /// Position and velocity of both joints at one instant.

@@ -7,8 +7,8 @@
 /// the section (ScenarioToYaml) and the summary's scenario block. The
 /// tables are in scenario_tables.h.
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <functional>
@@ -106,8 +106,8 @@ inline std::string Bound(double x, bool integer) {
 // "a number in (0, 10000]", "an integer in [1, 1000000]", "a finite number
 // >= 0"; "two finite numbers > 0" for a pair.
 inline std::string BoundsText(const Bounds& b, bool integer, bool pair) {
-  const std::string kind = pair ? (integer ? "two integers" : "two numbers")
-                                : (integer ? "an integer" : "a number");
+  const std::string kind =
+      pair ? (integer ? "two integers" : "two numbers") : (integer ? "an integer" : "a number");
   if (std::isinf(b.highest)) {
     const std::string finite = pair ? "two finite numbers" : "a finite number";
     return (integer ? kind : finite) + (b.lowest_open ? " > " : " >= ") + Bound(b.lowest, integer);
@@ -340,12 +340,13 @@ const Field<S>* FieldOfLibrary(const Fields<S>& fields, const std::string& libra
 template <class S>
 bool FailOnField(const Reader& r, const std::string& path, const Fields<S>& fields, const S& s,
                  const systems::ConfigurationError& e) {
-  const Field<S>* f = FieldOfLibrary(fields, e.field());
-  if (!f) return false;
-  const std::string accepted =
-      f->library_text ? e.accepted() + fields_internal::UnitSuffix(f->unit) : AcceptedText(*f);
-  r.FailKey(path + "." + f->key, YamlValue(*f, s).value_or(e.value()), "is not accepted",
-            accepted);
+  if (const Field<S>* f = FieldOfLibrary(fields, e.field())) {
+    const std::string accepted =
+        f->library_text ? e.accepted() + fields_internal::UnitSuffix(f->unit) : AcceptedText(*f);
+    r.FailKey(path + "." + f->key, YamlValue(*f, s).value_or(e.value()), "is not accepted",
+              accepted);
+  }
+  return false;
 }
 
 }  // namespace armguard::cli

@@ -41,8 +41,7 @@ void CheckHardware(const Reader& r, const Scenario& s) {
                                 const systems::ConfigurationError& e) {
     const systems::ConfigurationError on_member(e.object(), member, e.value(), e.accepted());
     FailOnField(r, Index("hardware.axes", j), AxisFields(), h.axes[j], on_member);
-    r.FailKey(Index("hardware.axes", j) + "." + member, e.value(), "is not accepted",
-              e.accepted());
+    r.FailKey(Index("hardware.axes", j) + "." + member, e.value(), "is not accepted", e.accepted());
   };
   for (int j = 0; j < 2; ++j) {
     try {
@@ -60,8 +59,7 @@ void CheckHardware(const Reader& r, const Scenario& s) {
     }
     FailOnField(r, "hardware", HardwareFields(), h, e);
     FailOnField(r, "hardware.start", StartFields(), h.start, e);
-    r.FailKey("hardware", e.value(), "is not accepted (the driver's " + field + ")",
-              e.accepted());
+    r.FailKey("hardware", e.value(), "is not accepted (the driver's " + field + ")", e.accepted());
   }
   try {
     // A run known to be valid (the default scenario's): only the stop is judged here.
@@ -107,8 +105,8 @@ void CheckHardware(const Reader& r, const Scenario& s) {
               FormatNumber(a.torque_constant) + " Nm/A), less than " + torque_key + " = " +
               FormatNumber(needed) + " Nm: the guard would plan torques the amplifier cannot make",
           "axes that cover the torque limit: " + remedy +
-              "a larger amplifier_gain or torque_constant, or " + torque_key + " <= " +
-              FormatNumber(most) + " Nm",
+              "a larger amplifier_gain or torque_constant, or " + torque_key +
+              " <= " + FormatNumber(most) + " Nm",
           {path + ".voltage_limit", path + ".amplifier_gain", path + ".torque_constant", path,
            torque_key});
     }
@@ -130,26 +128,26 @@ void CheckHardware(const Reader& r, const Scenario& s) {
   // checks the controller's own WDT at start-up the same way).
   const double heartbeat_ms = h.heartbeat_every * h.period * 1e3;
   if (!(heartbeat_ms < 0.5 * brake.watchdog_ms)) {
-    r.FailCombination("hardware.controller_brake.watchdog_ms", FormatNumber(brake.watchdog_ms),
-                      "is too short for a heartbeat every " + FormatNumber(heartbeat_ms) +
-                          " ms (heartbeat_every x period): the heartbeat must come at under "
-                          "half of it",
-                      "watchdog_ms > " + FormatNumber(2.0 * heartbeat_ms) +
-                          " ms, or a smaller hardware.heartbeat_every",
-                      {"hardware.controller_brake.watchdog_ms", "hardware.heartbeat_every",
-                       "hardware.period"});
+    r.FailCombination(
+        "hardware.controller_brake.watchdog_ms", FormatNumber(brake.watchdog_ms),
+        "is too short for a heartbeat every " + FormatNumber(heartbeat_ms) +
+            " ms (heartbeat_every x period): the heartbeat must come at under "
+            "half of it",
+        "watchdog_ms > " + FormatNumber(2.0 * heartbeat_ms) +
+            " ms, or a smaller hardware.heartbeat_every",
+        {"hardware.controller_brake.watchdog_ms", "hardware.heartbeat_every", "hardware.period"});
   }
   // The guard's stops end on its margin-limits: with the controller-brake
   // condition they must lie inside the brake's targets.
   if (s.guard.enabled && brake.guard_keeps && !(s.guard.margin >= brake.margin)) {
-    r.FailCombination("guard.margin", FormatNumber(s.guard.margin),
-                      "is less than hardware.controller_brake.margin = " +
-                          FormatNumber(brake.margin) +
-                          " rad: the guard's stops would end beyond the controller brake's "
-                          "targets, where it cannot hold the arm",
-                      "guard.margin >= hardware.controller_brake.margin, or guard_keeps: false",
-                      {"guard.margin", "hardware.controller_brake.margin",
-                       "hardware.controller_brake.guard_keeps"});
+    r.FailCombination(
+        "guard.margin", FormatNumber(s.guard.margin),
+        "is less than hardware.controller_brake.margin = " + FormatNumber(brake.margin) +
+            " rad: the guard's stops would end beyond the controller brake's "
+            "targets, where it cannot hold the arm",
+        "guard.margin >= hardware.controller_brake.margin, or guard_keeps: false",
+        {"guard.margin", "hardware.controller_brake.margin",
+         "hardware.controller_brake.guard_keeps"});
   }
 }
 

@@ -50,8 +50,8 @@ void ReadHardware(Reader& r, const YAML::Node& node, Scenario* s) {
   if (const YAML::Node axes = node["axes"]) ReadAxes(r, axes, &h);
   ReadSubsection(r, node["stop"], "hardware.stop", StopFields(), &h.stop);
   ReadSubsection(r, node["start"], "hardware.start", StartFields(), &h.start);
-  ReadSubsection(r, node["controller_brake"], "hardware.controller_brake",
-                 ControllerBrakeFields(), &h.controller_brake);
+  ReadSubsection(r, node["controller_brake"], "hardware.controller_brake", ControllerBrakeFields(),
+                 &h.controller_brake);
 }
 
 }  // namespace armguard::cli

@@ -79,10 +79,9 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
   }
   Scenario scenario = DefaultScenario();
   if (root.IsDefined() && !root.IsNull()) {
-    reader.ExpectMap(
-        root, "",
-        {"arm", "limits", "reference", "guard", "controller", "simulation", "initial_state",
-         "hardware"});
+    reader.ExpectMap(root, "",
+                     {"arm", "limits", "reference", "guard", "controller", "simulation",
+                      "initial_state", "hardware"});
     reader.RememberKeys(root, "");
   }
   const auto section = [&](const char* name) {

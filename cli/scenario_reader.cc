@@ -116,8 +116,7 @@ void Reader::RememberKeys(const YAML::Node& map, const std::string& path) {
   }
 }
 
-double Reader::Number(const YAML::Node& node, const std::string& key,
-                      const std::string& accepted) {
+double Reader::Number(const YAML::Node& node, const std::string& key, const std::string& accepted) {
   if (!node.IsScalar()) FailNode(node, key, "is not a number", accepted);
   double value = 0.0;
   try {
@@ -130,8 +129,7 @@ double Reader::Number(const YAML::Node& node, const std::string& key,
   return value;
 }
 
-int Reader::Integer(const YAML::Node& node, const std::string& key,
-                    const std::string& accepted) {
+int Reader::Integer(const YAML::Node& node, const std::string& key, const std::string& accepted) {
   if (!node.IsScalar()) FailNode(node, key, "is not an integer", accepted);
   long long value = 0;
   try {

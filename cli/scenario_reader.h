@@ -65,8 +65,7 @@ class Reader {
   int Integer(const YAML::Node& node, const std::string& key, const std::string& accepted);
   bool Boolean(const YAML::Node& node, const std::string& key);
   /// One of `names`; returns its index.
-  int Choice(const YAML::Node& node, const std::string& key,
-             const std::vector<std::string>& names);
+  int Choice(const YAML::Node& node, const std::string& key, const std::vector<std::string>& names);
   /// A list of exactly `count` numbers.
   std::vector<double> Numbers(const YAML::Node& node, const std::string& key, std::size_t count,
                               const std::string& accepted);

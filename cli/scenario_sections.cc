@@ -17,8 +17,8 @@ namespace {
 
 // A section that is a map of its table's keys.
 template <class S>
-void ReadTable(Reader& r, const YAML::Node& node, const std::string& path,
-               const Fields<S>& fields, S* section) {
+void ReadTable(Reader& r, const YAML::Node& node, const std::string& path, const Fields<S>& fields,
+               S* section) {
   r.ExpectMap(node, path, KeysOf(fields));
   r.RememberKeys(node, path);
   ReadFields(r, node, path, fields, section);

@@ -35,7 +35,8 @@ std::unique_ptr<systems::Diagram> MakeControllerDiagram(const ControllerDiagramO
   builder.Connect(guard->GetOutputPort("desired"), controller->get_desired_input_port());
   builder.ExportInput(guard->GetInputPort("reference"), "reference");
   builder.ExportInput(guard->GetInputPort("reference_preview"), "reference_preview");
-  if (options.guard_enabled && options.guard_execution.scheduling != safety::GuardScheduling::kAtSample) {
+  if (options.guard_enabled &&
+      options.guard_execution.scheduling != safety::GuardScheduling::kAtSample) {
     builder.ExportInput(guard->GetInputPort("reference_far_preview"), "reference_far_preview");
   }
   builder.ExportInput(controller->get_measured_input_port(), "measured");

@@ -10,7 +10,7 @@
 namespace armguard::diagrams {
 
 safety::ControllerBrakeParameters ControllerBrakeParametersOf(
-    const drivers::GalilBrakeConstants &c, const std::array<drivers::GalilAxisScaling, 2> &axes,
+    const drivers::GalilBrakeConstants& c, const std::array<drivers::GalilAxisScaling, 2>& axes,
     double watchdog_s, double loop_s) {
   safety::ControllerBrakeParameters p;
   p.target_lower = c.target_lower;
@@ -31,13 +31,13 @@ safety::ControllerBrakeParameters ControllerBrakeParametersOf(
   return p;
 }
 
-GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters &arm,
-                                            const std::array<drivers::GalilAxisScaling, 2> &axes,
-                                            const std::array<double, 2> &lower,
-                                            const std::array<double, 2> &upper, double margin,
+GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters& arm,
+                                            const std::array<drivers::GalilAxisScaling, 2>& axes,
+                                            const std::array<double, 2>& lower,
+                                            const std::array<double, 2>& upper, double margin,
                                             double watchdog_ms, double loop_ms,
                                             double position_allowance, double velocity_allowance) {
-  auto reject = [](const char *field, double value, const char *accepted) {
+  auto reject = [](const char* field, double value, const char* accepted) {
     systems::RejectValue("controller brake", field, value, accepted);
   };
   if (!(watchdog_ms > 0.0 && watchdog_ms <= 10000.0)) {
@@ -63,9 +63,8 @@ GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters &arm,
   return out;
 }
 
-std::array<double, 2> FeedbackTorqueBound(const multibody::ArmParameters& arm,
-                                          double payload_lower, double payload_upper,
-                                          const std::array<double, 2>& kp,
+std::array<double, 2> FeedbackTorqueBound(const multibody::ArmParameters& arm, double payload_lower,
+                                          double payload_upper, const std::array<double, 2>& kp,
                                           const std::array<double, 2>& kv,
                                           double position_allowance, double velocity_allowance) {
   using multibody::Interval;
@@ -73,7 +72,8 @@ std::array<double, 2> FeedbackTorqueBound(const multibody::ArmParameters& arm,
                                                        Interval(payload_lower, payload_upper));
   // M depends on q2 only: every posture.
   const auto mass = multibody::MassMatrix(
-      model, multibody::Vec2<Interval>{Interval(0.0), Interval(-std::numbers::pi, std::numbers::pi)});
+      model,
+      multibody::Vec2<Interval>{Interval(0.0), Interval(-std::numbers::pi, std::numbers::pi)});
   std::array<double, 2> bound{};
   for (int j = 0; j < 2; ++j) {
     Interval torque(0.0);

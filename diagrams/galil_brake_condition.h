@@ -21,8 +21,8 @@ namespace armguard::diagrams {
 /// loops (`watchdog_s`, `loop_s`, s). held_torque is left at zero: the
 /// caller says what the controller may hold.
 safety::ControllerBrakeParameters ControllerBrakeParametersOf(
-    const drivers::GalilBrakeConstants &constants,
-    const std::array<drivers::GalilAxisScaling, 2> &axes, double watchdog_s, double loop_s);
+    const drivers::GalilBrakeConstants& constants,
+    const std::array<drivers::GalilAxisScaling, 2>& axes, double watchdog_s, double loop_s);
 
 /// What the guard and the start-up check need about the controller's brake.
 struct GalilBrakeCondition {
@@ -41,10 +41,10 @@ struct GalilBrakeCondition {
 /// `margin`, heartbeat timeout `watchdog_ms` and program loop `loop_ms`,
 /// and the tracking allowances (rad, rad/s). Throws std::invalid_argument
 /// naming the field.
-GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters &arm,
-                                            const std::array<drivers::GalilAxisScaling, 2> &axes,
-                                            const std::array<double, 2> &lower,
-                                            const std::array<double, 2> &upper, double margin,
+GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters& arm,
+                                            const std::array<drivers::GalilAxisScaling, 2>& axes,
+                                            const std::array<double, 2>& lower,
+                                            const std::array<double, 2>& upper, double margin,
                                             double watchdog_ms, double loop_ms,
                                             double position_allowance, double velocity_allowance);
 
@@ -54,9 +54,8 @@ GalilBrakeCondition MakeGalilBrakeCondition(const multibody::ArmParameters &arm,
 /// every posture and every payload in [payload_lower, payload_upper]
 /// (interval evaluation of M, outward rounding). The condition's
 /// feedback_torque.
-std::array<double, 2> FeedbackTorqueBound(const multibody::ArmParameters& arm,
-                                          double payload_lower, double payload_upper,
-                                          const std::array<double, 2>& kp,
+std::array<double, 2> FeedbackTorqueBound(const multibody::ArmParameters& arm, double payload_lower,
+                                          double payload_upper, const std::array<double, 2>& kp,
                                           const std::array<double, 2>& kv,
                                           double position_allowance, double velocity_allowance);
 

@@ -1,20 +1,20 @@
 #include "armguard/diagrams/hardware_diagram.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
-#include <pthread.h>
-#include <sched.h>
 #include <stdexcept>
 #include <string>
 
 #include "armguard/diagrams/run_instruments.h"
+#include "armguard/systems/framework/configuration_error.h"
 #include "armguard/systems/framework/diagram_builder.h"
 #include "armguard/systems/primitives/reference_trajectories.h"
-#include "armguard/systems/framework/configuration_error.h"
 
 namespace armguard::diagrams {
 namespace {
@@ -81,12 +81,14 @@ HardwareDiagram MakeHardwareDiagram(const HardwareOptions& options) {
   ControllerDiagramOptions controller_options = ControllerOptionsOf(run);
   controller_options.guard_execution = options.guard_execution;
   auto* controller = builder.AddSystem(MakeControllerDiagram(controller_options));
-  auto* driver = builder.AddSystem(std::make_unique<drivers::GalilArmDriver>(DriverOptionsOf(options)));
+  auto* driver =
+      builder.AddSystem(std::make_unique<drivers::GalilArmDriver>(DriverOptionsOf(options)));
   driver->set_name("driver");
 
   builder.Connect(reference->get_stacked_output(), controller->GetInputPort("reference"));
   builder.Connect(reference->get_preview_output(), controller->GetInputPort("reference_preview"));
-  if (run.guard_enabled && options.guard_execution.scheduling != safety::GuardScheduling::kAtSample) {
+  if (run.guard_enabled &&
+      options.guard_execution.scheduling != safety::GuardScheduling::kAtSample) {
     builder.Connect(reference->get_far_preview_output(),
                     controller->GetInputPort("reference_far_preview"));
   }
@@ -96,10 +98,10 @@ HardwareDiagram MakeHardwareDiagram(const HardwareOptions& options) {
   // The same log and metrics as the simulation's; the log every driver
   // cycle unless asked otherwise (there are no integrator steps); room for
   // the stop after the run.
-  const RunInstruments instruments = AddRunInstruments(
-      &builder, run, driver->get_state_output_port(), *reference, *controller,
-      run.log_period > 0.0 ? run.log_period : options.driver.period,
-      run.duration + options.stop_timeout);
+  const RunInstruments instruments =
+      AddRunInstruments(&builder, run, driver->get_state_output_port(), *reference, *controller,
+                        run.log_period > 0.0 ? run.log_period : options.driver.period,
+                        run.duration + options.stop_timeout);
 
   result.diagram = builder.Build("hardware");
   result.controller = controller;
@@ -112,11 +114,16 @@ HardwareDiagram MakeHardwareDiagram(const HardwareOptions& options) {
 
 const char* ToString(HardwareEnd end) {
   switch (end) {
-    case HardwareEnd::kCompleted: return "completed";
-    case HardwareEnd::kInterrupted: return "interrupted";
-    case HardwareEnd::kSurvivedFault: return "driver fault (survived)";
-    case HardwareEnd::kGuardFault: return "guard fault";
-    case HardwareEnd::kDriverFault: return "driver fault";
+    case HardwareEnd::kCompleted:
+      return "completed";
+    case HardwareEnd::kInterrupted:
+      return "interrupted";
+    case HardwareEnd::kSurvivedFault:
+      return "driver fault (survived)";
+    case HardwareEnd::kGuardFault:
+      return "guard fault";
+    case HardwareEnd::kDriverFault:
+      return "driver fault";
   }
   return "unknown";
 }
@@ -260,27 +267,27 @@ HardwareResult RunHardware(const HardwareOptions& run_options) {
   HardwareOptions options = run_options;
   const drivers::ThreadScheduling asked = run_options.planner_scheduling;
   const bool planner_asked = asked.fifo_priority != 0 || !asked.cpus.empty();
-  options.guard_execution.on_planner_start = [planner_grant, asked, planner_asked,
-                                              outer = run_options.guard_execution.on_planner_start] {
-    if (planner_asked) {
-      const drivers::ThreadSchedulingGranted granted =
-          drivers::ApplyThreadScheduling(pthread_self(), asked);
-      const std::lock_guard<std::mutex> lock(planner_grant->mutex);
-      planner_grant->granted = granted;
-    } else {
-      // A new thread inherits its creator's policy: never the loop's
-      // real-time priority (at the loop's own priority on its CPU, a
-      // planner could hold the loop off for a whole sample).
-      int policy = SCHED_OTHER;
-      sched_param parameter{};
-      if (pthread_getschedparam(pthread_self(), &policy, &parameter) == 0 &&
-          policy != SCHED_OTHER) {
-        parameter.sched_priority = 0;
-        pthread_setschedparam(pthread_self(), SCHED_OTHER, &parameter);
-      }
-    }
-    if (outer) outer();
-  };
+  options.guard_execution.on_planner_start =
+      [planner_grant, asked, planner_asked, outer = run_options.guard_execution.on_planner_start] {
+        if (planner_asked) {
+          const drivers::ThreadSchedulingGranted granted =
+              drivers::ApplyThreadScheduling(pthread_self(), asked);
+          const std::lock_guard<std::mutex> lock(planner_grant->mutex);
+          planner_grant->granted = granted;
+        } else {
+          // A new thread inherits its creator's policy: never the loop's
+          // real-time priority (at the loop's own priority on its CPU, a
+          // planner could hold the loop off for a whole sample).
+          int policy = SCHED_OTHER;
+          sched_param parameter{};
+          if (pthread_getschedparam(pthread_self(), &policy, &parameter) == 0 &&
+              policy != SCHED_OTHER) {
+            parameter.sched_priority = 0;
+            pthread_setschedparam(pthread_self(), SCHED_OTHER, &parameter);
+          }
+        }
+        if (outer) outer();
+      };
   const HardwareDiagram diagram = MakeHardwareDiagram(options);
   systems::Simulator simulator(*diagram.diagram);
   simulator.set_target_realtime_rate(1.0);

@@ -18,8 +18,8 @@
 /// positions from the known start pose), and ends at rest: after the run's
 /// duration the guard follows its controlled stop, verified like the run,
 /// until the arm is at rest, and only then the motors go off (a real arm
-/// with its motors off coasts, into a hard stop if it is fast enough). RunHardware() starts the driver
-/// first and sets the guard's committed state to the measured state
+/// with its motors off coasts, into a hard stop if it is fast enough). RunHardware() starts the
+/// driver first and sets the guard's committed state to the measured state
 /// (IntervalGuard::SetCommittedState), so the guard plans from where the
 /// arm really is, not from where the scenario says it should be. A
 /// DriverFault ends the run: RunHardware() keeps the log and metrics up to
@@ -74,11 +74,11 @@ struct HardwareOptions {
 /// Why a hardware run stopped (the stop itself is the same controlled stop
 /// in every case but kDriverFault).
 enum class HardwareEnd {
-  kCompleted,     ///< the scenario's duration ran out
-  kInterrupted,   ///< stop_requested() (a signal)
+  kCompleted,      ///< the scenario's duration ran out
+  kInterrupted,    ///< stop_requested() (a signal)
   kSurvivedFault,  ///< the driver survived a fault (driver.has_pending_fault())
-  kGuardFault,    ///< the guard reported a fault (GuardFault bits)
-  kDriverFault,   ///< a DriverFault ended the run at once (faulted)
+  kGuardFault,     ///< the guard reported a fault (GuardFault bits)
+  kDriverFault,    ///< a DriverFault ended the run at once (faulted)
 };
 
 /// "completed", "interrupted", "driver fault (survived)", "guard fault",
@@ -90,10 +90,10 @@ struct HardwareDiagram {
   std::unique_ptr<systems::Diagram> diagram;  ///< the whole diagram, "hardware"
   /// The controller subdiagram (guard or bypass + computed torque).
   const systems::Diagram* controller = nullptr;
-  const drivers::GalilArmDriver* driver = nullptr;  ///< the arm, in the plant's place
+  const drivers::GalilArmDriver* driver = nullptr;       ///< the arm, in the plant's place
   const systems::TrajectorySource* reference = nullptr;  ///< the run's reference
-  const systems::Recorder* recorder = nullptr;  ///< the CSV log (LogColumnNames())
-  const RunMonitor* monitor = nullptr;          ///< the run's metrics
+  const systems::Recorder* recorder = nullptr;           ///< the CSV log (LogColumnNames())
+  const RunMonitor* monitor = nullptr;                   ///< the run's metrics
   /// The reference the source plays: run.reference, or the paper's when
   /// that is null.
   std::shared_ptr<const systems::Trajectory> reference_trajectory;
@@ -112,18 +112,18 @@ HardwareDiagram MakeHardwareDiagram(const HardwareOptions& options);
 
 /// What a hardware run produced.
 struct HardwareResult {
-  RunMetrics metrics;  ///< the run monitor's, up to the end or the fault
+  RunMetrics metrics;                      ///< the run monitor's, up to the end or the fault
   systems::SimulatorStatistics simulator;  ///< the Simulator's (steps, events, realtime lag)
-  systems::VectorLog log;  ///< columns LogColumnNames(), up to the end or the fault
+  systems::VectorLog log;                  ///< columns LogColumnNames(), up to the end or the fault
   /// Each time the measured position of a joint went outside its limits
   /// (from the log: time of the first sample outside, speed there).
   std::vector<multibody::CollisionEvent> limit_crossings;
   /// The measured state the guard started from (q1 q2 v1 v2), and the
   /// controller's clock then (s).
   std::array<double, 4> start_state{};
-  drivers::GalilLoopStatistics loop;  ///< the driver's cycle statistics
+  drivers::GalilLoopStatistics loop;    ///< the driver's cycle statistics
   std::vector<std::string> driver_log;  ///< start-up, shutdown, fault
-  bool faulted = false;  ///< a DriverFault ended the run (start-up included)
+  bool faulted = false;                 ///< a DriverFault ended the run (start-up included)
   /// Why the run ended.
   HardwareEnd end = HardwareEnd::kCompleted;
   /// What caused an early end, for the log and the summary ("" when
@@ -142,7 +142,7 @@ struct HardwareResult {
   double stop_wall_seconds = 0.0;
   /// The fault's kind (meaningful only when `faulted`).
   drivers::DriverFaultKind fault_kind = drivers::DriverFaultKind::kTimeout;
-  std::string fault;  ///< the DriverFault's message
+  std::string fault;                  ///< the DriverFault's message
   bool motors_off_confirmed = false;  ///< after a fault
   /// Shutdown() acknowledged (zero command and motors off) after a run that
   /// did not fault.

@@ -28,9 +28,9 @@ SimulationOptions PaperPayloadOptions(multibody::Capacity capacity, double perio
 
 /// One run of the paper's results.
 struct PaperRun {
-  std::string name;         ///< file-name safe, e.g. "high_T0.2_lambda0"
-  std::string description;  ///< one line for the table
-  std::string figure;       ///< the paper's figures it corresponds to
+  std::string name;           ///< file-name safe, e.g. "high_T0.2_lambda0"
+  std::string description;    ///< one line for the table
+  std::string figure;         ///< the paper's figures it corresponds to
   SimulationOptions options;  ///< what RunSimulation() runs
 };
 

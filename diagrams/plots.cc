@@ -245,8 +245,8 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
   WriteForbiddenRegion(forbidden, p);
   std::ofstream s(files.script);
   if (!s) throw std::runtime_error("plots: cannot write '" + files.script + "'");
-  s << "# Figures of " << runs.size() << " run(s); render with: gnuplot "
-    << local(files.script) << " (in this folder)"
+  s << "# Figures of " << runs.size() << " run(s); render with: gnuplot " << local(files.script)
+    << " (in this folder)"
     << "\nset datafile separator ','\nset grid\nset key outside right top box opaque\nset lmargin "
        "10\nset rmargin at screen 0.78\n";
   const std::string title = p.title.empty() ? "" : " title " + Quote(p.title);
@@ -335,8 +335,8 @@ PlotFiles WritePlotScript(const std::vector<PlotSeries>& series, const std::stri
       << "set ytics ('TRACK' 0, 'LIMIT' 1, 'BRAKE' 2, 'OFF' 3)\nplot ";
     for (std::size_t k = 0; k < runs.size(); ++k) {
       if (k > 0) s << ", ";
-      s << Quote(runs[k].csv) << " skip 1 using 1:(mode_code(strcol("
-        << runs[k].columns.at("mode") << ")))"
+      s << Quote(runs[k].csv) << " skip 1 using 1:(mode_code(strcol(" << runs[k].columns.at("mode")
+        << ")))"
         << " with steps lw 1.2 lc rgb '" << ColorOf(k) << "' title "
         << Quote(runs.size() == 1 ? "mode" : Plain(runs[k].label));
     }

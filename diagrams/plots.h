@@ -58,7 +58,7 @@ struct PlotSettings {
 /// One run's log, for a comparison.
 struct PlotSeries {
   std::string csv_path;  ///< the run's CSV log (LogColumnNames() columns)
-  std::string label;  ///< legend text (plain text)
+  std::string label;     ///< legend text (plain text)
 };
 
 /// What was written.

@@ -43,8 +43,9 @@ RunInstruments AddRunInstruments(systems::DiagramBuilder* builder, const Simulat
   recorder_settings.keep_in_memory = run.keep_log;
   // Every step: the number of steps is not known in advance. Nothing kept,
   // nothing reserved.
-  recorder_settings.reserve =
-      !run.keep_log ? 0 : log_period > 0.0 ? ReserveFor(longest_run / log_period) : 4096;
+  recorder_settings.reserve = !run.keep_log      ? 0
+                              : log_period > 0.0 ? ReserveFor(longest_run / log_period)
+                                                 : 4096;
   auto* recorder = builder->AddSystem(std::make_unique<systems::Recorder>(
       static_cast<int>(LogColumnNames().size()), recorder_settings));
   recorder->set_name("recorder");
@@ -61,8 +62,8 @@ RunInstruments AddRunInstruments(systems::DiagramBuilder* builder, const Simulat
     monitor_settings.statistics_brake_unverified_index = safety::IntervalGuard::kBrakeUnverified;
     monitor_settings.reserve_samples = ReserveFor(longest_run / run.guard.period);
   }
-  auto* monitor =
-      builder->AddSystem(std::make_unique<RunMonitor>(monitor_settings, ControllerStatisticsSize()));
+  auto* monitor = builder->AddSystem(
+      std::make_unique<RunMonitor>(monitor_settings, ControllerStatisticsSize()));
   builder->Connect(arm_state, monitor->GetInputPort("state"));
   builder->Connect(reference.get_stacked_output(), monitor->GetInputPort("reference"));
   builder->Connect(controller.GetOutputPort("desired"), monitor->GetInputPort("desired"));

@@ -30,13 +30,13 @@ namespace armguard::diagrams {
 
 /// Running values of the monitor (its record).
 struct RunMonitorRecord {
-  RunMetrics metrics;  ///< the metrics so far (RMS and timing not yet final)
-  bool started = false;  ///< a finite step has been checked
-  double last_time = 0.0;  ///< time of the last finite step checked, s
+  RunMetrics metrics;                     ///< the metrics so far (RMS and timing not yet final)
+  bool started = false;                   ///< a finite step has been checked
+  double last_time = 0.0;                 ///< time of the last finite step checked, s
   std::array<double, 2> last_velocity{};  ///< q' there, rad/s
   std::array<double, 2> last_desired_velocity{};  ///< q_r' there, rad/s
-  std::array<double, 2> last_error_squared{};  ///< (q_i - qd_i)^2 there, rad^2
-  std::array<bool, 2> last_inside{};  ///< qd_i was inside its limits there
+  std::array<double, 2> last_error_squared{};     ///< (q_i - qd_i)^2 there, rad^2
+  std::array<bool, 2> last_inside{};              ///< qd_i was inside its limits there
   /// Trapezoidal integral of (q_i - qd_i)^2 over the time the raw reference
   /// is inside, rad^2 s (its square root over the time is the RMS).
   std::array<double, 2> error_squared_integral{};

@@ -17,19 +17,19 @@ namespace armguard::diagrams {
 
 /// One row: what was run and what it gave.
 struct RunSummary {
-  std::string name;         ///< the run's name (first column)
-  std::string description;  ///< one line for the table
-  std::string figure;  ///< the paper's figures, or "-"
-  bool guard_enabled = true;  ///< the guard was on
+  std::string name;                      ///< the run's name (first column)
+  std::string description;               ///< one line for the table
+  std::string figure;                    ///< the paper's figures, or "-"
+  bool guard_enabled = true;             ///< the guard was on
   std::array<double, 2> torque_limit{};  ///< tau_max per joint, Nm
-  double period = 0.0;  ///< the guard's period T, s; 0 when the guard is off
-  double lambda = 0.0;  ///< the guard's lambda of (53) (as set, even if off)
-  double payload = 0.0;  ///< the payload the plant carries, kg
-  double nominal_payload = 0.0;  ///< the payload the controller assumes, kg
-  std::string plant;  ///< PlantKind name ("simbody", "analytic")
-  long collisions = 0;  ///< collision events in the plant's record
-  RunMetrics metrics;  ///< the run monitor's metrics
-  double wall_seconds = 0.0;  ///< wall time of the simulation, s
+  double period = 0.0;                   ///< the guard's period T, s; 0 when the guard is off
+  double lambda = 0.0;                   ///< the guard's lambda of (53) (as set, even if off)
+  double payload = 0.0;                  ///< the payload the plant carries, kg
+  double nominal_payload = 0.0;          ///< the payload the controller assumes, kg
+  std::string plant;                     ///< PlantKind name ("simbody", "analytic")
+  long collisions = 0;                   ///< collision events in the plant's record
+  RunMetrics metrics;                    ///< the run monitor's metrics
+  double wall_seconds = 0.0;             ///< wall time of the simulation, s
 };
 
 /// The row of a run.

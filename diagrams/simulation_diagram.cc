@@ -141,8 +141,8 @@ SimulationDiagram MakeSimulationDiagram(const SimulationOptions& options) {
   builder.Connect(controller->GetOutputPort("torque"), plant->get_torque_input_port());
 
   const RunInstruments instruments =
-      AddRunInstruments(&builder, options, plant->get_state_output_port(), *reference,
-                        *controller, options.log_period, options.duration);
+      AddRunInstruments(&builder, options, plant->get_state_output_port(), *reference, *controller,
+                        options.log_period, options.duration);
 
   result.diagram = builder.Build("simulation");
   result.controller = controller;

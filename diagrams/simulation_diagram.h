@@ -116,12 +116,12 @@ ControllerDiagramOptions ControllerOptionsOf(const SimulationOptions& options);
 
 /// The built diagram and its blocks (pointers into `diagram`).
 struct SimulationDiagram {
-  std::unique_ptr<systems::Diagram> diagram;  ///< the whole diagram, "simulation"
-  const systems::Diagram* controller = nullptr;  ///< the nested subdiagram
-  const multibody::ArmPlantBase* plant = nullptr;  ///< the options' plant kind
+  std::unique_ptr<systems::Diagram> diagram;             ///< the whole diagram, "simulation"
+  const systems::Diagram* controller = nullptr;          ///< the nested subdiagram
+  const multibody::ArmPlantBase* plant = nullptr;        ///< the options' plant kind
   const systems::TrajectorySource* reference = nullptr;  ///< the run's reference
-  const systems::Recorder* recorder = nullptr;  ///< the log (LogColumnNames())
-  const RunMonitor* monitor = nullptr;          ///< the run's metrics
+  const systems::Recorder* recorder = nullptr;           ///< the log (LogColumnNames())
+  const RunMonitor* monitor = nullptr;                   ///< the run's metrics
   /// The reference the source plays: options.reference, or the paper's when
   /// that is null.
   std::shared_ptr<const systems::Trajectory> reference_trajectory;
@@ -138,7 +138,7 @@ std::unique_ptr<systems::Simulator> MakeSimulator(const SimulationDiagram& diagr
 
 /// What a run produced.
 struct SimulationResult {
-  RunMetrics metrics;  ///< the run monitor's
+  RunMetrics metrics;                                 ///< the run monitor's
   std::vector<multibody::CollisionEvent> collisions;  ///< from the plant's record
   multibody::SaturationRecord saturation;             ///< from the plant's record
   systems::SimulatorStatistics simulator;  ///< the Simulator's (steps, events, wall time)

@@ -63,7 +63,7 @@ int main() {
 
   ag::drivers::GalilArmDriverOptions link;
   link.port = emulator.port();
-  link.initial_position = start;  // DP: the encoders count from this pose
+  link.initial_position = start;                // DP: the encoders count from this pose
   link.position_lower = limits.position_lower;  // measured beyond: a fault
   link.position_upper = limits.position_upper;
   // A shared test machine stalls threads for tens of ms; on hardware keep
@@ -72,8 +72,8 @@ int main() {
   link.max_consecutive_deadline_misses = 1000;
   link.log = quiet;
 
-  auto reference = std::make_shared<ag::systems::PiecewisePolynomial>(
-      ag::systems::MakePaperReference());
+  auto reference =
+      std::make_shared<ag::systems::PiecewisePolynomial>(ag::systems::MakePaperReference());
   ag::systems::DiagramBuilder builder;
   auto* source = builder.AddNamedSystem<ag::systems::TrajectorySource>("reference", reference,
                                                                        control.guard.period);
@@ -118,12 +118,13 @@ int main() {
   }
   const auto x = emulator.arm_state();
   const auto contacts = emulator.collisions();
-  std::printf("motors off at t = %.3f s, q = (%.3f, %.3f) rad, q' = (%.3f, %.3f) rad/s; "
-              "%zu hard-stop contacts\n",
-              simulator.get_context().get_time(), x[0], x[1], x[2], x[3], contacts.size());
+  std::printf(
+      "motors off at t = %.3f s, q = (%.3f, %.3f) rad, q' = (%.3f, %.3f) rad/s; "
+      "%zu hard-stop contacts\n",
+      simulator.get_context().get_time(), x[0], x[1], x[2], x[3], contacts.size());
   std::printf("loop: %s\n", driver->statistics().Summary().c_str());
-  const bool ok = contacts.empty() && shut_down && emulator.motor_off(0) &&
-                  emulator.motor_off(1) && !emulator.failed();
+  const bool ok = contacts.empty() && shut_down && emulator.motor_off(0) && emulator.motor_off(1) &&
+                  !emulator.failed();
   emulator.Stop();  // closes the connections, stops its simulation
   if (!ok) std::printf("FAILED: a hard-stop contact, or the arm was not shut down cleanly\n");
   return ok ? 0 : 1;

@@ -36,8 +36,8 @@ namespace ag = armguard;
 std::vector<ag::multibody::CollisionEvent> Run(bool guard_enabled, double duration) {
   const auto arm = ag::multibody::PaperArmParameters();
   const auto limits = ag::multibody::PaperArmLimits(ag::multibody::Capacity::kHigh);
-  auto reference = std::make_shared<ag::systems::PiecewisePolynomial>(
-      ag::systems::MakePaperReference());
+  auto reference =
+      std::make_shared<ag::systems::PiecewisePolynomial>(ag::systems::MakePaperReference());
   // The arm starts on the reference, moving: q = (-0.5, 0.4), q' = (2, 1.4).
   Eigen::VectorXd q0(2), v0(2);
   reference->Eval(0.0, 0, q0);

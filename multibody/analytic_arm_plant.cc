@@ -7,8 +7,7 @@ AnalyticArmPlant::AnalyticArmPlant(const ArmParameters& parameters, const ArmLim
     : ArmPlantBase(parameters, limits, options, "analytic_arm_plant"),
       model_(MakeArmModel<double>(parameters, parameters.payload)) {}
 
-Vec2<double> AnalyticArmPlant::CalcAcceleration(const Vec2<double>& q,
-                                                const Vec2<double>& v,
+Vec2<double> AnalyticArmPlant::CalcAcceleration(const Vec2<double>& q, const Vec2<double>& v,
                                                 const Vec2<double>& tau) const {
   // The stops act on the joints like actuator torques: (1) with tau + tau_stop.
   const Vec2<double> stop = CalcStopTorque(q, v);

@@ -45,12 +45,12 @@ inline double Square(double x) { return x * x; }
 /// The constants of the closed-form model, for scalar T.
 template <typename T>
 struct ArmModel {
-  T alpha;      ///< I1 + m1 c1^2 + I2' + m2' (l1^2 + c2'^2)
-  T beta;       ///< m2' l1 c2'  (h0 of docs/method.md)
-  T delta;      ///< I2' + m2' c2'^2
-  T det0;       ///< (alpha - delta) delta - beta^2, linear in m_p, > 0
-  T gravity1;   ///< g (m1 c1 + m2' l1)
-  T gravity2;   ///< g m2' c2'
+  T alpha;               ///< I1 + m1 c1^2 + I2' + m2' (l1^2 + c2'^2)
+  T beta;                ///< m2' l1 c2'  (h0 of docs/method.md)
+  T delta;               ///< I2' + m2' c2'^2
+  T det0;                ///< (alpha - delta) delta - beta^2, linear in m_p, > 0
+  T gravity1;            ///< g (m1 c1 + m2' l1)
+  T gravity2;            ///< g m2' c2'
   double length1 = 0.0;  ///< l1, m
   double length2 = 0.0;  ///< l2, m
 };
@@ -65,10 +65,8 @@ template <typename T>
 void PayloadAffineConstants(const ArmParameters& parameters, ArmModel<T>* base,
                             ArmModel<T>* per_kg) {
   const ArmParameters p = WithSlenderRodDefaults(parameters);
-  const T m1(p.links[0].mass), l1(p.links[0].length), c1(p.links[0].com),
-      i1(p.links[0].inertia);
-  const T m2(p.links[1].mass), l2(p.links[1].length), c2(p.links[1].com),
-      i2(p.links[1].inertia);
+  const T m1(p.links[0].mass), l1(p.links[0].length), c1(p.links[0].com), i1(p.links[0].inertia);
+  const T m2(p.links[1].mass), l2(p.links[1].length), c2(p.links[1].com), i2(p.links[1].inertia);
   const T g(p.gravity);
   const T delta0 = i2 + m2 * Square(c2);
   base->alpha = i1 + m1 * Square(c1) + m2 * Square(l1) + delta0;
@@ -149,8 +147,7 @@ Mat2<T> InverseMassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
 
 /// C(q, q') q', the Coriolis and centrifugal torques.
 template <typename T>
-Vec2<T> CoriolisTimesVelocity(const ArmModel<T>& model, const Vec2<T>& q,
-                              const Vec2<T>& v) {
+Vec2<T> CoriolisTimesVelocity(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v) {
   using std::sin;
   const T h = model.beta * sin(q[1]);
   return {-h * (2.0 * v[0] * v[1] + Square(v[1])), h * Square(v[0])};
@@ -161,14 +158,13 @@ template <typename T>
 Vec2<T> Gravity(const ArmModel<T>& model, const Vec2<T>& q) {
   using std::cos;
   const T c12 = cos(q[0] + q[1]);
-  return {model.gravity1 * cos(q[0]) + model.gravity2 * c12,
-          model.gravity2 * c12};
+  return {model.gravity1 * cos(q[0]) + model.gravity2 * c12, model.gravity2 * c12};
 }
 
 /// tau = M(q) a + C(q, q') q' + G(q), equation (1).
 template <typename T>
-Vec2<T> InverseDynamics(const ArmModel<T>& model, const Vec2<T>& q,
-                        const Vec2<T>& v, const Vec2<T>& a) {
+Vec2<T> InverseDynamics(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
+                        const Vec2<T>& a) {
   const Mat2<T> mass = MassMatrix(model, q);
   const Vec2<T> bias = CoriolisTimesVelocity(model, q, v);
   const Vec2<T> gravity = Gravity(model, q);
@@ -178,15 +174,14 @@ Vec2<T> InverseDynamics(const ArmModel<T>& model, const Vec2<T>& q,
 
 /// q'' = M(q)^-1 (tau - C(q, q') q' - G(q)).
 template <typename T>
-Vec2<T> ForwardDynamics(const ArmModel<T>& model, const Vec2<T>& q,
-                        const Vec2<T>& v, const Vec2<T>& tau) {
+Vec2<T> ForwardDynamics(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
+                        const Vec2<T>& tau) {
   const Mat2<T> inverse = InverseMassMatrix(model, q);
   const Vec2<T> bias = CoriolisTimesVelocity(model, q, v);
   const Vec2<T> gravity = Gravity(model, q);
   const T f0 = tau[0] - bias[0] - gravity[0];
   const T f1 = tau[1] - bias[1] - gravity[1];
-  return {inverse(0, 0) * f0 + inverse(0, 1) * f1,
-          inverse(1, 0) * f0 + inverse(1, 1) * f1};
+  return {inverse(0, 0) * f0 + inverse(0, 1) * f1, inverse(1, 0) * f0 + inverse(1, 1) * f1};
 }
 
 /// p_WE: position of the end effector (tip of link 2) in the base frame.
@@ -225,8 +220,7 @@ struct PayloadSplitModel {
 /// Builds the split model of `parameters` carrying `payload` (the
 /// parameters' own payload field is ignored). Validates `parameters`.
 template <typename T>
-PayloadSplitModel<T> MakePayloadSplitModel(const ArmParameters& parameters,
-                                           const T& payload) {
+PayloadSplitModel<T> MakePayloadSplitModel(const ArmParameters& parameters, const T& payload) {
   Validate(parameters);
   PayloadSplitModel<T> split{};
   internal::PayloadAffineConstants(parameters, &split.base, &split.per_kg);
@@ -264,14 +258,13 @@ Vec2<T> CoriolisTimesVelocity(const PayloadSplitModel<T>& model, const Vec2<T>& 
 /// G(q) = base + m_p per_kg.
 template <typename T>
 Vec2<T> Gravity(const PayloadSplitModel<T>& model, const Vec2<T>& q) {
-  return internal::Combine(model.payload, Gravity(model.base, q),
-                           Gravity(model.per_kg, q));
+  return internal::Combine(model.payload, Gravity(model.base, q), Gravity(model.per_kg, q));
 }
 
 /// tau = tau_base + m_p tau_per_kg, equation (1).
 template <typename T>
-Vec2<T> InverseDynamics(const PayloadSplitModel<T>& model, const Vec2<T>& q,
-                        const Vec2<T>& v, const Vec2<T>& a) {
+Vec2<T> InverseDynamics(const PayloadSplitModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
+                        const Vec2<T>& a) {
   return internal::Combine(model.payload, InverseDynamics(model.base, q, v, a),
                            InverseDynamics(model.per_kg, q, v, a));
 }

@@ -25,8 +25,7 @@ bool IsLimitsField(const std::string& field) {
   return false;
 }
 
-[[noreturn]] void Reject(const std::string& field, double value,
-                         const std::string& accepted) {
+[[noreturn]] void Reject(const std::string& field, double value, const std::string& accepted) {
   systems::RejectValue(IsLimitsField(field) ? "ArmLimits" : "ArmParameters", field, value,
                        accepted);
 }
@@ -48,22 +47,19 @@ void ValidateLink(int index, const LinkParameters& link) {
   if (!(link.length > 0.0)) Reject(length, link.length, "> 0 (m)");
   if (link.com > link.length) {
     Reject(com, link.com,
-           "on the link, in [0, " + length + " = " +
-               systems::FormatValue(link.length) + "] (m), or < 0 for the default " +
-               length + " / 2");
+           "on the link, in [0, " + length + " = " + systems::FormatValue(link.length) +
+               "] (m), or < 0 for the default " + length + " / 2");
   }
   // inertia < 0 is the "slender rod" sentinel, so every finite value is
   // accepted here; what must not happen is a link that cannot be
   // accelerated about its joint, which makes det M(q) vanish.
   const double c = link.com < 0.0 ? 0.5 * link.length : link.com;
-  const double i =
-      link.inertia < 0.0 ? link.mass * link.length * link.length / 12.0
-                         : link.inertia;
+  const double i = link.inertia < 0.0 ? link.mass * link.length * link.length / 12.0 : link.inertia;
   const double about_joint = i + link.mass * c * c;
   if (!(about_joint > 0.0)) {
     Reject(inertia, link.inertia,
-           "the link's rotational inertia about its joint, " + inertia +
-               " + " + mass + " * " + com + "^2 = " + systems::FormatValue(about_joint) +
+           "the link's rotational inertia about its joint, " + inertia + " + " + mass + " * " +
+               com + "^2 = " + systems::FormatValue(about_joint) +
                ", must be > 0 (a link with com = 0 needs inertia > 0)");
   }
 }
@@ -84,8 +80,7 @@ void Validate(const ArmParameters& parameters) {
   for (int i = 0; i < 2; ++i) ValidateLink(i, parameters.links[i]);
   RequireFinite("gravity", parameters.gravity);
   if (!(parameters.gravity >= 0.0)) {
-    Reject("gravity", parameters.gravity,
-           ">= 0 (m/s^2, the in-plane component along -y)");
+    Reject("gravity", parameters.gravity, ">= 0 (m/s^2, the in-plane component along -y)");
   }
   RequireFinite("payload", parameters.payload);
   if (!(parameters.payload >= 0.0)) {
@@ -105,8 +100,7 @@ void Validate(const ArmLimits& limits) {
     RequireFinite(torque, limits.torque[j]);
     if (!(limits.position_lower[j] < limits.position_upper[j])) {
       Reject(lower, limits.position_lower[j],
-             "< " + upper + " = " + systems::FormatValue(limits.position_upper[j]) +
-                 " (rad)");
+             "< " + upper + " = " + systems::FormatValue(limits.position_upper[j]) + " (rad)");
     }
     if (!(limits.velocity[j] > 0.0)) {
       Reject(velocity, limits.velocity[j], "> 0 (rad/s)");

@@ -15,18 +15,18 @@ namespace armguard::multibody {
 /// "uniform slender rod" (com = l/2, inertia = m l^2 / 12); use
 /// WithSlenderRodDefaults() to fill them in explicitly.
 struct LinkParameters {
-  double mass = 1.0;     ///< kg, > 0
-  double length = 1.0;   ///< m, > 0
-  double com = -1.0;     ///< m, in [0, length]; < 0 means length / 2
-  double inertia = -1.0; ///< kg m^2, >= 0; < 0 means mass length^2 / 12
+  double mass = 1.0;      ///< kg, > 0
+  double length = 1.0;    ///< m, > 0
+  double com = -1.0;      ///< m, in [0, length]; < 0 means length / 2
+  double inertia = -1.0;  ///< kg m^2, >= 0; < 0 means mass length^2 / 12
 };
 
 /// The arm: two links, an in-plane gravity component along -y, and the
 /// payload (a point mass at the tip of link 2) the arm actually carries.
 struct ArmParameters {
   std::array<LinkParameters, 2> links{};  ///< link 1 (base) and link 2
-  double gravity = 0.0;  ///< m/s^2 along -y in the arm's plane, >= 0
-  double payload = 0.0;  ///< kg at the tip of link 2, >= 0
+  double gravity = 0.0;                   ///< m/s^2 along -y in the arm's plane, >= 0
+  double payload = 0.0;                   ///< kg at the tip of link 2, >= 0
 };
 
 /// Joint limits: position ranges (rad), speed limits (rad/s) and actuator
@@ -34,8 +34,8 @@ struct ArmParameters {
 struct ArmLimits {
   std::array<double, 2> position_lower{};  ///< rad, q_i >= position_lower[i]
   std::array<double, 2> position_upper{};  ///< rad, q_i <= position_upper[i]
-  std::array<double, 2> velocity{};  ///< |q_i'| <= velocity[i]
-  std::array<double, 2> torque{};    ///< |tau_i| <= torque[i]
+  std::array<double, 2> velocity{};        ///< |q_i'| <= velocity[i]
+  std::array<double, 2> torque{};          ///< |tau_i| <= torque[i]
 };
 
 /// Returns `parameters` with com / inertia defaults resolved.

@@ -104,13 +104,11 @@ Vec2<double> ArmPlantBase::SaturateTorque(const Vec2<double>& tau) const {
           std::clamp(tau[1], -limits_.torque[1], limits_.torque[1])};
 }
 
-Vec2<double> ArmPlantBase::CalcStopTorque(const Vec2<double>& q,
-                                          const Vec2<double>& v) const {
+Vec2<double> ArmPlantBase::CalcStopTorque(const Vec2<double>& q, const Vec2<double>& v) const {
   if (!options_.hard_stops) return {0.0, 0.0};
-  return {StopTorque(q[0], v[0], limits_.position_lower[0], limits_.position_upper[0],
-                     options_.stop),
-          StopTorque(q[1], v[1], limits_.position_lower[1], limits_.position_upper[1],
-                     options_.stop)};
+  return {
+      StopTorque(q[0], v[0], limits_.position_lower[0], limits_.position_upper[0], options_.stop),
+      StopTorque(q[1], v[1], limits_.position_lower[1], limits_.position_upper[1], options_.stop)};
 }
 
 Vec2<double> ArmPlantBase::ReadTorque(const systems::Context& context) const {

@@ -56,10 +56,10 @@ enum class JointLimitSide {
 
 /// One crossing of a joint limit into the stop (a self-collision).
 struct CollisionEvent {
-  int joint = 0;                               ///< 0 (q1) or 1 (q2)
+  int joint = 0;                                  ///< 0 (q1) or 1 (q2)
   JointLimitSide limit = JointLimitSide::kLower;  ///< which limit
-  double time = 0.0;      ///< located crossing time, s
-  double speed = 0.0;     ///< |q_i'| at the crossing, rad/s
+  double time = 0.0;                              ///< located crossing time, s
+  double speed = 0.0;                             ///< |q_i'| at the crossing, rad/s
   double position = 0.0;  ///< q_i at the crossing (the limit, to root-finding accuracy)
 };
 
@@ -74,15 +74,15 @@ struct SaturationRecord {
   /// Last time joint i was found saturated, s (NaN: never).
   std::array<double, 2> last_time{std::numeric_limits<double>::quiet_NaN(),
                                   std::numeric_limits<double>::quiet_NaN()};
-  std::array<double, 2> peak_request{};    ///< largest |tau_i| asked for, Nm
+  std::array<double, 2> peak_request{};  ///< largest |tau_i| asked for, Nm
   /// True when joint i was ever found saturated.
   bool was_saturated(int joint) const { return saturated_checks.at(joint) > 0; }
 };
 
 /// Options of an arm plant.
 struct ArmPlantOptions {
-  bool hard_stops = true;     ///< model the mechanical limits as stops
-  HardStopSettings stop{};    ///< their material
+  bool hard_stops = true;   ///< model the mechanical limits as stops
+  HardStopSettings stop{};  ///< their material
 };
 
 /// The common part of the arm plants (see the file comment): derive from it
@@ -100,13 +100,9 @@ class ArmPlantBase : public systems::LeafSystem {
   /// Output "velocity" (2): q', rad/s.
   const systems::OutputPort& get_velocity_output_port() const { return get_output_port(2); }
   /// Output "end_effector" (2): p_WE, m.
-  const systems::OutputPort& get_end_effector_output_port() const {
-    return get_output_port(3);
-  }
+  const systems::OutputPort& get_end_effector_output_port() const { return get_output_port(3); }
   /// Output "applied_torque" (2): the torque after saturation, Nm.
-  const systems::OutputPort& get_applied_torque_output_port() const {
-    return get_output_port(4);
-  }
+  const systems::OutputPort& get_applied_torque_output_port() const { return get_output_port(4); }
 
   /// The parameters, with slender-rod defaults resolved.
   const ArmParameters& parameters() const { return parameters_; }
@@ -121,8 +117,7 @@ class ArmPlantBase : public systems::LeafSystem {
   const SaturationRecord& GetSaturation(const systems::Context& context) const;
 
   /// Writes q and v into the continuous state of `context`.
-  void SetState(systems::Context* context, const Vec2<double>& q,
-                const Vec2<double>& v) const;
+  void SetState(systems::Context* context, const Vec2<double>& q, const Vec2<double>& v) const;
 
   /// tau clamped to the actuator limits.
   Vec2<double> SaturateTorque(const Vec2<double>& tau) const;
@@ -149,8 +144,7 @@ class ArmPlantBase : public systems::LeafSystem {
  private:
   Vec2<double> ReadTorque(const systems::Context& context) const;
   void CheckSaturation(const systems::Context& context) const;
-  void RecordCollision(const systems::Context& context, int joint,
-                       JointLimitSide side) const;
+  void RecordCollision(const systems::Context& context, int joint, JointLimitSide side) const;
 
   ArmParameters parameters_;
   ArmLimits limits_;

@@ -38,8 +38,8 @@ struct HardStopSettings {
 inline void Validate(const HardStopSettings& stop) {
   auto check = [](const char* field, double value) {
     if (!(std::isfinite(value) && value >= 0.0)) {
-      throw std::invalid_argument(std::string("invalid HardStopSettings: ") + field +
-                                  " = " + std::to_string(value) +
+      throw std::invalid_argument(std::string("invalid HardStopSettings: ") + field + " = " +
+                                  std::to_string(value) +
                                   " is not accepted: must be finite and >= 0");
     }
   };

@@ -80,7 +80,7 @@ int Quadrant(const PointSinCos& at, bool lower_end) {
 
 // Bounds of 2 pi and pi that are safely on one side.
 constexpr double kTwoPiLower = 6.283185307179586;  // < 2 pi
-constexpr double kWrapThreshold = 3.0;              // between pi/2 and 3 pi/2
+constexpr double kWrapThreshold = 3.0;             // between pi/2 and 3 pi/2
 
 // Ranges of sin and cos over x without a range reduction of our own: the
 // endpoints' quadrants (from point evaluations, which glibc reduces exactly
@@ -116,10 +116,18 @@ void RangesOfSinCos(double a, double b, Interval* sin_range, Interval* cos_range
   double cos_upper = std::max(at_a.cos.upper, at_b.cos.upper);
   for (int k = 1; k <= crossings; ++k) {
     switch ((quadrant_a + k) % 4) {
-      case 0: cos_upper = 1.0; break;
-      case 1: sin_upper = 1.0; break;
-      case 2: cos_lower = -1.0; break;
-      default: sin_lower = -1.0; break;
+      case 0:
+        cos_upper = 1.0;
+        break;
+      case 1:
+        sin_upper = 1.0;
+        break;
+      case 2:
+        cos_lower = -1.0;
+        break;
+      default:
+        sin_lower = -1.0;
+        break;
     }
   }
   *sin_range = Interval(sin_lower, sin_upper);

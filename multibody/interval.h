@@ -174,8 +174,7 @@ using IntervalChecking = boost::numeric::interval_lib::checking_base<double>;
 
 /// THE interval type of the project.
 using Interval = boost::numeric::interval<
-    double,
-    boost::numeric::interval_lib::policies<OutwardRounding, IntervalChecking>>;
+    double, boost::numeric::interval_lib::policies<OutwardRounding, IntervalChecking>>;
 
 /// sin over the whole interval x: an enclosure of {sin t : t in x}, within a
 /// few ulps of the exact range, for any x (wide intervals spanning extrema,
@@ -219,17 +218,11 @@ inline double Magnitude(const Interval& x) { return boost::numeric::norm(x); }
 /// True for the empty interval (NaN bounds).
 inline bool IsEmpty(const Interval& x) { return boost::numeric::empty(x); }
 /// The smallest interval containing a and b.
-inline Interval Hull(const Interval& a, const Interval& b) {
-  return boost::numeric::hull(a, b);
-}
+inline Interval Hull(const Interval& a, const Interval& b) { return boost::numeric::hull(a, b); }
 /// The smallest interval containing the doubles a and b (in any order).
-inline Interval Hull(double a, double b) {
-  return a <= b ? Interval(a, b) : Interval(b, a);
-}
+inline Interval Hull(double a, double b) { return a <= b ? Interval(a, b) : Interval(b, a); }
 /// True when x contains the double t.
-inline bool Contains(const Interval& x, double t) {
-  return x.lower() <= t && t <= x.upper();
-}
+inline bool Contains(const Interval& x, double t) { return x.lower() <= t && t <= x.upper(); }
 /// True when inner is a subset of outer (the empty set is a subset of all).
 inline bool Contains(const Interval& outer, const Interval& inner) {
   return boost::numeric::subset(inner, outer);

@@ -80,15 +80,15 @@ SimbodyArm::Impl::Impl(const ArmParameters& raw, const ArmLimits* limits,
   const LinkParameters& l2 = parameters.links[1];
 
   gravity = SimTK::Force::Gravity(forces, matter, -SimTK::YAxis, parameters.gravity);
-  link1 = SimTK::MobilizedBody::Pin(matter.updGround(), SimTK::Transform(),
-                                    MakeLinkBody(l1), SimTK::Transform());
+  link1 = SimTK::MobilizedBody::Pin(matter.updGround(), SimTK::Transform(), MakeLinkBody(l1),
+                                    SimTK::Transform());
   link2 = SimTK::MobilizedBody::Pin(link1, SimTK::Transform(SimTK::Vec3(l1.length, 0, 0)),
                                     MakeLinkBody(l2), SimTK::Transform());
   if (parameters.payload > 0.0) {
     const SimTK::Body::Rigid point(
         SimTK::MassProperties(parameters.payload, SimTK::Vec3(0), SimTK::Inertia(0)));
-    payload = SimTK::MobilizedBody::Weld(
-        link2, SimTK::Transform(SimTK::Vec3(l2.length, 0, 0)), point, SimTK::Transform());
+    payload = SimTK::MobilizedBody::Weld(link2, SimTK::Transform(SimTK::Vec3(l2.length, 0, 0)),
+                                         point, SimTK::Transform());
   }
   torque1 = SimTK::Force::MobilityDiscreteForce(forces, link1, SimTK::MobilizerUIndex(0), 0.0);
   torque2 = SimTK::Force::MobilityDiscreteForce(forces, link2, SimTK::MobilizerUIndex(0), 0.0);
@@ -96,12 +96,12 @@ SimbodyArm::Impl::Impl(const ArmParameters& raw, const ArmLimits* limits,
     Validate(*limits);
     Validate(*stops);
     has_stops = true;
-    stop1 = SimTK::Force::MobilityLinearStop(
-        forces, link1, SimTK::MobilizerQIndex(0), stops->stiffness, stops->dissipation,
-        limits->position_lower[0], limits->position_upper[0]);
-    stop2 = SimTK::Force::MobilityLinearStop(
-        forces, link2, SimTK::MobilizerQIndex(0), stops->stiffness, stops->dissipation,
-        limits->position_lower[1], limits->position_upper[1]);
+    stop1 = SimTK::Force::MobilityLinearStop(forces, link1, SimTK::MobilizerQIndex(0),
+                                             stops->stiffness, stops->dissipation,
+                                             limits->position_lower[0], limits->position_upper[0]);
+    stop2 = SimTK::Force::MobilityLinearStop(forces, link2, SimTK::MobilizerQIndex(0),
+                                             stops->stiffness, stops->dissipation,
+                                             limits->position_lower[1], limits->position_upper[1]);
   }
   state = system.realizeTopology();
   system.realizeModel(state);
@@ -135,8 +135,7 @@ Mat2<double> SimbodyArm::CalcMassMatrix(const Vec2<double>& q) const {
   return m;
 }
 
-Vec2<double> SimbodyArm::CalcBiasTorque(const Vec2<double>& q,
-                                        const Vec2<double>& v) const {
+Vec2<double> SimbodyArm::CalcBiasTorque(const Vec2<double>& q, const Vec2<double>& v) const {
   Impl& s = *impl_;
   s.SetQ(q);
   s.SetU(v);
@@ -144,8 +143,7 @@ Vec2<double> SimbodyArm::CalcBiasTorque(const Vec2<double>& q,
   // Zero-length vectors mean "all zero": no applied force, zero udot, so the
   // residual M udot + C q' - f_applied is C q'.
   s.matter.calcResidualForceIgnoringConstraints(
-      s.state, SimTK::Vector(), SimTK::Vector_<SimTK::SpatialVec>(), SimTK::Vector(),
-      s.mobility);
+      s.state, SimTK::Vector(), SimTK::Vector_<SimTK::SpatialVec>(), SimTK::Vector(), s.mobility);
   return {s.mobility[s.U(0)], s.mobility[s.U(1)]};
 }
 
@@ -153,15 +151,13 @@ Vec2<double> SimbodyArm::CalcGravityTorque(const Vec2<double>& q) const {
   Impl& s = *impl_;
   s.SetQ(q);
   s.system.realize(s.state, SimTK::Stage::Position);
-  s.matter.multiplyBySystemJacobianTranspose(s.state, s.gravity.getBodyForces(s.state),
-                                             s.mobility);
+  s.matter.multiplyBySystemJacobianTranspose(s.state, s.gravity.getBodyForces(s.state), s.mobility);
   // J^T F_g is the generalized force gravity applies; G(q) of (1) is its
   // negative (it sits on the left-hand side).
   return {-s.mobility[s.U(0)], -s.mobility[s.U(1)]};
 }
 
-Vec2<double> SimbodyArm::CalcStopTorque(const Vec2<double>& q,
-                                        const Vec2<double>& v) const {
+Vec2<double> SimbodyArm::CalcStopTorque(const Vec2<double>& q, const Vec2<double>& v) const {
   Impl& s = *impl_;
   if (!s.has_stops) return {0.0, 0.0};
   s.SetQ(q);
@@ -176,8 +172,7 @@ Vec2<double> SimbodyArm::CalcStopTorque(const Vec2<double>& q,
   return {s.mobility[s.U(0)] + other[s.U(0)], s.mobility[s.U(1)] + other[s.U(1)]};
 }
 
-Vec2<double> SimbodyArm::CalcForwardDynamics(const Vec2<double>& q,
-                                             const Vec2<double>& v,
+Vec2<double> SimbodyArm::CalcForwardDynamics(const Vec2<double>& q, const Vec2<double>& v,
                                              const Vec2<double>& tau) const {
   Impl& s = *impl_;
   s.SetQ(q);
@@ -191,8 +186,8 @@ Vec2<double> SimbodyArm::CalcEndEffectorPosition(const Vec2<double>& q) const {
   Impl& s = *impl_;
   s.SetQ(q);
   s.system.realize(s.state, SimTK::Stage::Position);
-  const SimTK::Vec3 tip = s.link2.findStationLocationInGround(
-      s.state, SimTK::Vec3(s.parameters.links[1].length, 0, 0));
+  const SimTK::Vec3 tip =
+      s.link2.findStationLocationInGround(s.state, SimTK::Vec3(s.parameters.links[1].length, 0, 0));
   return {tip[0], tip[1]};
 }
 
@@ -221,12 +216,13 @@ double SimbodyArm::CalcAngularMomentum(const Vec2<double>& q, const Vec2<double>
   return s.matter.calcSystemMomentumAboutGroundOrigin(s.state)[0][2];
 }
 
-SimbodyRunResult SimbodyArm::SimulateWithSimbodyIntegrator(
-    const Vec2<double>& q0, const Vec2<double>& v0, const Vec2<double>& tau,
-    double duration, double accuracy, SimbodyIntegratorKind kind) const {
+SimbodyRunResult SimbodyArm::SimulateWithSimbodyIntegrator(const Vec2<double>& q0,
+                                                           const Vec2<double>& v0,
+                                                           const Vec2<double>& tau, double duration,
+                                                           double accuracy,
+                                                           SimbodyIntegratorKind kind) const {
   if (!(duration >= 0.0) || !std::isfinite(duration)) {
-    systems::RejectValue("SimulateWithSimbodyIntegrator", "duration", duration,
-                         "finite and >= 0");
+    systems::RejectValue("SimulateWithSimbodyIntegrator", "duration", duration, "finite and >= 0");
   }
   if (!(accuracy > 0.0 && accuracy < 1.0)) {
     systems::RejectValue("SimulateWithSimbodyIntegrator", "accuracy", accuracy, "in (0, 1)");

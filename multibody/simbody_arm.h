@@ -36,13 +36,13 @@ enum class SimbodyIntegratorKind {
 
 /// Outcome of SimulateWithSimbodyIntegrator.
 struct SimbodyRunResult {
-  Vec2<double> q{};          ///< final joint positions, rad
-  Vec2<double> v{};          ///< final joint speeds, rad/s
-  double time = 0.0;         ///< final time reached, s
-  long steps_taken = 0;      ///< accepted integrator steps
-  long steps_attempted = 0;  ///< including rejected ones
-  long realizations = 0;     ///< state realizations (derivative evaluations)
-  double wall_seconds = 0.0; ///< wall time of the integration alone
+  Vec2<double> q{};           ///< final joint positions, rad
+  Vec2<double> v{};           ///< final joint speeds, rad/s
+  double time = 0.0;          ///< final time reached, s
+  long steps_taken = 0;       ///< accepted integrator steps
+  long steps_attempted = 0;   ///< including rejected ones
+  long realizations = 0;      ///< state realizations (derivative evaluations)
+  double wall_seconds = 0.0;  ///< wall time of the integration alone
 };
 
 /// The arm in Simbody. All evaluation methods are const but reuse one
@@ -99,9 +99,8 @@ class SimbodyArm {
   /// the given accuracy (Simbody's relative accuracy; it also serves as the
   /// absolute floor). For comparing against the framework's integrators.
   SimbodyRunResult SimulateWithSimbodyIntegrator(
-      const Vec2<double>& q0, const Vec2<double>& v0, const Vec2<double>& tau,
-      double duration, double accuracy,
-      SimbodyIntegratorKind kind = SimbodyIntegratorKind::kRungeKuttaMerson) const;
+      const Vec2<double>& q0, const Vec2<double>& v0, const Vec2<double>& tau, double duration,
+      double accuracy, SimbodyIntegratorKind kind = SimbodyIntegratorKind::kRungeKuttaMerson) const;
 
  private:
   struct Impl;

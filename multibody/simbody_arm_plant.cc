@@ -16,8 +16,7 @@ SimbodyArmPlant::SimbodyArmPlant(const ArmParameters& parameters, const ArmLimit
     : ArmPlantBase(parameters, limits, options, "simbody_arm_plant"),
       arm_(MakeSimbodyArm(parameters, limits, options)) {}
 
-Vec2<double> SimbodyArmPlant::CalcAcceleration(const Vec2<double>& q,
-                                               const Vec2<double>& v,
+Vec2<double> SimbodyArmPlant::CalcAcceleration(const Vec2<double>& q, const Vec2<double>& v,
                                                const Vec2<double>& tau) const {
   // Simbody applies its own stop forces (MobilityLinearStop).
   return arm_.CalcForwardDynamics(q, v, tau);

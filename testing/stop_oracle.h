@@ -183,8 +183,7 @@ inline ArmParameters RandomArm(std::mt19937_64& rng) {
 /// Random limits for `arm` (payload up to `payload_max`): ranges of 1-6 rad
 /// around 0, speed limits 1-5 rad/s, torque limits from 0.1 to 3 times a
 /// typical deceleration torque, plus 1.2 times the largest gravity torque.
-inline ArmLimits RandomLimits(std::mt19937_64& rng, const ArmParameters& arm,
-                              double payload_max) {
+inline ArmLimits RandomLimits(std::mt19937_64& rng, const ArmParameters& arm, double payload_max) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   ArmLimits limits;
   const ArmModel<double> model = multibody::MakeArmModel<double>(arm, payload_max);

@@ -117,32 +117,47 @@ std::string OutsideLimits(const GalilArmDriverOptions& o, const std::array<doubl
 
 const char* ToString(DriverFaultKind kind) {
   switch (kind) {
-    case DriverFaultKind::kTimeout: return "timeout";
-    case DriverFaultKind::kConnection: return "connection";
-    case DriverFaultKind::kRejected: return "command rejected";
-    case DriverFaultKind::kProtocol: return "protocol";
-    case DriverFaultKind::kStartUp: return "start-up";
-    case DriverFaultKind::kLimits: return "joint limits";
-    case DriverFaultKind::kMotorOff: return "motor off";
-    case DriverFaultKind::kDeadlines: return "deadlines";
-    case DriverFaultKind::kInput: return "input";
-    case DriverFaultKind::kPowerOff: return "power off";
-    case DriverFaultKind::kControllerBrake: return "controller brake";
+    case DriverFaultKind::kTimeout:
+      return "timeout";
+    case DriverFaultKind::kConnection:
+      return "connection";
+    case DriverFaultKind::kRejected:
+      return "command rejected";
+    case DriverFaultKind::kProtocol:
+      return "protocol";
+    case DriverFaultKind::kStartUp:
+      return "start-up";
+    case DriverFaultKind::kLimits:
+      return "joint limits";
+    case DriverFaultKind::kMotorOff:
+      return "motor off";
+    case DriverFaultKind::kDeadlines:
+      return "deadlines";
+    case DriverFaultKind::kInput:
+      return "input";
+    case DriverFaultKind::kPowerOff:
+      return "power off";
+    case DriverFaultKind::kControllerBrake:
+      return "controller brake";
   }
   return "unknown";
 }
 
 const char* ToString(GalilStartPoseCheck check) {
   switch (check) {
-    case GalilStartPoseCheck::kAuto: return "auto";
-    case GalilStartPoseCheck::kRequired: return "required";
-    case GalilStartPoseCheck::kOff: return "off";
+    case GalilStartPoseCheck::kAuto:
+      return "auto";
+    case GalilStartPoseCheck::kRequired:
+      return "required";
+    case GalilStartPoseCheck::kOff:
+      return "off";
   }
   return "unknown";
 }
 
 void Validate(const GalilArmDriverOptions& o) {
-  auto reject = [](const std::string& field, const std::string& value, const std::string& accepted) {
+  auto reject = [](const std::string& field, const std::string& value,
+                   const std::string& accepted) {
     throw systems::ConfigurationError("GalilArmDriverOptions", field, value, accepted);
   };
   using systems::FormatValue;
@@ -222,8 +237,8 @@ void Validate(const GalilArmDriverOptions& o) {
     }
     if (!(o.start_pose_tolerance >= count)) {
       reject("start_pose_tolerance", FormatValue(o.start_pose_tolerance),
-             "at least one encoder count of joint " + std::to_string(j + 1) + " (" +
-                 Format(count) + " rad)");
+             "at least one encoder count of joint " + std::to_string(j + 1) + " (" + Format(count) +
+                 " rad)");
     }
   }
 }
@@ -289,7 +304,7 @@ struct GalilArmDriver::Runtime {
   DriverFaultKind pending_kind = DriverFaultKind::kDeadlines;
   std::string pending_message;
   bool deadline_fault_noted = false;
-  int failed_cycles = 0;  // in a row
+  int failed_cycles = 0;                                       // in a row
   DriverFaultKind first_failure = DriverFaultKind::kProtocol;  // of the ones in a row
   long failed_cycles_total = 0;
 
@@ -374,7 +389,8 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
   // program on the controller, the controller stops it (IEC 60204-1
   // category 1); motors off at once only on request (category 0), during
   // start-up, or without the program.
-  const bool hand_over = r.controller_brake && !std::isnan(time) && kind != DriverFaultKind::kPowerOff;
+  const bool hand_over =
+      r.controller_brake && !std::isnan(time) && kind != DriverFaultKind::kPowerOff;
   if (r.connection.is_open() && hand_over) {
     try {
       if (kind != DriverFaultKind::kControllerBrake) {
@@ -401,27 +417,27 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
     }
   }
   r.connection.Close();
-  std::string message = "Galil driver fault (" + std::string(ToString(kind)) + ") " + when + ": " +
-                        what + "; ";
+  std::string message =
+      "Galil driver fault (" + std::string(ToString(kind)) + ") " + when + ": " + what + "; ";
   if (braked) {
     message += "the controller's brake brought the arm to rest, then turned the motors off";
   } else if (confirmed) {
     message += "zero torque and motors off acknowledged by the controller";
   } else {
-    message += "the motors could not be commanded off (" + why_not +
-               "); the controller's heartbeat watchdog turns them off once the heartbeat "
-               "stops" +
-               (std::isnan(r.watchdog_timeout_ms)
-                    ? std::string()
-                    : " (after " + Format(r.watchdog_timeout_ms) + " ms)");
+    message +=
+        "the motors could not be commanded off (" + why_not +
+        "); the controller's heartbeat watchdog turns them off once the heartbeat "
+        "stops" +
+        (std::isnan(r.watchdog_timeout_ms) ? std::string()
+                                           : " (after " + Format(r.watchdog_timeout_ms) + " ms)");
   }
   throw DriverFault(kind, time, confirmed, message);
 }
 
 bool GalilArmDriver::WaitForControllerBrake() const {
   Runtime& r = *runtime_;
-  const std::string ask = std::string("MG _MO") + options_.axes[0].axis + ",_MO" +
-                          options_.axes[1].axis + ",BRKON";
+  const std::string ask =
+      std::string("MG _MO") + options_.axes[0].axis + ",_MO" + options_.axes[1].axis + ",BRKON";
   const auto start = Clock::now();
   const auto deadline = start + options_.controller_brake_wait;
   std::array<double, 3> state{};
@@ -474,8 +490,8 @@ void GalilArmDriver::CheckSoleClient(std::string* step) const {
   // TO IP ADDRESS a,b,c,d PORT <our port>" (drivers/galil/README.md).
   std::string address = r.connection.local_address();
   std::replace(address.begin(), address.end(), '.', ',');
-  const std::string ours_ends = "TO IP ADDRESS " + address + " PORT " +
-                                std::to_string(r.connection.local_port());
+  const std::string ours_ends =
+      "TO IP ADDRESS " + address + " PORT " + std::to_string(r.connection.local_port());
   std::string ours, listing;
   std::vector<std::string> others;
   *step = "list the Ethernet handles (TH)";
@@ -550,14 +566,16 @@ void GalilArmDriver::CheckControllerBrakeProgram() const {
   if (!r.controller_brake) {
     Fault(DriverFaultKind::kStartUp, nan,
           "the guard relies on the controller's brake program, but the controller runs none "
-          "(MG BRKON was rejected)." + refuse);
+          "(MG BRKON was rejected)." +
+              refuse);
   }
   if (!(r.watchdog_timeout_ms <= options_.expected_watchdog_ms)) {
     Fault(DriverFaultKind::kStartUp, nan,
           "the controller's heartbeat timeout " + options_.watchdog_timeout_variable + " = " +
               Format(r.watchdog_timeout_ms) + " ms is longer than the " +
               Format(options_.expected_watchdog_ms) +
-              " ms the guard's condition assumes (hardware.controller_brake.watchdog_ms)." + refuse);
+              " ms the guard's condition assumes (hardware.controller_brake.watchdog_ms)." +
+              refuse);
   }
   std::array<double, 10> read{};
   r.connection.CommandNumbers("MG QLO1,QLO2,QHI1,QHI2,BMN1,BMN2,AMX1,AMX2,NMV1,NMV2", read,
@@ -565,11 +583,16 @@ void GalilArmDriver::CheckControllerBrakeProgram() const {
   const std::array<const char*, 10> names{"QLO1", "QLO2", "QHI1", "QHI2", "BMN1",
                                           "BMN2", "AMX1", "AMX2", "NMV1", "NMV2"};
   // NMV is in mNm per volt in the program.
-  const std::array<double, 10> expected{
-      e.target_lower[0],     e.target_lower[1],     e.target_upper[0],
-      e.target_upper[1],     e.min_deceleration[0], e.min_deceleration[1],
-      e.max_deceleration[0], e.max_deceleration[1], 1000.0 * e.torque_per_volt[0],
-      1000.0 * e.torque_per_volt[1]};
+  const std::array<double, 10> expected{e.target_lower[0],
+                                        e.target_lower[1],
+                                        e.target_upper[0],
+                                        e.target_upper[1],
+                                        e.min_deceleration[0],
+                                        e.min_deceleration[1],
+                                        e.max_deceleration[0],
+                                        e.max_deceleration[1],
+                                        1000.0 * e.torque_per_volt[0],
+                                        1000.0 * e.torque_per_volt[1]};
   for (std::size_t k = 0; k < read.size(); ++k) {
     const double tolerance = kBrakeConstantTolerance * std::max(1.0, std::abs(expected[k]));
     if (!(std::abs(read[k] - expected[k]) <= tolerance)) {
@@ -605,8 +628,8 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
   }
   std::array<double, 2> speed{}, tv{}, q{};
   for (int j = 0; j < 2; ++j) {
-    speed[j] = (JointAngle(o.axes[j], second[1 + j]) - JointAngle(o.axes[j], first[1 + j])) /
-               elapsed;
+    speed[j] =
+        (JointAngle(o.axes[j], second[1 + j]) - JointAngle(o.axes[j], first[1 + j])) / elapsed;
     tv[j] = JointVelocity(o.axes[j], second[3 + j]);
     q[j] = JointAngle(o.axes[j], second[1 + j]);
   }
@@ -617,8 +640,8 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
   for (int j = 0; j < 2; ++j) {
     if (!(std::abs(speed[j]) <= o.start_speed_limit && std::abs(tv[j]) <= o.start_speed_limit)) {
       Fault(DriverFaultKind::kStartUp, nan,
-            "the arm is moving with the motors off: joint " + std::to_string(j + 1) + " at q' = " +
-                Format(speed[j]) + " rad/s (positions over " + Format(elapsed * 1e3) +
+            "the arm is moving with the motors off: joint " + std::to_string(j + 1) +
+                " at q' = " + Format(speed[j]) + " rad/s (positions over " + Format(elapsed * 1e3) +
                 " ms of the controller's clock; TV " + Format(tv[j]) +
                 " rad/s); accepted: at most start_speed_limit = " + Format(o.start_speed_limit) +
                 " rad/s on every joint, by both measures: bring the arm to rest (and stop "
@@ -626,9 +649,8 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
     }
   }
 
-  const bool check_pose =
-      o.start_pose_check == GalilStartPoseCheck::kRequired ||
-      (o.start_pose_check == GalilStartPoseCheck::kAuto && !o.define_positions);
+  const bool check_pose = o.start_pose_check == GalilStartPoseCheck::kRequired ||
+                          (o.start_pose_check == GalilStartPoseCheck::kAuto && !o.define_positions);
   if (!check_pose) {
     Log(o.start_pose_check == GalilStartPoseCheck::kOff
             ? "start-up: the encoders are not checked against the start pose (start_pose_check "
@@ -643,8 +665,8 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
                               : "define_positions is off: the counts are the pose";
   Log("start-up: the encoders read q = (" + Format(q[0]) + ", " + Format(q[1]) +
       ") rad, the start pose is (" + Format(o.initial_position[0]) + ", " +
-      Format(o.initial_position[1]) + ") rad; accepted: within " +
-      Format(o.start_pose_tolerance) + " rad (" + why + ")");
+      Format(o.initial_position[1]) + ") rad; accepted: within " + Format(o.start_pose_tolerance) +
+      " rad (" + why + ")");
   for (int j = 0; j < 2; ++j) {
     const double off = q[j] - o.initial_position[j];
     if (!(std::abs(off) <= o.start_pose_tolerance)) {
@@ -652,8 +674,8 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
             "the encoders disagree with the start pose: joint " + std::to_string(j + 1) +
                 " reads q = " + Format(q[j]) + " rad, initial_position[" + std::to_string(j) +
                 "] = " + Format(o.initial_position[j]) + " rad, off by " + Format(off) +
-                " rad; accepted: at most start_pose_tolerance = " +
-                Format(o.start_pose_tolerance) + " rad (checked because " + why +
+                " rad; accepted: at most start_pose_tolerance = " + Format(o.start_pose_tolerance) +
+                " rad (checked because " + why +
                 "): bring the arm to the start pose, home it, or correct the start pose");
     }
   }
@@ -728,17 +750,19 @@ void GalilArmDriver::StartUp() const {
       r.connection.CommandNumbers("MG " + options_.watchdog_timeout_variable, wdt, timeout);
       r.watchdog_timeout_ms = wdt[0];
       const double heartbeat_ms = options_.heartbeat_every * options_.period * 1e3;
-      Log("start-up: heartbeat watchdog present: timeout " + Format(wdt[0]) + " ms, heartbeat every " +
-          Format(heartbeat_ms) + " ms");
+      Log("start-up: heartbeat watchdog present: timeout " + Format(wdt[0]) +
+          " ms, heartbeat every " + Format(heartbeat_ms) + " ms");
       if (!(heartbeat_ms < 0.5 * wdt[0])) {
         Fault(DriverFaultKind::kStartUp, nan,
               "a heartbeat every " + Format(heartbeat_ms) + " ms is too slow for the watchdog's " +
-                  Format(wdt[0]) + " ms timeout (it must be under half of it: lower heartbeat_every)");
+                  Format(wdt[0]) +
+                  " ms timeout (it must be under half of it: lower heartbeat_every)");
       }
     } catch (const GalilCommandRejected& e) {
       if (options_.require_watchdog) {
         Fault(DriverFaultKind::kStartUp, nan,
-              "the controller runs no heartbeat watchdog: 'MG " + options_.watchdog_timeout_variable +
+              "the controller runs no heartbeat watchdog: 'MG " +
+                  options_.watchdog_timeout_variable +
                   "' was rejected (TC1: " + std::to_string(e.code()) + " " + e.text() +
                   "); load and run drivers/galil/watchdog.dmc on the controller, or set "
                   "require_watchdog = false");
@@ -878,10 +902,9 @@ void GalilArmDriver::Cycle(const systems::Context& context,
     // alone, late cycles (replies 2 ms late) spaced the heartbeats beyond
     // the controller's 30 ms watchdog, whose brake then took the stop over
     // from the host's controlled stop.
-    const bool heartbeat_due =
-        ++r.cycle_index % options_.heartbeat_every == 0 || r.pending ||
-        std::chrono::duration<double>(start - r.last_heartbeat).count() >=
-            options_.heartbeat_every * options_.period;
+    const bool heartbeat_due = ++r.cycle_index % options_.heartbeat_every == 0 || r.pending ||
+                               std::chrono::duration<double>(start - r.last_heartbeat).count() >=
+                                   options_.heartbeat_every * options_.period;
     if (heartbeat_due) {
       r.last_heartbeat = start;
       r.heartbeat = r.heartbeat >= 1000000000 ? 1 : r.heartbeat + 1;
@@ -932,8 +955,8 @@ void GalilArmDriver::Cycle(const systems::Context& context,
   r.latency_max_us = std::max(r.latency_max_us, latency_us);
   ++r.cycles;
   r.last_cycle = end;
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(options_.period));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.period));
   if (end > due + period) {
     ++r.misses;
     r.max_consecutive_misses = std::max(r.max_consecutive_misses, ++r.consecutive_misses);

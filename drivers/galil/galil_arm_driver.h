@@ -49,8 +49,8 @@
 /// under control (IEC 60204-1 category 1; docs/drivers.md): a deadline
 /// fault (more than max_consecutive_deadline_misses late cycles in a row,
 /// or a cycle more than max_lateness behind its schedule) when the
-/// controller runs no brake program, a malformed or rejected reply, and more than max_failed_cycles late replies in a row
-/// (each such cycle keeps the last measurement and the connection
+/// controller runs no brake program, a malformed or rejected reply, and more than max_failed_cycles
+/// late replies in a row (each such cycle keeps the last measurement and the connection
 /// resynchronizes). They are logged and reported by has_pending_fault();
 /// the caller decides to stop, and the cycles after it use
 /// stop_cycle_timeout.
@@ -135,15 +135,18 @@ inline constexpr double kBrakeConstantTolerance = 1e-3;
 /// How the driver reaches and drives the controller (Validate() checks it).
 struct GalilArmDriverOptions {
   std::string host = "127.0.0.1";  ///< controller's IP address or host name
-  std::uint16_t port = 23;  ///< Galil's command port
+  std::uint16_t port = 23;         ///< Galil's command port
   /// Joint j on axes[j]; the scaling is the driver's belief about the hardware.
   std::array<GalilAxisScaling, 2> axes = DefaultGalilAxes();
   double period = 0.001;  ///< s, > 0
 
   std::chrono::nanoseconds connect_timeout = std::chrono::seconds(2);  ///< TCP connect
-  std::chrono::nanoseconds setup_timeout = std::chrono::milliseconds(500);  ///< start-up/shutdown commands
-  std::chrono::nanoseconds cycle_timeout = std::chrono::milliseconds(10);   ///< each command of a cycle
-  std::chrono::nanoseconds fault_timeout = std::chrono::milliseconds(200);  ///< OF 0 / MO after a fault
+  std::chrono::nanoseconds setup_timeout =
+      std::chrono::milliseconds(500);  ///< start-up/shutdown commands
+  std::chrono::nanoseconds cycle_timeout =
+      std::chrono::milliseconds(10);  ///< each command of a cycle
+  std::chrono::nanoseconds fault_timeout =
+      std::chrono::milliseconds(200);  ///< OF 0 / MO after a fault
   /// How long a fault waits for the controller's brake program to bring the
   /// arm to rest and turn the motors off (then MO).
   std::chrono::nanoseconds controller_brake_wait = std::chrono::seconds(4);
@@ -183,7 +186,7 @@ struct GalilArmDriverOptions {
   /// heartbeat_every periods have passed, and every cycle after a survived
   /// fault).
   int heartbeat_every = 10;
-  bool require_watchdog = true;  ///< start-up fails without the watchdog program
+  bool require_watchdog = true;               ///< start-up fails without the watchdog program
   std::string expected_model_prefix = "DMC";  ///< ^R^V must start with this
 
   /// More late cycles in a row than this is a deadline fault (>= 1). With
@@ -253,17 +256,17 @@ void Validate(const GalilArmDriverOptions& options);
 
 /// Why a run stopped.
 enum class DriverFaultKind {
-  kTimeout,          ///< a reply (or the connection) did not come in time
-  kConnection,       ///< the link was lost or could not be made
-  kRejected,         ///< the controller answered '?' to a command
-  kProtocol,         ///< a malformed or unexpected reply
-  kStartUp,          ///< the controller is not what start-up expects
-  kLimits,           ///< measured state outside the joint limits
-  kMotorOff,         ///< the controller turned a motor off by itself
-  kDeadlines,        ///< too many late cycles in a row, or too far behind the schedule
-  kInput,            ///< torque input not finite
-  kPowerOff,         ///< motors off at once on request (power_off_requested)
-  kControllerBrake   ///< the controller's brake program took over (a late heartbeat)
+  kTimeout,         ///< a reply (or the connection) did not come in time
+  kConnection,      ///< the link was lost or could not be made
+  kRejected,        ///< the controller answered '?' to a command
+  kProtocol,        ///< a malformed or unexpected reply
+  kStartUp,         ///< the controller is not what start-up expects
+  kLimits,          ///< measured state outside the joint limits
+  kMotorOff,        ///< the controller turned a motor off by itself
+  kDeadlines,       ///< too many late cycles in a row, or too far behind the schedule
+  kInput,           ///< torque input not finite
+  kPowerOff,        ///< motors off at once on request (power_off_requested)
+  kControllerBrake  ///< the controller's brake program took over (a late heartbeat)
 };
 
 /// "timeout", "connection", "command rejected", "protocol", "start-up",
@@ -308,12 +311,12 @@ struct GalilLoopStatistics {
   /// since a paced Simulator is never ahead of its schedule; so a slow first
   /// cycle is late by as much as the burst that catches it up shows.
   double lateness_max_us = 0.0;
-  double wall_seconds = 0.0;       ///< first to last cycle
-  double achieved_rate_hz = 0.0;   ///< (cycles - 1) / wall_seconds
-  long voltage_clamps = 0;         ///< cycles with a torque beyond the voltage limit
-  long failed_cycles = 0;          ///< cycles whose commands failed (survived)
-  long resynchronizations = 0;     ///< reply streams brought back in step
-  long heartbeats = 0;             ///< heartbeat writes
+  double wall_seconds = 0.0;      ///< first to last cycle
+  double achieved_rate_hz = 0.0;  ///< (cycles - 1) / wall_seconds
+  long voltage_clamps = 0;        ///< cycles with a torque beyond the voltage limit
+  long failed_cycles = 0;         ///< cycles whose commands failed (survived)
+  long resynchronizations = 0;    ///< reply streams brought back in step
+  long heartbeats = 0;            ///< heartbeat writes
   /// One line: "cycles 10000, rate 1000.0 Hz, latency median 45.1 us, ...".
   std::string Summary() const;
 };

@@ -53,8 +53,8 @@ void Validate(const GalilAxisScaling& s, const char* field) {
   }
   if (!(std::abs(s.voltage_offset) < s.voltage_limit)) {
     Reject(field, "voltage_offset", FormatValue(s.voltage_offset),
-           "finite and smaller in magnitude than voltage_limit = " +
-               FormatValue(s.voltage_limit) + " V");
+           "finite and smaller in magnitude than voltage_limit = " + FormatValue(s.voltage_limit) +
+               " V");
   }
 }
 

@@ -25,13 +25,13 @@ inline constexpr double kGalilMaxVolts = 9.998;
 /// How one joint maps onto one controller axis: encoder counts to radians,
 /// joint torque to command volts.
 struct GalilAxisScaling {
-  char axis = 'A';                    ///< controller axis letter, 'A'..'H'
+  char axis = 'A';                                          ///< controller axis letter, 'A'..'H'
   double counts_per_radian = 160000.0 / 6.283185307179586;  ///< encoder counts per joint radian
-  double amplifier_gain = 0.5;        ///< A/V of the current-mode amplifier, > 0
-  double torque_constant = 0.5;       ///< Nm/A at the joint (motor constant x gear ratio), > 0
-  int direction = 1;                  ///< +1 or -1: joint sign vs counts and volts
-  double position_offset = 0.0;       ///< joint angle at encoder count 0, rad
-  double voltage_offset = 0.0;        ///< volts added to every command (amplifier bias), V
+  double amplifier_gain = 0.5;            ///< A/V of the current-mode amplifier, > 0
+  double torque_constant = 0.5;           ///< Nm/A at the joint (motor constant x gear ratio), > 0
+  int direction = 1;                      ///< +1 or -1: joint sign vs counts and volts
+  double position_offset = 0.0;           ///< joint angle at encoder count 0, rad
+  double voltage_offset = 0.0;            ///< volts added to every command (amplifier bias), V
   double voltage_limit = kGalilMaxVolts;  ///< |command| clamp, in (0, 9.998] V; sent as TL
 
   /// Nm of joint torque per command volt.

@@ -27,7 +27,8 @@ void Validate(const GalilBrakeConstants& c) {
     if (!(std::isfinite(c.torque_per_volt[j]) && std::abs(c.torque_per_volt[j]) > 1e-3)) {
       Reject("torque_per_volt" + i, c.torque_per_volt[j], "finite, |value| > 0.001 Nm/V");
     }
-    if (!std::isfinite(c.angle_at_zero[j])) Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
+    if (!std::isfinite(c.angle_at_zero[j]))
+      Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
     if (!(c.target_lower[j] < c.target_upper[j])) {
       Reject("target_lower" + i, c.target_lower[j], "below target_upper");
     }
@@ -37,7 +38,8 @@ void Validate(const GalilBrakeConstants& c) {
              "> 0 and <= max_deceleration (< 1e5 rad/s^2)");
     }
   }
-  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0)) Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
+  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0))
+    Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
   if (!(c.damping >= 0.0 && c.damping * c.rest_speed <= c.min_deceleration[0] &&
         c.damping * c.rest_speed <= c.min_deceleration[1])) {
     Reject("damping", c.damping, ">= 0 with damping x rest_speed <= each min_deceleration");
@@ -84,21 +86,23 @@ GalilBrakeConstants MakeGalilBrakeConstants(const multibody::ArmParameters& arm,
   // plus gravity |g1| + |g2| and |g2|; half of each axis's torque.
   const double g1 = std::abs(model.gravity1) + std::abs(model.gravity2);
   const double g2 = std::abs(model.gravity2);
-  const double k1 = (0.5 * torque[0] - g1) / (model.alpha + 2.0 * model.beta +
-                                               2.0 * (model.delta + model.beta));
+  const double k1 =
+      (0.5 * torque[0] - g1) / (model.alpha + 2.0 * model.beta + 2.0 * (model.delta + model.beta));
   const double k2 = (0.5 * torque[1] - g2) / (model.delta + model.beta + 2.0 * model.delta);
   const double k = std::min(k1, k2);
   if (!(k > 0.0)) {
     throw std::invalid_argument(
         "MakeGalilBrakeConstants: the axes cannot hold the arm against gravity with half "
-        "their torque (need k > 0, got " + std::to_string(k) + ")");
+        "their torque (need k > 0, got " +
+        std::to_string(k) + ")");
   }
   c.min_deceleration = {k, 2.0 * k};
   c.max_deceleration = {std::max(100.0, 2.0 * k), std::max(200.0, 4.0 * k)};
   // At rest below 0.01 rad/s, or 2.5 counts per 4 ms loop on coarse
   // encoders: a count per loop must not read as moving (the hold before MO,
   // within a count over hold_ms, is what makes the arm still).
-  const double counts = std::min(std::abs(c.counts_per_radian[0]), std::abs(c.counts_per_radian[1]));
+  const double counts =
+      std::min(std::abs(c.counts_per_radian[0]), std::abs(c.counts_per_radian[1]));
   c.rest_speed = std::max(0.01, 2.5 / (counts * 0.004));
   c.damping = std::min(20.0, k / c.rest_speed);
   Validate(c);

@@ -99,7 +99,8 @@ void GalilConnection::FailProtocol(const std::string& what) {
 }
 
 void GalilConnection::Resynchronize(std::chrono::nanoseconds timeout) {
-  if (!socket_.is_open()) throw GalilConnectionError("Galil controller " + address_ + ": not connected");
+  if (!socket_.is_open())
+    throw GalilConnectionError("Galil controller " + address_ + ": not connected");
   const Clock::time_point deadline = Clock::now() + timeout;
   framer_.Reset();
   rx_begin_ = rx_end_ = 0;
@@ -122,7 +123,8 @@ void GalilConnection::Resynchronize(std::chrono::nanoseconds timeout) {
     const std::size_t received = socket_.receive(asio::buffer(rx_.data(), rx_.size()), 0, ec);
     if (ec == asio::error::would_block || ec == asio::error::try_again) {
       if (!WaitFor(socket_.native_handle(), POLLIN, deadline)) {
-        throw GalilTimeoutError(Describe(command) + ": no resynchronizing reply within the timeout");
+        throw GalilTimeoutError(Describe(command) +
+                                ": no resynchronizing reply within the timeout");
       }
       continue;
     }
@@ -148,8 +150,7 @@ void GalilConnection::Resynchronize(std::chrono::nanoseconds timeout) {
   ++resynchronizations_;
 }
 
-GalilConnection::Outcome GalilConnection::RunUntil(const bool* done,
-                                                   Clock::time_point deadline) {
+GalilConnection::Outcome GalilConnection::RunUntil(const bool* done, Clock::time_point deadline) {
   while (!*done) {
     if (io_.stopped()) io_.restart();
     if (io_.run_one_until(deadline) == 0 && !*done) {
@@ -175,8 +176,8 @@ void GalilConnection::Connect(const std::string& host, std::uint16_t port,
   const Clock::time_point deadline = Clock::now() + timeout;
   boost::system::error_code ec;
   tcp::resolver resolver(io_);
-  const auto endpoints = resolver.resolve(host, std::to_string(port),
-                                          tcp::resolver::numeric_service, ec);
+  const auto endpoints =
+      resolver.resolve(host, std::to_string(port), tcp::resolver::numeric_service, ec);
   if (ec) {
     throw GalilConnectionError("cannot resolve Galil controller address " + address_ + ": " +
                                ec.message());
@@ -210,8 +211,7 @@ void GalilConnection::Connect(const std::string& host, std::uint16_t port,
   }
 }
 
-void GalilConnection::Send(std::size_t size, Clock::time_point deadline,
-                           std::string_view command) {
+void GalilConnection::Send(std::size_t size, Clock::time_point deadline, std::string_view command) {
   std::size_t sent = 0;
   while (sent < size) {
     boost::system::error_code ec;
@@ -228,8 +228,7 @@ void GalilConnection::Send(std::size_t size, Clock::time_point deadline,
   }
 }
 
-GalilReplyKind GalilConnection::ReceiveReply(Clock::time_point deadline,
-                                             std::string_view command) {
+GalilReplyKind GalilConnection::ReceiveReply(Clock::time_point deadline, std::string_view command) {
   while (true) {
     // Frame what is buffered.
     while (rx_begin_ < rx_end_) {
@@ -248,11 +247,11 @@ GalilReplyKind GalilConnection::ReceiveReply(Clock::time_point deadline,
           continue;
         }
         if (rx_begin_ != rx_end_) {
-          FailProtocol(Describe(command) + ": " + std::to_string(rx_end_ - rx_begin_) +
-                       " unexpected bytes after the reply: '" +
-                       EscapeForMessage(std::string_view(rx_.data() + rx_begin_,
-                                                         rx_end_ - rx_begin_)) +
-                       "'");
+          FailProtocol(
+              Describe(command) + ": " + std::to_string(rx_end_ - rx_begin_) +
+              " unexpected bytes after the reply: '" +
+              EscapeForMessage(std::string_view(rx_.data() + rx_begin_, rx_end_ - rx_begin_)) +
+              "'");
         }
         rx_begin_ = rx_end_ = 0;
         return framer_.kind();
@@ -286,8 +285,7 @@ GalilReplyView GalilConnection::Command(std::string_view command,
       command.find_first_of("\r\n") != std::string_view::npos) {
     throw std::invalid_argument("Galil command '" + EscapeForMessage(command) +
                                 "' is not accepted: it must be 1 to " +
-                                std::to_string(kGalilMaxCommandLength) +
-                                " bytes without CR or LF");
+                                std::to_string(kGalilMaxCommandLength) + " bytes without CR or LF");
   }
   if (!socket_.is_open()) {
     throw GalilConnectionError(Describe(command) + ": not connected");
@@ -355,12 +353,11 @@ void GalilConnection::CommandNumbers(std::string_view command, std::span<double>
   }
 }
 
-void GalilConnection::CommandAccepted(std::string_view command,
-                                      std::chrono::nanoseconds timeout) {
+void GalilConnection::CommandAccepted(std::string_view command, std::chrono::nanoseconds timeout) {
   const GalilReplyView reply = Command(command, timeout);
   if (reply.kind != GalilReplyKind::kAccepted) {
-    FailProtocol(Describe(command) + ": expected ':', got data '" +
-                 EscapeForMessage(reply.data) + "'");
+    FailProtocol(Describe(command) + ": expected ':', got data '" + EscapeForMessage(reply.data) +
+                 "'");
   }
 }
 

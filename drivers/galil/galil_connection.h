@@ -41,7 +41,7 @@ inline constexpr std::size_t kGalilMaxCommandLength = 200;
 /// The result of one Command(): what the controller answered.
 struct GalilReplyView {
   GalilReplyKind kind = GalilReplyKind::kAccepted;  ///< never kRejected
-  std::string_view data;  ///< valid until the next call on the connection
+  std::string_view data;                            ///< valid until the next call on the connection
 };
 
 /// The connection of the file comment. Not thread-safe: one user at a time.
@@ -58,8 +58,7 @@ class GalilConnection {
   /// `timeout`, and turns Nagle's algorithm off. Throws GalilTimeoutError or
   /// GalilConnectionError (refused, unreachable, unknown host) naming the
   /// address. Closes any previous connection first.
-  void Connect(const std::string& host, std::uint16_t port,
-               std::chrono::nanoseconds timeout);
+  void Connect(const std::string& host, std::uint16_t port, std::chrono::nanoseconds timeout);
 
   /// Sends `command` (no CR, at most kGalilMaxCommandLength bytes) and waits
   /// at most `timeout` for its reply. Throws:

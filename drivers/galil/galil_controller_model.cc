@@ -110,10 +110,14 @@ std::string CommaAddress(const std::string& dotted) {
 
 const char* GalilErrorText(int code) {
   switch (code) {
-    case 0: return "";
-    case kUnrecognized: return "Unrecognized command";
-    case kOperandError: return "Operand error";
-    case kOutOfRange: return "Number out of range";
+    case 0:
+      return "";
+    case kUnrecognized:
+      return "Unrecognized command";
+    case kOperandError:
+      return "Operand error";
+    case kOutOfRange:
+      return "Number out of range";
   }
   return "Unknown error";
 }
@@ -162,9 +166,9 @@ void Validate(const GalilControllerModelOptions& o) {
 GalilControllerModel::GalilControllerModel(GalilControllerModelOptions options)
     : options_(std::move(options)) {
   Validate(options_);
-  program_loop_ticks_ = std::max(
-      1, static_cast<int>(std::lround(options_.program_loop_ms /
-                                      (options_.servo_period_us * 0.0009765625))));
+  program_loop_ticks_ =
+      std::max(1, static_cast<int>(std::lround(options_.program_loop_ms /
+                                               (options_.servo_period_us * 0.0009765625))));
   if (options_.watchdog) {
     // The program runs from #AUTO at power-up.
     watchdog_running_ = true;
@@ -241,8 +245,7 @@ const double* GalilControllerModel::AxisField(const Axis& axis, std::string_view
   return nullptr;
 }
 
-int GalilControllerModel::Execute(std::string_view command, std::string* data,
-                                  bool* has_data) {
+int GalilControllerModel::Execute(std::string_view command, std::string* data, bool* has_data) {
   ++commands_;
   command = Trim(command);
   if (command.empty()) return 0;
@@ -414,8 +417,8 @@ int GalilControllerModel::AxisSetter(std::string_view name, std::string_view arg
   return 0;
 }
 
-int GalilControllerModel::AxisCommand(std::string_view name, std::string_view args,
-                                      std::string*, bool*) {
+int GalilControllerModel::AxisCommand(std::string_view name, std::string_view args, std::string*,
+                                      bool*) {
   std::array<bool, kMaxAxes> selected{};
   if (!ParseAxes(args, &selected)) return kOperandError;
   if (name == "SH") ++servo_on_commands_;
@@ -454,14 +457,20 @@ bool GalilControllerModel::Operand(std::string_view token, double* value) const 
     if (index < 0 || index >= options_.axes) return false;
     const Axis& axis = axes_[index];
     const std::string_view field = token.substr(1, 2);
-    if (field == "TP") *value = axis.tp;
-    else if (field == "TV") *value = axis.tv;
-    else if (field == "TT") *value = axis.tt;
-    else if (field == "TE") *value = axis.rp - axis.tp;
-    else if (field == "MO") *value = axis.servo ? 0.0 : 1.0;
+    if (field == "TP")
+      *value = axis.tp;
+    else if (field == "TV")
+      *value = axis.tv;
+    else if (field == "TT")
+      *value = axis.tt;
+    else if (field == "TE")
+      *value = axis.rp - axis.tp;
+    else if (field == "MO")
+      *value = axis.servo ? 0.0 : 1.0;
     else if (const double* f = AxisField(axis, field); f != nullptr && field != "DP")
       *value = *f;
-    else return false;
+    else
+      return false;
     return true;
   }
   if (IsGalilVariableName(token)) {
@@ -527,16 +536,16 @@ const std::array<double, GalilControllerModel::kMaxAxes>& GalilControllerModel::
     if (axis.servo) {
       const double error = axis.rp - axis.tp;
       axis.integral += error;
-      const double filter = axis.kp * error + axis.kd * (error - axis.previous_error) +
-                            axis.ki * axis.integral / 8.0;
+      const double filter =
+          axis.kp * error + axis.kd * (error - axis.previous_error) + axis.ki * axis.integral / 8.0;
       axis.previous_error = error;
       volts = std::clamp(axis.of + filter * kFilterVoltsPerUnit, -axis.tl, axis.tl);
       if (axis.oe != 0.0 && std::abs(error) > axis.er) {
         axis.servo = false;
         volts = 0.0;
         Event(std::string("excessive position error: motor ") + static_cast<char>('A' + i) +
-              " off (|TE| = " + FormatInteger(std::abs(error)) + " > ER = " +
-              FormatInteger(axis.er) + ", OE set)");
+              " off (|TE| = " + FormatInteger(std::abs(error)) +
+              " > ER = " + FormatInteger(axis.er) + ", OE set)");
       }
     }
     axis.tt = volts;
@@ -703,8 +712,9 @@ void GalilControllerModel::RunProgramLoop() {
         std::snprintf(text, sizeof(text),
                       "watchdog: heartbeat %s unchanged for %.1f ms (> %s = %.1f ms): brake "
                       "started at v = %.4f, %.4f rad/s",
-                      hb, Var("SIL"), Var("ZN") == 1.0 ? "WDTS (near a limit)" : options_.timeout_variable.c_str(), timeout, Var("VL1"),
-                      Var("VL2"));
+                      hb, Var("SIL"),
+                      Var("ZN") == 1.0 ? "WDTS (near a limit)" : options_.timeout_variable.c_str(),
+                      timeout, Var("VL1"), Var("VL2"));
       }
       Event(text);
     }
@@ -718,8 +728,12 @@ void GalilControllerModel::RunBrake(double ms_per_tick) {
   Axis& axis1 = axes_[c.axes[0] - 'A'];
   Axis& axis2 = axes_[c.axes[1] - 'A'];
   constexpr double kDegrees = 57.2958;  // @SIN, @COS take degrees
-  auto degrees_cos = [](double degrees) { return ToFixedPoint(std::cos(degrees / 57.29577951308232)); };
-  auto degrees_sin = [](double degrees) { return ToFixedPoint(std::sin(degrees / 57.29577951308232)); };
+  auto degrees_cos = [](double degrees) {
+    return ToFixedPoint(std::cos(degrees / 57.29577951308232));
+  };
+  auto degrees_sin = [](double degrees) {
+    return ToFixedPoint(std::sin(degrees / 57.29577951308232));
+  };
   // #BRAKE (QP1, QP2 from #WDOG)
   Set("CS1", degrees_cos(Var("QP1") * kDegrees));
   Set("CS2", degrees_cos(Var("QP2") * kDegrees));
@@ -782,8 +796,7 @@ void GalilControllerModel::RunBrake(double ms_per_tick) {
   Set("TQ1", (((Var("M11") * Var("AC1")) + (Var("M12") * Var("AC2"))) -
               (Var("HCO") * (((2.0 * v1) * v2) + (v2 * v2)))) +
                  ((Var("MG1") * Var("CS1")) + (Var("MG2") * Var("CS12"))));
-  Set("TQ2", (((Var("M12") * Var("AC1")) + (Var("MDE") * Var("AC2"))) +
-              ((Var("HCO") * v1) * v1)) +
+  Set("TQ2", (((Var("M12") * Var("AC1")) + (Var("MDE") * Var("AC2"))) + ((Var("HCO") * v1) * v1)) +
                  (Var("MG2") * Var("CS12")));
   Set("OV1", Var("TQ1") / Var("NMV1"));
   Set("OV2", Var("TQ2") / Var("NMV2"));
@@ -847,7 +860,8 @@ void GalilControllerModel::RunBrake(double ms_per_tick) {
     }
     char text[200];
     if (at_rest) {
-      std::snprintf(text, sizeof(text), "brake: arm at rest after %.1f ms (held a count still): motors off (MO)",
+      std::snprintf(text, sizeof(text),
+                    "brake: arm at rest after %.1f ms (held a count still): motors off (MO)",
                     elapsed_ms);
     } else {
       std::snprintf(text, sizeof(text),

@@ -73,21 +73,21 @@ namespace armguard::drivers {
 
 /// Options of the emulated controller.
 struct GalilControllerModelOptions {
-  std::string model = "DMC4020";  ///< ^R^V's first word
-  std::string firmware = "Rev 1.2h";  ///< the rest of ^R^V's answer
-  int axes = 2;                     ///< axes A.. (1 to 8)
-  double servo_period_us = 1000.0;  ///< TM (62.5 to 20000)
-  bool watchdog = true;             ///< the watchdog program runs from power-up
-  double watchdog_timeout_ms = 100.0;       ///< its timeout, WDT (> 0)
+  std::string model = "DMC4020";       ///< ^R^V's first word
+  std::string firmware = "Rev 1.2h";   ///< the rest of ^R^V's answer
+  int axes = 2;                        ///< axes A.. (1 to 8)
+  double servo_period_us = 1000.0;     ///< TM (62.5 to 20000)
+  bool watchdog = true;                ///< the watchdog program runs from power-up
+  double watchdog_timeout_ms = 100.0;  ///< its timeout, WDT (> 0)
   /// Its timeout while a joint is near its limit (needs more than its least
   /// deceleration to stop before its target), WDTS, ms (at most WDT acts);
   /// 0: 0.3 x watchdog_timeout_ms, but at least 30 ms (three heartbeats
   /// of the driver's default 10 ms) and at most WDT: 30 ms for 100 ms, and
   /// for the hardware scenarios' 30 ms.
   double near_limit_timeout_ms = 0.0;
-  std::string heartbeat_variable = "HB";    ///< the variable it watches
-  std::string timeout_variable = "WDT";     ///< the variable it defines
-  int max_variables = 510;  ///< DMC-40x0 variable space (VF/DM share it)
+  std::string heartbeat_variable = "HB";  ///< the variable it watches
+  std::string timeout_variable = "WDT";   ///< the variable it defines
+  int max_variables = 510;                ///< DMC-40x0 variable space (VF/DM share it)
   /// The brake program's constants (the #AUTO section of watchdog.dmc).
   GalilBrakeConstants brake = DefaultGalilBrakeConstants();
   /// One pass of the program's loop, ms: its WT (brake.loop_wait_ms) plus
@@ -98,12 +98,12 @@ struct GalilControllerModelOptions {
 
 /// One brake of the controller's program, for the emulator's record.
 struct GalilBrakeRecord {
-  double start_time = 0.0;     ///< s (controller time, TIME x TM / 1024 us)
-  bool requested = false;      ///< BRK=1 from the host (else a stale heartbeat)
+  double start_time = 0.0;              ///< s (controller time, TIME x TM / 1024 us)
+  bool requested = false;               ///< BRK=1 from the host (else a stale heartbeat)
   std::array<double, 2> start_speed{};  ///< measured joint speeds at the start, rad/s
-  double rest_time = -1.0;     ///< s at MO with both joints at rest; -1 if not (yet)
-  double motors_off_time = -1.0;  ///< s at the program's MO; -1 if not (yet)
-  bool timed_out = false;      ///< MO after BTMX without rest
+  double rest_time = -1.0;              ///< s at MO with both joints at rest; -1 if not (yet)
+  double motors_off_time = -1.0;        ///< s at the program's MO; -1 if not (yet)
+  bool timed_out = false;               ///< MO after BTMX without rest
 };
 
 /// Throws std::invalid_argument naming the field.
@@ -188,12 +188,12 @@ class GalilControllerModel {
 
  private:
   struct Axis {
-    bool servo = false;  // powered up with motors off
+    bool servo = false;                    // powered up with motors off
     double kp = 6.0, ki = 0.0, kd = 64.0;  // DMC-40x0 power-up gains
     double of = 0.0, tl = 9.998;
     double er = 16384.0, oe = 0.0;
-    long long raw = 0;        // last raw encoder count
-    double dp_offset = 0.0;   // TP = raw + dp_offset
+    long long raw = 0;       // last raw encoder count
+    double dp_offset = 0.0;  // TP = raw + dp_offset
     double tp = 0.0, rp = 0.0, tv = 0.0, tt = 0.0;
     double integral = 0.0, previous_error = 0.0;
     std::array<double, kVelocityWindow> history{};
@@ -203,10 +203,8 @@ class GalilControllerModel {
   /// Executes one command; returns the error code (0 = accepted) and
   /// appends its data (without CR LF and colon) to *data, setting *has_data.
   int Execute(std::string_view command, std::string* data, bool* has_data);
-  int AxisSetter(std::string_view name, std::string_view args, std::string* data,
-                 bool* has_data);
-  int AxisCommand(std::string_view name, std::string_view args, std::string* data,
-                  bool* has_data);
+  int AxisSetter(std::string_view name, std::string_view args, std::string* data, bool* has_data);
+  int AxisCommand(std::string_view name, std::string_view args, std::string* data, bool* has_data);
   int Message(std::string_view args, std::string* data);
   int Assign(std::string_view name, std::string_view value);
   /// Value of an MG operand; false when it is not one.

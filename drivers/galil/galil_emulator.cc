@@ -32,7 +32,8 @@ constexpr double kHousekeepingPeriod = 0.01;
 }  // namespace
 
 void Validate(const GalilEmulatorOptions& o) {
-  auto reject = [](const std::string& field, const std::string& value, const std::string& accepted) {
+  auto reject = [](const std::string& field, const std::string& value,
+                   const std::string& accepted) {
     throw std::invalid_argument("invalid GalilEmulatorOptions: " + field + " = " + value +
                                 " is not accepted: " + accepted);
   };
@@ -182,8 +183,7 @@ class GalilEmulator::Server {
           std::lock_guard<std::mutex> lock(emulator_.controller_->mutex);
           emulator_.controller_->model.ethernet().handles[handle] = entry;
         }
-        auto session =
-            std::make_shared<Session>(*this, std::move(socket), who, next_id_++, handle);
+        auto session = std::make_shared<Session>(*this, std::move(socket), who, next_id_++, handle);
         sessions_.push_back(session);
         emulator_.Log("client " + who + " connected (handle " + std::to_string(session->id()) +
                       std::string(", IH") + static_cast<char>('A' + handle) + ", " +
@@ -199,8 +199,7 @@ class GalilEmulator::Server {
   GalilEmulator& emulator_;
   asio::io_context io_;
   // Keeps io_.run() going while nothing is pending (e.g. when refusing).
-  asio::executor_work_guard<asio::io_context::executor_type> work_ =
-      asio::make_work_guard(io_);
+  asio::executor_work_guard<asio::io_context::executor_type> work_ = asio::make_work_guard(io_);
   tcp::acceptor acceptor_;
   std::uint16_t port_ = 0;
   std::thread thread_;
@@ -220,8 +219,12 @@ class GalilEmulator::Server {
   class Session : public std::enable_shared_from_this<Session> {
    public:
     Session(Server& server, tcp::socket socket, std::string who, int id, int handle)
-        : server_(server), socket_(std::move(socket)), timer_(server.io_),
-          who_(std::move(who)), id_(id), handle_(handle) {}
+        : server_(server),
+          socket_(std::move(socket)),
+          timer_(server.io_),
+          who_(std::move(who)),
+          id_(id),
+          handle_(handle) {}
     int id() const { return id_; }
 
     void Start() { Read(); }
@@ -237,9 +240,8 @@ class GalilEmulator::Server {
       }
       char at[48];
       std::snprintf(at, sizeof(at), " at t = %.4f s", now);
-      server_.emulator_.Log("client " + who_ + " (handle " + std::to_string(id_) +
-                            ") closed: " + why + " (" + std::to_string(commands_) +
-                            " commands)" + at);
+      server_.emulator_.Log("client " + who_ + " (handle " + std::to_string(id_) + ") closed: " +
+                            why + " (" + std::to_string(commands_) + " commands)" + at);
       boost::system::error_code ignored;
       timer_.cancel();
       socket_.shutdown(tcp::socket::shutdown_both, ignored);
@@ -288,9 +290,10 @@ class GalilEmulator::Server {
       if (options().reply_latency.count() > 0 && commands_ > options().latency_after_commands) {
         auto self = shared_from_this();
         timer_.expires_after(options().reply_latency);
-        timer_.async_wait([this, self, line = std::move(line)](const boost::system::error_code& ec) {
-          if (!ec && !closed_) Execute(line);
-        });
+        timer_.async_wait(
+            [this, self, line = std::move(line)](const boost::system::error_code& ec) {
+              if (!ec && !closed_) Execute(line);
+            });
       } else {
         Execute(line);
       }
@@ -457,8 +460,8 @@ void GalilEmulator::RunSimulation() {
       plant =
           builder.AddSystem(std::make_unique<multibody::AnalyticArmPlant>(options_.arm, limits));
     }
-    const double tick = options_.controller.servo_period_us * 1e-6 *
-                        (options_.galil_clock ? 1000.0 / 1024.0 : 1.0);
+    const double tick =
+        options_.controller.servo_period_us * 1e-6 * (options_.galil_clock ? 1000.0 / 1024.0 : 1.0);
     auto* amplifier = builder.AddSystem(std::make_unique<GalilServoAmplifier>(
         controller_, options_.axes, options_.amplifier_bias, options_.initial_position, tick));
     builder.Connect(plant->get_state_output_port(), amplifier->get_state_input_port());
@@ -504,11 +507,10 @@ void GalilEmulator::RunSimulation() {
           for (; logged_collisions < collisions.size(); ++logged_collisions) {
             const auto& c = collisions[logged_collisions];
             char text[160];
-            std::snprintf(text, sizeof(text),
-                          "hard stop: joint %d hit its %s stop at t = %.3f s, %.3f rad/s",
-                          c.joint + 1,
-                          c.limit == multibody::JointLimitSide::kLower ? "lower" : "upper", c.time,
-                          c.speed);
+            std::snprintf(
+                text, sizeof(text), "hard stop: joint %d hit its %s stop at t = %.3f s, %.3f rad/s",
+                c.joint + 1, c.limit == multibody::JointLimitSide::kLower ? "lower" : "upper",
+                c.time, c.speed);
             Log(text);
           }
           const double wall =

@@ -51,8 +51,8 @@
 #include "armguard/drivers/galil/galil_controller_model.h"
 #include "armguard/drivers/galil/galil_servo_amplifier.h"
 #include "armguard/multibody/arm_parameters.h"
-#include "armguard/multibody/arm_presets.h"
 #include "armguard/multibody/arm_plant_base.h"
+#include "armguard/multibody/arm_presets.h"
 #include "armguard/systems/analysis/integrator.h"
 
 namespace armguard::drivers {
@@ -61,19 +61,19 @@ struct SharedGalilController;
 
 /// Which plant the emulator integrates.
 enum class GalilEmulatedPlant {
-  kSimbody,   ///< multibody::SimbodyArmPlant (the independent "truth")
-  kAnalytic   ///< multibody::AnalyticArmPlant (the closed form, faster)
+  kSimbody,  ///< multibody::SimbodyArmPlant (the independent "truth")
+  kAnalytic  ///< multibody::AnalyticArmPlant (the closed form, faster)
 };
 
 /// The emulated controller, the arm behind it and the faults to inject.
 struct GalilEmulatorOptions {
-  std::string address = "127.0.0.1";  ///< where to listen
-  std::uint16_t port = 0;              ///< 0: any free port (see port())
-  int handle_limit = 8;                ///< DMC-40x0: 8 Ethernet handles
+  std::string address = "127.0.0.1";       ///< where to listen
+  std::uint16_t port = 0;                  ///< 0: any free port (see port())
+  int handle_limit = 8;                    ///< DMC-40x0: 8 Ethernet handles
   GalilControllerModelOptions controller;  ///< the emulated controller's firmware
 
   std::array<GalilAxisScaling, 2> axes = DefaultGalilAxes();  ///< the true scaling
-  std::array<double, 2> amplifier_bias{};  ///< volts each amplifier adds
+  std::array<double, 2> amplifier_bias{};                     ///< volts each amplifier adds
   bool galil_clock = true;  ///< servo tick = TM x 1000/1024 (976.5625 us at TM 1000)
 
   /// The paper's arm (horizontal plane) by default.
@@ -83,8 +83,8 @@ struct GalilEmulatorOptions {
   std::array<double, 2> stop_lower{-2.3, -2.3};
   /// Upper stops, rad (> stop_lower).
   std::array<double, 2> stop_upper{2.3, 2.3};
-  std::array<double, 2> initial_position{};  ///< rad; the encoders read 0 here
-  std::array<double, 2> initial_velocity{};  ///< rad/s
+  std::array<double, 2> initial_position{};                 ///< rad; the encoders read 0 here
+  std::array<double, 2> initial_velocity{};                 ///< rad/s
   GalilEmulatedPlant plant = GalilEmulatedPlant::kSimbody;  ///< which plant
   /// The plant's integrator.
   systems::IntegratorKind integrator = systems::IntegratorKind::kArkodeDormandPrince;
@@ -98,7 +98,7 @@ struct GalilEmulatorOptions {
 
   // ---- fault injection ------------------------------------------------------
   std::chrono::microseconds reply_latency{0};  ///< added before each reply...
-  long latency_after_commands = 0;   ///< ...from this many commands of a connection on
+  long latency_after_commands = 0;             ///< ...from this many commands of a connection on
   long drop_after_commands = -1;     ///< close a connection after this many commands (-1: never)
   long garbage_after_commands = -1;  ///< garbage replies after this many commands (-1: never)...
   long garbage_replies = -1;         ///< ...this many of them (-1: every reply from then on)

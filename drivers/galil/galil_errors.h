@@ -41,12 +41,8 @@ class GalilConnectionError : public GalilError {
 class GalilCommandRejected : public GalilError {
  public:
   /// `message` becomes what().
-  GalilCommandRejected(std::string command, int code, std::string text,
-                       const std::string& message)
-      : GalilError(message),
-        command_(std::move(command)),
-        code_(code),
-        text_(std::move(text)) {}
+  GalilCommandRejected(std::string command, int code, std::string text, const std::string& message)
+      : GalilError(message), command_(std::move(command)), code_(code), text_(std::move(text)) {}
   /// The command that was rejected.
   const std::string& command() const { return command_; }
   /// TC1's error code; -1 when TC1 could not be read.

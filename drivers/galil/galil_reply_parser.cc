@@ -15,9 +15,12 @@ bool IsDigit(char byte) { return byte >= '0' && byte <= '9'; }
 
 const char* ToString(GalilReplyKind kind) {
   switch (kind) {
-    case GalilReplyKind::kAccepted: return "accepted";
-    case GalilReplyKind::kData: return "data";
-    case GalilReplyKind::kRejected: return "rejected";
+    case GalilReplyKind::kAccepted:
+      return "accepted";
+    case GalilReplyKind::kData:
+      return "data";
+    case GalilReplyKind::kRejected:
+      return "rejected";
   }
   return "unknown";
 }
@@ -34,11 +37,10 @@ void GalilReplyFramer::Reset() {
 }
 
 GalilReplyFramer::Status GalilReplyFramer::Fail(const char* what, char byte) {
-  const int written = std::snprintf(
-      error_.data(), error_.size(), "%s (byte 0x%02x at offset %zu of the reply)",
-      what, static_cast<unsigned>(static_cast<unsigned char>(byte)), offset_);
-  error_size_ = written < 0 ? 0
-                            : std::min(static_cast<std::size_t>(written), error_.size() - 1);
+  const int written =
+      std::snprintf(error_.data(), error_.size(), "%s (byte 0x%02x at offset %zu of the reply)",
+                    what, static_cast<unsigned>(static_cast<unsigned char>(byte)), offset_);
+  error_size_ = written < 0 ? 0 : std::min(static_cast<std::size_t>(written), error_.size() - 1);
   state_ = State::kError;
   return Status::kError;
 }
@@ -74,7 +76,8 @@ GalilReplyFramer::Status GalilReplyFramer::Consume(std::span<const char> input,
           return Status::kComplete;
         }
         if (byte == '?') {
-          if (lines_ > 0) return Fail("'?' after data lines: a reply is data then ':', or a bare '?'", byte);
+          if (lines_ > 0)
+            return Fail("'?' after data lines: a reply is data then ':', or a bare '?'", byte);
           ++offset_;
           FinishReply(GalilReplyKind::kRejected);
           return Status::kComplete;
@@ -177,8 +180,8 @@ bool TryParseNumber(std::string_view text, double* value) {
   bool negative = false;
   const std::string_view body = NumberBody(text, &negative);
   if (body.empty()) return false;
-  const auto result = std::from_chars(body.data(), body.data() + body.size(), *value,
-                                      std::chars_format::fixed);
+  const auto result =
+      std::from_chars(body.data(), body.data() + body.size(), *value, std::chars_format::fixed);
   if (result.ec != std::errc() || result.ptr != body.data() + body.size()) return false;
   if (negative) *value = -*value;
   return true;
@@ -197,8 +200,8 @@ double ParseGalilNumber(std::string_view text) {
 
 void ParseGalilNumbers(std::string_view data, std::span<double> values) {
   const auto context = [&] {
-    return " in reply '" + EscapeForMessage(data) + "' (expected " +
-           std::to_string(values.size()) + " numbers)";
+    return " in reply '" + EscapeForMessage(data) + "' (expected " + std::to_string(values.size()) +
+           " numbers)";
   };
   if (data.find('\n') != std::string_view::npos) {
     throw GalilProtocolError("reply has several lines where one line of numbers was expected" +
@@ -227,14 +230,14 @@ void ParseGalilNumbers(std::string_view data, std::span<double> values) {
       ++end;
     }
     if (count == values.size()) {
-      throw GalilProtocolError("reply has more than " + std::to_string(values.size()) +
-                               " fields" + context());
+      throw GalilProtocolError("reply has more than " + std::to_string(values.size()) + " fields" +
+                               context());
     }
     const std::string_view field = data.substr(i, end - i);
     if (!TryParseNumber(field, &values[count])) {
       throw GalilProtocolError("field " + std::to_string(count + 1) + " '" +
-                               EscapeForMessage(field) + "' is not a Galil number" +
-                               context() + kNumberForm);
+                               EscapeForMessage(field) + "' is not a Galil number" + context() +
+                               kNumberForm);
     }
     ++count;
     // A field ends at a space or a comma; spaces around a comma belong to it.

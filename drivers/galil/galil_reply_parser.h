@@ -88,9 +88,7 @@ class GalilReplyFramer {
   /// of the reply is not printable ASCII".
   std::string_view error() const { return {error_.data(), error_size_}; }
   /// True when bytes of an unfinished reply have been consumed.
-  bool in_reply() const {
-    return state_ == State::kError || (!finished_ && offset_ > 0);
-  }
+  bool in_reply() const { return state_ == State::kError || (!finished_ && offset_ > 0); }
 
   /// Forgets any partial reply and any error.
   void Reset();
@@ -103,7 +101,7 @@ class GalilReplyFramer {
 
   State state_ = State::kLineStart;
   GalilReplyKind kind_ = GalilReplyKind::kAccepted;
-  bool finished_ = false;     // the previous call returned kComplete
+  bool finished_ = false;      // the previous call returned kComplete
   std::size_t line_size_ = 0;  // bytes of the current line so far
   std::size_t offset_ = 0;     // bytes of the current reply so far
   std::size_t lines_ = 0;      // complete lines of the current reply

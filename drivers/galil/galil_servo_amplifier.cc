@@ -9,8 +9,7 @@ namespace armguard::drivers {
 GalilServoAmplifier::GalilServoAmplifier(std::shared_ptr<SharedGalilController> controller,
                                          const std::array<GalilAxisScaling, 2>& axes,
                                          const std::array<double, 2>& amplifier_bias,
-                                         const std::array<double, 2>& power_up_angles,
-                                         double tick)
+                                         const std::array<double, 2>& power_up_angles, double tick)
     : controller_(std::move(controller)), axes_(axes), bias_(amplifier_bias), tick_(tick) {
   if (!controller_) throw std::invalid_argument("GalilServoAmplifier: controller is null");
   if (!(tick > 0.0 && std::isfinite(tick))) {
@@ -47,8 +46,8 @@ void GalilServoAmplifier::Update(const systems::Context& context,
   const Eigen::VectorXd& state = EvalInput(context, 0);
   std::array<long long, GalilControllerModel::kMaxAxes> raw{};
   for (int j = 0; j < 2; ++j) {
-    raw[axis_index_[j]] = static_cast<long long>(
-        std::floor(EncoderCounts(axes_[j], state[j])) - power_up_counts_[j]);
+    raw[axis_index_[j]] =
+        static_cast<long long>(std::floor(EncoderCounts(axes_[j], state[j])) - power_up_counts_[j]);
   }
   {
     std::lock_guard<std::mutex> lock(controller_->mutex);

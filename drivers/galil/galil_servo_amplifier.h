@@ -35,16 +35,15 @@ namespace armguard::drivers {
 /// The amplifiers of both joints went off (from some on): when, and how fast
 /// the arm moved then (the plant's state at that servo update).
 struct GalilMotorsOffRecord {
-  double time = 0.0;  ///< s, simulated
+  double time = 0.0;              ///< s, simulated
   std::array<double, 2> speed{};  ///< joint speeds, rad/s
 };
 
 /// The controller shared between the simulation and the network threads.
 struct SharedGalilController {
   /// A powered-up controller model with `options`.
-  explicit SharedGalilController(GalilControllerModelOptions options)
-      : model(std::move(options)) {}
-  std::mutex mutex;  ///< guards every other field
+  explicit SharedGalilController(GalilControllerModelOptions options) : model(std::move(options)) {}
+  std::mutex mutex;            ///< guards every other field
   GalilControllerModel model;  ///< the emulated controller
   /// Latest plant state the servo loop saw (q1 q2 v1 v2).
   std::array<double, 4> arm_state{};
@@ -78,8 +77,7 @@ class GalilServoAmplifier final : public systems::LeafSystem {
 
   /// Makes every tick check `stop` (throwing EmulatorStopped once it is
   /// set) and call `housekeeping` every `every` ticks, outside the lock.
-  void SetRunControl(const std::atomic<bool>* stop, std::function<void()> housekeeping,
-                     int every) {
+  void SetRunControl(const std::atomic<bool>* stop, std::function<void()> housekeeping, int every) {
     stop_ = stop;
     housekeeping_ = std::move(housekeeping);
     housekeeping_every_ = every;

@@ -58,8 +58,8 @@ bool SetRealtimePriority(int priority, std::string* error) {
   const int result = pthread_setschedparam(pthread_self(), SCHED_FIFO, &parameters);
   if (result != 0) {
     if (error) {
-      *error = "SCHED_FIFO priority " + std::to_string(priority) + " refused: " +
-               std::strerror(result);
+      *error =
+          "SCHED_FIFO priority " + std::to_string(priority) + " refused: " + std::strerror(result);
     }
     return false;
   }
@@ -110,8 +110,8 @@ ThreadSchedulingGranted ApplyThreadScheduling(pthread_t thread, const ThreadSche
     if (representable) {
       if (const int result = pthread_setaffinity_np(thread, sizeof(set), &set); result != 0) {
         affinity_refused = true;
-        granted.warnings.push_back("affinity to " + OnCpus(asked.cpus) + " refused: " +
-                                   Why(result, "CAP_SYS_NICE") +
+        granted.warnings.push_back("affinity to " + OnCpus(asked.cpus) +
+                                   " refused: " + Why(result, "CAP_SYS_NICE") +
                                    (result == EINVAL ? " (no such CPU online)" : ""));
       }
     }

@@ -47,17 +47,17 @@ struct ThreadScheduling {
 /// What a thread runs under, read back from the system after the request
 /// (pthread_getschedparam, pthread_getaffinity_np), and what was refused.
 struct ThreadSchedulingGranted {
-  bool fifo = false;          ///< the policy is SCHED_FIFO
-  int priority = 0;           ///< its priority (0 under SCHED_OTHER)
-  std::vector<int> cpus;      ///< the CPUs it may run on, ascending
+  bool fifo = false;      ///< the policy is SCHED_FIFO
+  int priority = 0;       ///< its priority (0 under SCHED_OTHER)
+  std::vector<int> cpus;  ///< the CPUs it may run on, ascending
   /// One line per refused part of the request, e.g. "SCHED_FIFO priority 80
   /// refused: Operation not permitted (needs CAP_SYS_NICE or an rtprio
   /// limit, see docs/drivers.md)"; empty when everything asked was granted.
   std::vector<std::string> warnings;
   /// The thread's scheduling before the request, for RestoreThreadScheduling.
   int previous_policy = 0;
-  int previous_priority = 0;          ///< its priority before
-  std::vector<int> previous_cpus;     ///< its CPUs before
+  int previous_priority = 0;       ///< its priority before
+  std::vector<int> previous_cpus;  ///< its CPUs before
 };
 
 /// Applies `asked` to `thread` (std::thread::native_handle() or

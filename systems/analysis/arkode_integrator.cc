@@ -26,13 +26,13 @@ struct ArkodeIntegrator::Impl final : internal::SundialsCore {
     Check(ERKStepSetErrHandlerFn(arkode_mem, &ErrorHandler, this), "ERKStepSetErrHandlerFn");
     Check(ERKStepSetUserData(arkode_mem, this), "ERKStepSetUserData");
     Check(ERKStepSetTableNum(arkode_mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
-    Check(ERKStepSStolerances(arkode_mem, settings().rtol, settings().atol),
-          "ERKStepSStolerances");
+    Check(ERKStepSStolerances(arkode_mem, settings().rtol, settings().atol), "ERKStepSStolerances");
     Check(ERKStepSetMaxNumSteps(arkode_mem, settings().max_steps_per_call),
           "ERKStepSetMaxNumSteps");
     // ARKODE reads 0 as "no limit"; so do we, and +inf as well.
-    Check(ERKStepSetMaxStep(arkode_mem, std::isinf(settings().max_step) ? 0.0 : settings().max_step),
-          "ERKStepSetMaxStep");
+    Check(
+        ERKStepSetMaxStep(arkode_mem, std::isinf(settings().max_step) ? 0.0 : settings().max_step),
+        "ERKStepSetMaxStep");
     if (num_roots() > 0) {
       Check(ERKStepRootInit(arkode_mem, num_roots(), &Roots), "ERKStepRootInit");
       Check(ERKStepSetRootDirection(arkode_mem, root_directions()), "ERKStepSetRootDirection");

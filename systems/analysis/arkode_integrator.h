@@ -36,9 +36,9 @@ class ArkodeIntegrator final : public Integrator {
   ArkodeIntegrator(const ArkodeIntegrator&) = delete;
   ArkodeIntegrator& operator=(const ArkodeIntegrator&) = delete;
 
-  /// Creates the SUNContext, vectors and the ERKStep memory. Calling it again starts over, statistics
-  /// included. Throws std::invalid_argument for a null system, a state size
-  /// < 1, a negative root count or a root direction outside {-1, 0, 1}.
+  /// Creates the SUNContext, vectors and the ERKStep memory. Calling it again starts over,
+  /// statistics included. Throws std::invalid_argument for a null system, a state size < 1, a
+  /// negative root count or a root direction outside {-1, 0, 1}.
   void Initialize(OdeSystem* ode, double t0, const double* x0) override;
   /// ERKStepReset at (t, x); keeps tolerances, limits, table, root functions
   /// and the step-size history (the next step starts near the last size).

@@ -99,7 +99,8 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
   }
 
   internal::SolverReturn Evolve(double t_stop, bool interpolate, double* t_returned) override {
-    const int flag = CVode(cvode_mem, t_stop, y(), t_returned, interpolate ? CV_NORMAL : CV_ONE_STEP);
+    const int flag =
+        CVode(cvode_mem, t_stop, y(), t_returned, interpolate ? CV_NORMAL : CV_ONE_STEP);
     // The solver may treat a failed callback as recoverable and retry with a
     // smaller step; an exception from the model must still reach the caller.
     if (flag < 0 || callback_failed()) Fail(flag, "CVode");

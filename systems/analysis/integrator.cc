@@ -19,8 +19,8 @@ std::string FormatDouble(double value) {
 
 void RequireTolerance(const char* setting, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string("IntegratorSettings.") + setting +
-                                " = " + FormatDouble(value) +
+    throw std::invalid_argument(std::string("IntegratorSettings.") + setting + " = " +
+                                FormatDouble(value) +
                                 " is invalid: accepted is a finite value > 0");
   }
 }
@@ -32,14 +32,12 @@ void ValidateIntegratorSettings(const IntegratorSettings& settings) {
   RequireTolerance("atol", settings.atol);
   // NaN fails the comparison; +inf is accepted and means "no limit".
   if (!(settings.max_step >= 0.0)) {
-    throw std::invalid_argument(
-        "IntegratorSettings.max_step = " + FormatDouble(settings.max_step) +
-        " is invalid: accepted is a value >= 0 (0 means unlimited)");
+    throw std::invalid_argument("IntegratorSettings.max_step = " + FormatDouble(settings.max_step) +
+                                " is invalid: accepted is a value >= 0 (0 means unlimited)");
   }
   if (settings.max_steps_per_call <= 0) {
     throw std::invalid_argument(
-        "IntegratorSettings.max_steps_per_call = " +
-        std::to_string(settings.max_steps_per_call) +
+        "IntegratorSettings.max_steps_per_call = " + std::to_string(settings.max_steps_per_call) +
         " is invalid: accepted is an integer > 0");
   }
 }
@@ -49,11 +47,9 @@ std::unique_ptr<Integrator> MakeIntegrator(IntegratorKind kind,
   ValidateIntegratorSettings(settings);
   switch (kind) {
     case IntegratorKind::kCvodeBdf:
-      return std::make_unique<CvodeIntegrator>(CvodeIntegrator::Method::kBdf,
-                                               settings);
+      return std::make_unique<CvodeIntegrator>(CvodeIntegrator::Method::kBdf, settings);
     case IntegratorKind::kCvodeAdams:
-      return std::make_unique<CvodeIntegrator>(CvodeIntegrator::Method::kAdams,
-                                               settings);
+      return std::make_unique<CvodeIntegrator>(CvodeIntegrator::Method::kAdams, settings);
     case IntegratorKind::kArkodeDormandPrince:
       return std::make_unique<ArkodeIntegrator>(settings);
   }
@@ -75,9 +71,8 @@ std::string ToString(IntegratorKind kind) {
 }
 
 IntegratorKind IntegratorKindFromString(const std::string& name) {
-  for (IntegratorKind kind :
-       {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
-        IntegratorKind::kArkodeDormandPrince}) {
+  for (IntegratorKind kind : {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
+                              IntegratorKind::kArkodeDormandPrince}) {
     if (name == ToString(kind)) return kind;
   }
   throw std::invalid_argument("unknown integrator \"" + name +

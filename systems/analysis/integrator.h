@@ -36,9 +36,9 @@ enum class IntegratorKind {
 
 /// Settings shared by every integrator.
 struct IntegratorSettings {
-  double rtol = 1e-8;              ///< relative tolerance (> 0)
-  double atol = 1e-10;             ///< absolute tolerance (> 0)
-  double max_step = 0.0;           ///< largest step, 0 = unlimited
+  double rtol = 1e-8;     ///< relative tolerance (> 0)
+  double atol = 1e-10;    ///< absolute tolerance (> 0)
+  double max_step = 0.0;  ///< largest step, 0 = unlimited
   /// Most internal steps taken toward one stop time (over successive Step()
   /// calls with the same t_stop) before failing with "too much work";
   /// also passed to CVodeSetMaxNumSteps (docs/platform.md item 5).
@@ -93,8 +93,7 @@ void ValidateIntegratorSettings(const IntegratorSettings& settings);
 
 /// Makes an integrator of the given kind. Validates the settings and throws
 /// std::invalid_argument naming the setting, its value and what is accepted.
-std::unique_ptr<Integrator> MakeIntegrator(IntegratorKind kind,
-                                           const IntegratorSettings& settings);
+std::unique_ptr<Integrator> MakeIntegrator(IntegratorKind kind, const IntegratorSettings& settings);
 
 /// "cvode_bdf", "cvode_adams", "arkode_dp5".
 std::string ToString(IntegratorKind kind);

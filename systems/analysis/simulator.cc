@@ -35,9 +35,12 @@ class Simulator::SystemOde final : public OdeSystem {
 
   int root_direction(int i) const override {
     switch (events_->witnesses[i].witness->direction) {
-      case WitnessDirection::kPositiveToNonPositive: return -1;
-      case WitnessDirection::kNegativeToNonNegative: return +1;
-      case WitnessDirection::kCrossesZero: return 0;
+      case WitnessDirection::kPositiveToNonPositive:
+        return -1;
+      case WitnessDirection::kNegativeToNonNegative:
+        return +1;
+      case WitnessDirection::kCrossesZero:
+        return 0;
     }
     return 0;
   }
@@ -70,7 +73,8 @@ void Simulator::set_integrator(IntegratorKind kind, const IntegratorSettings& se
 void Simulator::set_target_realtime_rate(double rate) {
   if (!(std::isfinite(rate) && rate >= 0.0)) {
     std::ostringstream message;
-    message << "target realtime rate " << rate << " must be finite and >= 0 (0 = as fast as possible)";
+    message << "target realtime rate " << rate
+            << " must be finite and >= 0 (0 = as fast as possible)";
     throw std::invalid_argument(message.str());
   }
   target_realtime_rate_ = rate;
@@ -168,9 +172,9 @@ void Simulator::HandleUpdatesAt(double time) {
       discrete_scratch_ = context_->get_discrete_state();
       any_discrete = true;
     }
-    event.handler->discrete_update(
-        *event.context, discrete_scratch_.segment(event.context->discrete_offset(),
-                                                  event.context->num_discrete_states()));
+    event.handler->discrete_update(*event.context,
+                                   discrete_scratch_.segment(event.context->discrete_offset(),
+                                                             event.context->num_discrete_states()));
     ++periodic_counts_[i];
     ++statistics_.discrete_updates;
   }
@@ -256,8 +260,8 @@ void Simulator::AdvanceTo(double time) {
   const double sim_start = context_->get_time();
   if (!(time >= sim_start)) {
     std::ostringstream message;
-    message << "Simulator::AdvanceTo(" << time << "): the simulation is already at t = "
-            << sim_start << "; time only moves forward";
+    message << "Simulator::AdvanceTo(" << time
+            << "): the simulation is already at t = " << sim_start << "; time only moves forward";
     throw std::invalid_argument(message.str());
   }
   const auto wall_start = std::chrono::steady_clock::now();

@@ -35,15 +35,15 @@ namespace armguard::systems {
 
 /// Counters of a simulation, cumulative since Initialize().
 struct SimulatorStatistics {
-  long steps = 0;                   ///< integrator steps (or discrete time advances)
-  long derivative_evaluations = 0;  ///< from the integrator
-  long discrete_updates = 0;        ///< discrete-update events handled
-  long unrestricted_updates = 0;    ///< unrestricted-update events handled
-  long publishes = 0;               ///< publish events handled (all triggers)
-  long witness_events = 0;          ///< witness crossings handled
+  long steps = 0;                         ///< integrator steps (or discrete time advances)
+  long derivative_evaluations = 0;        ///< from the integrator
+  long discrete_updates = 0;              ///< discrete-update events handled
+  long unrestricted_updates = 0;          ///< unrestricted-update events handled
+  long publishes = 0;                     ///< publish events handled (all triggers)
+  long witness_events = 0;                ///< witness crossings handled
   long integrator_reinitializations = 0;  ///< restarts after updates and state changes
-  double wall_seconds = 0.0;        ///< inside AdvanceTo()
-  double simulated_seconds = 0.0;   ///< time advanced by AdvanceTo()
+  double wall_seconds = 0.0;              ///< inside AdvanceTo()
+  double simulated_seconds = 0.0;         ///< time advanced by AdvanceTo()
   /// Paced runs (target realtime rate > 0): the most the simulation was
   /// behind its wall-clock schedule at the end of a step, s. A stall of the
   /// simulating thread shows here; the run then catches up, as physical
@@ -127,7 +127,7 @@ class Simulator {
   bool needs_reinitialization_ = false;
 
   EventCollection events_;
-  std::vector<long> periodic_counts_;   ///< k of each periodic event's next firing
+  std::vector<long> periodic_counts_;  ///< k of each periodic event's next firing
   Eigen::VectorXd discrete_scratch_;
   Eigen::VectorXd continuous_scratch_;
   std::vector<int> root_flags_;

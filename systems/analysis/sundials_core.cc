@@ -70,8 +70,7 @@ void SundialsCore::Fail(int flag, const char* function) {
   throw std::runtime_error(message);
 }
 
-int SundialsCore::Derivatives(sunrealtype time, N_Vector state, N_Vector derivatives,
-                              void* self) {
+int SundialsCore::Derivatives(sunrealtype time, N_Vector state, N_Vector derivatives, void* self) {
   auto* core = static_cast<SundialsCore*>(self);
   try {
     core->ode_->CalcDerivatives(time, N_VGetArrayPointer(state), N_VGetArrayPointer(derivatives));
@@ -257,11 +256,11 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
   t_ = result.time;
   std::copy(y, y + state_size_, x);
   if (!result.reached_stop && steps_toward_stop_ >= settings_.max_steps_per_call) {
-    throw std::runtime_error(name_ + ": too much work: " + std::to_string(steps_toward_stop_) +
-                             " steps toward t_stop = " + FormatDouble(t_stop) +
-                             " without reaching it, stopped at t = " + FormatDouble(t_) +
-                             " (max_steps_per_call = " +
-                             std::to_string(settings_.max_steps_per_call) + ")");
+    throw std::runtime_error(
+        name_ + ": too much work: " + std::to_string(steps_toward_stop_) +
+        " steps toward t_stop = " + FormatDouble(t_stop) +
+        " without reaching it, stopped at t = " + FormatDouble(t_) +
+        " (max_steps_per_call = " + std::to_string(settings_.max_steps_per_call) + ")");
   }
   return result;
 }

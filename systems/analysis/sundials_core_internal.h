@@ -68,8 +68,8 @@ class SundialsCore {
   static int Roots(sunrealtype time, N_Vector state, sunrealtype* g, void* self);
   /// Keeps SUNDIALS quiet on stderr; the text reaches the caller in the
   /// exception (errors) or the no-progress report (the last warning).
-  static void ErrorHandler(int error_code, const char* module, const char* function,
-                           char* message, void* self);
+  static void ErrorHandler(int error_code, const char* module, const char* function, char* message,
+                           void* self);
   /// Throws for a failed solver call: the integrator, the time, the flag's
   /// name and the solver's message; an exception the OdeSystem threw inside a
   /// callback is rethrown as it was.
@@ -107,7 +107,7 @@ class SundialsCore {
   long steps_toward_stop_ = 0;
   std::exception_ptr callback_exception_;
   std::string solver_message_;
-  std::string solver_warning_;  // the last one, for a stalled step's report
+  std::string solver_warning_;           // the last one, for a stalled step's report
   IntegratorStatistics banked_;          // totals up to the last restart
   IntegratorStatistics raw_at_restart_;  // the solver's counters right after it
 };

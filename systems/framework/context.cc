@@ -49,8 +49,8 @@ void Context::FixInputPort(int index, const Eigen::VectorXd& value) {
   const int count = static_cast<int>(inputs_.size());
   if (index < 0 || index >= count) {
     std::ostringstream message;
-    message << "FixInputPort: system '" << system_->get_name() << "' has no input port "
-            << index << " (it has " << count << ")";
+    message << "FixInputPort: system '" << system_->get_name() << "' has no input port " << index
+            << " (it has " << count << ")";
     throw std::out_of_range(message.str());
   }
   const InputPort& port = system_->get_input_port(index);
@@ -62,8 +62,9 @@ void Context::FixInputPort(int index, const Eigen::VectorXd& value) {
   }
   InputSource& source = inputs_[index];
   if (source.kind == InputSource::Kind::kOutput || source.kind == InputSource::Kind::kParentInput) {
-    throw std::logic_error("FixInputPort: input port '" + port.GetFullDescription() +
-                           "' is connected inside its diagram; fix the diagram's own input instead");
+    throw std::logic_error(
+        "FixInputPort: input port '" + port.GetFullDescription() +
+        "' is connected inside its diagram; fix the diagram's own input instead");
   }
   source.kind = InputSource::Kind::kFixed;
   source.fixed = value;

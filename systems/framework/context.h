@@ -113,9 +113,7 @@ class Context {
 
   // ---- parameters --------------------------------------------------------------
   /// Number of numeric parameter vectors (LeafSystem::DeclareNumericParameter).
-  int num_numeric_parameters() const {
-    return static_cast<int>(parameters_.size());
-  }
+  int num_numeric_parameters() const { return static_cast<int>(parameters_.size()); }
   /// Numeric parameter vector `index`; throws std::out_of_range for a bad
   /// index.
   const Eigen::VectorXd& get_numeric_parameter(int index) const;
@@ -176,10 +174,9 @@ class Context {
 
   void RequireRoot(const char* what) const;
   template <typename T>
-  static Value<T>& Cast(const std::vector<std::unique_ptr<AbstractValue>>& values,
-                        int index, const char* what);
-  [[noreturn]] static void ThrowBadCast(const char* what, int index,
-                                        const std::type_info& stored,
+  static Value<T>& Cast(const std::vector<std::unique_ptr<AbstractValue>>& values, int index,
+                        const char* what);
+  [[noreturn]] static void ThrowBadCast(const char* what, int index, const std::type_info& stored,
                                         const std::type_info& asked);
   [[noreturn]] static void ThrowBadIndex(const char* what, int index, int count);
 
@@ -200,8 +197,8 @@ class Context {
 };
 
 template <typename T>
-Value<T>& Context::Cast(const std::vector<std::unique_ptr<AbstractValue>>& values,
-                        int index, const char* what) {
+Value<T>& Context::Cast(const std::vector<std::unique_ptr<AbstractValue>>& values, int index,
+                        const char* what) {
   if (index < 0 || index >= static_cast<int>(values.size())) {
     ThrowBadIndex(what, index, static_cast<int>(values.size()));
   }

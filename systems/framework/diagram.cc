@@ -35,8 +35,7 @@ bool Diagram::FindPath(const System& subsystem, std::vector<int>* path) const {
   return false;
 }
 
-const Context& Diagram::GetSubsystemContext(const System& subsystem,
-                                            const Context& context) const {
+const Context& Diagram::GetSubsystemContext(const System& subsystem, const Context& context) const {
   ValidateContext(context);
   if (&subsystem == this) return context;
   std::vector<int> path;

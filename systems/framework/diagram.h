@@ -31,12 +31,10 @@ class Diagram final : public System {
 
   /// The Context of `subsystem` (a direct or nested subsystem of this
   /// diagram) inside `context` (a Context of this diagram).
-  const Context& GetSubsystemContext(const System& subsystem,
-                                     const Context& context) const;
+  const Context& GetSubsystemContext(const System& subsystem, const Context& context) const;
   /// The same, writable (e.g. to set a plant's initial state in a
   /// Simulator's Context).
-  Context& GetMutableSubsystemContext(const System& subsystem,
-                                      Context* context) const;
+  Context& GetMutableSubsystemContext(const System& subsystem, Context* context) const;
 
   bool HasDirectFeedthrough(int input, int output) const override;
   void CollectEvents(Context* context, EventCollection* events) const override;
@@ -51,8 +49,7 @@ class Diagram final : public System {
   Diagram() = default;
   void DoBuildContext(Context* context) const override;
   void DoSetDefaultContext(Context* context) const override;
-  const Eigen::VectorXd& DoEvalOutput(const Context& context,
-                                      int index) const override;
+  const Eigen::VectorXd& DoEvalOutput(const Context& context, int index) const override;
   void DoCalcTimeDerivatives(const Context& context,
                              Eigen::Ref<Eigen::VectorXd> derivatives) const override;
   /// Path of subsystem indices from this diagram down to `subsystem`;

@@ -35,8 +35,7 @@ void DiagramBuilder::AddSystemImpl(std::unique_ptr<System> system) {
   systems_.push_back(std::move(system));
 }
 
-int DiagramBuilder::IndexOf(const System& system, const char* role,
-                            const std::string& port) const {
+int DiagramBuilder::IndexOf(const System& system, const char* role, const std::string& port) const {
   for (int i = 0; i < static_cast<int>(systems_.size()); ++i) {
     if (systems_[i].get() == &system) return i;
   }
@@ -131,7 +130,8 @@ void DiagramBuilder::CheckForAlgebraicLoops() const {
   // at the same instant (a feeds an input of b's system with feedthrough to b).
   using Node = Diagram::PortLocator;
   std::vector<std::vector<int>> state(systems_.size());  // 0 new, 1 on stack, 2 done
-  for (std::size_t i = 0; i < systems_.size(); ++i) state[i].assign(systems_[i]->num_output_ports(), 0);
+  for (std::size_t i = 0; i < systems_.size(); ++i)
+    state[i].assign(systems_[i]->num_output_ports(), 0);
   std::vector<std::pair<Node, int>> path;  // (output, input of the next system used)
 
   auto describe_loop = [&](const Node& repeated) {
@@ -191,7 +191,8 @@ std::unique_ptr<Diagram> DiagramBuilder::Build(std::string name) {
   diagram->set_num_discrete_states(discrete);
   for (std::size_t k = 0; k < exported_inputs_.size(); ++k) {
     const auto& first = exported_inputs_[k].front();
-    diagram->AddInputPort(exported_input_names_[k], systems_[first.first]->get_input_port(first.second).size());
+    diagram->AddInputPort(exported_input_names_[k],
+                          systems_[first.first]->get_input_port(first.second).size());
   }
   for (std::size_t k = 0; k < exported_outputs_.size(); ++k) {
     const auto& source = exported_outputs_[k];

@@ -44,8 +44,8 @@ class DiagramBuilder {
   void Connect(const OutputPort& source, const InputPort& destination);
   /// Connects output port `index` of `source` to input port `index` of
   /// `destination` by name.
-  void Connect(const System& source, const std::string& output,
-               const System& destination, const std::string& input);
+  void Connect(const System& source, const std::string& output, const System& destination,
+               const std::string& input);
 
   /// Makes `input` an input port of the diagram (several subsystem inputs may
   /// share one diagram input by exporting them under the same name).

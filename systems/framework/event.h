@@ -39,9 +39,9 @@ using UnrestrictedUpdateCallback = std::function<void(Context*)>;
 
 /// One handler of one of the three kinds.
 struct EventHandler {
-  EventKind kind = EventKind::kPublish;  ///< which callback is set
-  PublishCallback publish;                   ///< kPublish
-  DiscreteUpdateCallback discrete_update;    ///< kDiscreteUpdate
+  EventKind kind = EventKind::kPublish;            ///< which callback is set
+  PublishCallback publish;                         ///< kPublish
+  DiscreteUpdateCallback discrete_update;          ///< kDiscreteUpdate
   UnrestrictedUpdateCallback unrestricted_update;  ///< kUnrestrictedUpdate
 
   /// A publish handler.
@@ -70,10 +70,10 @@ enum class WitnessDirection {
 /// direction) is located by the integrator's root finding and triggers its
 /// handler at the located time.
 struct WitnessFunction {
-  std::string name;  ///< for messages
+  std::string name;                                             ///< for messages
   WitnessDirection direction = WitnessDirection::kCrossesZero;  ///< which crossings count
   std::function<double(const Context&)> value;  ///< the function whose zero is located
-  EventHandler handler;  ///< runs at the located time
+  EventHandler handler;                         ///< runs at the located time
 };
 
 /// An event bound to the Context of the leaf system that declared it.

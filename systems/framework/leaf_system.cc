@@ -50,14 +50,12 @@ int LeafSystem::DeclareNumericParameter(const Eigen::VectorXd& default_value) {
 void LeafSystem::CheckPeriodAndOffset(const std::string& system, double period, double offset) {
   if (!(std::isfinite(period) && period > 0.0)) {
     std::ostringstream message;
-    message << "system '" << system << "': event period " << period
-            << " must be finite and > 0";
+    message << "system '" << system << "': event period " << period << " must be finite and > 0";
     throw std::invalid_argument(message.str());
   }
   if (!(std::isfinite(offset) && offset >= 0.0)) {
     std::ostringstream message;
-    message << "system '" << system << "': event offset " << offset
-            << " must be finite and >= 0";
+    message << "system '" << system << "': event offset " << offset << " must be finite and >= 0";
     throw std::invalid_argument(message.str());
   }
 }
@@ -100,7 +98,8 @@ void LeafSystem::DeclareWitnessFunction(std::string name, WitnessDirection direc
 
 bool LeafSystem::HasDirectFeedthrough(int input, int output) const {
   get_input_port(input);  // validates the index
-  const InputDependence& dependence = output_declarations_.at(get_output_port(output).get_index()).depends_on;
+  const InputDependence& dependence =
+      output_declarations_.at(get_output_port(output).get_index()).depends_on;
   if (dependence.all) return true;
   for (int i : dependence.inputs) {
     if (i == input) return true;
@@ -168,8 +167,7 @@ const Eigen::VectorXd& LeafSystem::DoEvalOutput(const Context& context, int inde
   if (cache.value.size() != get_output_port(index).size()) {
     throw std::logic_error("output port '" + get_output_port(index).GetFullDescription() +
                            "' computed a value of size " + std::to_string(cache.value.size()) +
-                           ", the port has size " +
-                           std::to_string(get_output_port(index).size()));
+                           ", the port has size " + std::to_string(get_output_port(index).size()));
   }
   cache.serial = context.serial();
   return cache.value;

@@ -41,9 +41,7 @@ inline const InputDependence kAllInputs{true, {}};
 /// The output depends on state, parameters and time only.
 inline const InputDependence kNoInputs{false, {}};
 /// The output depends on the listed inputs only.
-inline InputDependence DependsOn(std::vector<int> inputs) {
-  return {false, std::move(inputs)};
-}
+inline InputDependence DependsOn(std::vector<int> inputs) { return {false, std::move(inputs)}; }
 
 /// A block that declares its own ports, state and events (see the file
 /// comment); subclass it and declare everything in the constructor.
@@ -70,16 +68,14 @@ class LeafSystem : public System {
   /// A vector output whose value `calc` computes into a vector of `size`;
   /// `depends_on` lists the inputs it reads at the same instant (see
   /// InputDependence).
-  const OutputPort& DeclareVectorOutputPort(std::string name, int size,
-                                            OutputCallback calc,
+  const OutputPort& DeclareVectorOutputPort(std::string name, int size, OutputCallback calc,
                                             InputDependence depends_on = kAllInputs);
   /// The same with a member function `void S::Calc(const Context&,
   /// Eigen::VectorXd*) const` of the subclass S.
   template <class S>
-  const OutputPort& DeclareVectorOutputPort(
-      std::string name, int size,
-      void (S::*calc)(const Context&, Eigen::VectorXd*) const,
-      InputDependence depends_on = kAllInputs) {
+  const OutputPort& DeclareVectorOutputPort(std::string name, int size,
+                                            void (S::*calc)(const Context&, Eigen::VectorXd*) const,
+                                            InputDependence depends_on = kAllInputs) {
     const S* self = static_cast<const S*>(this);
     return DeclareVectorOutputPort(
         std::move(name), size,
@@ -91,9 +87,7 @@ class LeafSystem : public System {
   /// Continuous state x with x(0) = initial; DoCalcTimeDerivatives gives x'.
   void DeclareContinuousState(const Eigen::VectorXd& initial);
   /// Continuous state of `size` elements, initially zero.
-  void DeclareContinuousState(int size) {
-    DeclareContinuousState(Eigen::VectorXd::Zero(size));
-  }
+  void DeclareContinuousState(int size) { DeclareContinuousState(Eigen::VectorXd::Zero(size)); }
   /// One vector of discrete state, initially `initial`.
   void DeclareDiscreteState(const Eigen::VectorXd& initial);
   /// A numeric parameter vector; returns its index in the Context.
@@ -121,8 +115,7 @@ class LeafSystem : public System {
                                               UnrestrictedUpdateCallback update);
   /// `publish` reads the Context (and writes records) at t = offset + k
   /// period.
-  void DeclarePeriodicPublishEvent(double period, double offset,
-                                   PublishCallback publish);
+  void DeclarePeriodicPublishEvent(double period, double offset, PublishCallback publish);
   /// Published after every integrator step (and after every discrete-only
   /// time advance), and once at initialization.
   void DeclarePerStepPublishEvent(PublishCallback publish);
@@ -130,19 +123,17 @@ class LeafSystem : public System {
   void DeclareInitializationEvent(UnrestrictedUpdateCallback update);
   /// A witness function; `handler` runs at the located crossing time.
   void DeclareWitnessFunction(std::string name, WitnessDirection direction,
-                              std::function<double(const Context&)> value,
-                              EventHandler handler);
+                              std::function<double(const Context&)> value, EventHandler handler);
 
   /// DeclarePeriodicDiscreteUpdateEvent with a member function of the
   /// subclass S.
   template <class S>
-  void DeclarePeriodicDiscreteUpdateEvent(
-      double period, double offset,
-      void (S::*update)(const Context&, Eigen::Ref<Eigen::VectorXd>) const) {
+  void DeclarePeriodicDiscreteUpdateEvent(double period, double offset,
+                                          void (S::*update)(const Context&,
+                                                            Eigen::Ref<Eigen::VectorXd>) const) {
     const S* self = static_cast<const S*>(this);
     DeclarePeriodicDiscreteUpdateEvent(
-        period, offset,
-        [self, update](const Context& c, Eigen::Ref<Eigen::VectorXd> next) {
+        period, offset, [self, update](const Context& c, Eigen::Ref<Eigen::VectorXd> next) {
           (self->*update)(c, next);
         });
   }
@@ -151,8 +142,8 @@ class LeafSystem : public System {
   void DeclarePeriodicPublishEvent(double period, double offset,
                                    void (S::*publish)(const Context&) const) {
     const S* self = static_cast<const S*>(this);
-    DeclarePeriodicPublishEvent(
-        period, offset, [self, publish](const Context& c) { (self->*publish)(c); });
+    DeclarePeriodicPublishEvent(period, offset,
+                                [self, publish](const Context& c) { (self->*publish)(c); });
   }
   /// DeclarePerStepPublishEvent with a member function of the subclass S.
   template <class S>
@@ -168,10 +159,8 @@ class LeafSystem : public System {
  private:
   void DoBuildContext(Context* context) const final;
   void DoSetDefaultContext(Context* context) const final;
-  const Eigen::VectorXd& DoEvalOutput(const Context& context,
-                                      int index) const final;
-  static void CheckPeriodAndOffset(const std::string& system, double period,
-                                   double offset);
+  const Eigen::VectorXd& DoEvalOutput(const Context& context, int index) const final;
+  static void CheckPeriodAndOffset(const std::string& system, double period, double offset);
 
   struct OutputDeclaration {
     OutputCallback calc;

@@ -5,9 +5,7 @@
 
 namespace armguard::systems {
 
-std::string PortBase::GetFullDescription() const {
-  return system_->get_name() + "." + name_;
-}
+std::string PortBase::GetFullDescription() const { return system_->get_name() + "." + name_; }
 
 System::~System() = default;
 
@@ -35,9 +33,8 @@ const InputPort& System::get_input_port(int index) const {
 
 const OutputPort& System::get_output_port(int index) const {
   if (index < 0 || index >= num_output_ports()) {
-    throw std::out_of_range("system '" + name_ + "' has no output port " +
-                            std::to_string(index) + "; its output ports are " +
-                            ListPortNames(outputs_));
+    throw std::out_of_range("system '" + name_ + "' has no output port " + std::to_string(index) +
+                            "; its output ports are " + ListPortNames(outputs_));
   }
   return *outputs_[index];
 }
@@ -60,8 +57,8 @@ const OutputPort& System::GetOutputPort(const std::string& name) const {
 
 const InputPort& System::AddInputPort(std::string name, int size) {
   if (size < 0) {
-    throw std::invalid_argument("input port '" + name + "' of system '" + name_ +
-                                "': size " + std::to_string(size) + " must be >= 0");
+    throw std::invalid_argument("input port '" + name + "' of system '" + name_ + "': size " +
+                                std::to_string(size) + " must be >= 0");
   }
   for (const auto& port : inputs_) {
     if (port->get_name() == name) {
@@ -74,16 +71,15 @@ const InputPort& System::AddInputPort(std::string name, int size) {
 
 const OutputPort& System::AddOutputPort(std::string name, int size) {
   if (size < 0) {
-    throw std::invalid_argument("output port '" + name + "' of system '" + name_ +
-                                "': size " + std::to_string(size) + " must be >= 0");
+    throw std::invalid_argument("output port '" + name + "' of system '" + name_ + "': size " +
+                                std::to_string(size) + " must be >= 0");
   }
   for (const auto& port : outputs_) {
     if (port->get_name() == name) {
       throw std::logic_error("system '" + name_ + "' already has an output port '" + name + "'");
     }
   }
-  outputs_.push_back(
-      std::make_unique<OutputPort>(this, num_output_ports(), std::move(name), size));
+  outputs_.push_back(std::make_unique<OutputPort>(this, num_output_ports(), std::move(name), size));
   return *outputs_.back();
 }
 
@@ -180,7 +176,8 @@ void System::CalcTimeDerivatives(const Context& context,
                                  Eigen::Ref<Eigen::VectorXd> derivatives) const {
   ValidateContext(context);
   if (derivatives.size() != num_continuous_states_) {
-    throw std::invalid_argument("CalcTimeDerivatives on system '" + name_ + "': derivative vector has size " +
+    throw std::invalid_argument("CalcTimeDerivatives on system '" + name_ +
+                                "': derivative vector has size " +
                                 std::to_string(derivatives.size()) + ", the system has " +
                                 std::to_string(num_continuous_states_) + " continuous states");
   }

@@ -60,20 +60,17 @@ class System {
   /// neither connected nor fixed, naming the system, the port and its size.
   const Eigen::VectorXd& EvalInput(const Context& context, int index) const;
   /// The same, for `port` (of this system).
-  const Eigen::VectorXd& EvalInput(const Context& context,
-                                   const InputPort& port) const {
+  const Eigen::VectorXd& EvalInput(const Context& context, const InputPort& port) const {
     return EvalInput(context, port.get_index());
   }
   /// The (cached) value of output port `index` in `context`.
   const Eigen::VectorXd& EvalOutput(const Context& context, int index) const;
   /// The same, for `port` (of this system).
-  const Eigen::VectorXd& EvalOutput(const Context& context,
-                                    const OutputPort& port) const {
+  const Eigen::VectorXd& EvalOutput(const Context& context, const OutputPort& port) const {
     return EvalOutput(context, port.get_index());
   }
   /// Time derivatives of the continuous state (all of them, for a Diagram).
-  void CalcTimeDerivatives(const Context& context,
-                           Eigen::Ref<Eigen::VectorXd> derivatives) const;
+  void CalcTimeDerivatives(const Context& context, Eigen::Ref<Eigen::VectorXd> derivatives) const;
 
   /// True when output `output` may depend on input `input` at the same time
   /// (used to find algebraic loops when diagrams are built).
@@ -105,8 +102,7 @@ class System {
   virtual void DoSetDefaultContext(Context* context) const = 0;
   /// The value of output `index`: a LeafSystem computes and caches it, a
   /// Diagram forwards to the subsystem that produces it.
-  virtual const Eigen::VectorXd& DoEvalOutput(const Context& context,
-                                              int index) const = 0;
+  virtual const Eigen::VectorXd& DoEvalOutput(const Context& context, int index) const = 0;
   /// x' of the continuous state in `context` (called by
   /// CalcTimeDerivatives, which checks the sizes).
   virtual void DoCalcTimeDerivatives(const Context& context,
@@ -114,10 +110,8 @@ class System {
 
   /// Lets subclasses (Diagram) set up subcontexts that view the parent's
   /// storage.
-  static std::unique_ptr<Context> MakeSubcontext(const System& system,
-                                                 Context* parent,
-                                                 int continuous_offset,
-                                                 int discrete_offset);
+  static std::unique_ptr<Context> MakeSubcontext(const System& system, Context* parent,
+                                                 int continuous_offset, int discrete_offset);
   /// Where input `index` of `context` takes its value from (for Diagram's
   /// wiring).
   static Context::InputSource& upd_input_source(Context* context, int index) {

@@ -21,15 +21,15 @@ void AppendNumber(std::string* row, double value) {
 Recorder::Recorder(int size, RecorderSettings settings) : settings_(std::move(settings)) {
   if (!(std::isfinite(settings_.period) && settings_.period >= 0.0)) {
     std::ostringstream message;
-    message << "Recorder: period " << settings_.period << " must be finite and >= 0 (0 = every step)";
+    message << "Recorder: period " << settings_.period
+            << " must be finite and >= 0 (0 = every step)";
     throw std::invalid_argument(message.str());
   }
   columns_ = settings_.column_names;
   if (columns_.empty()) {
     for (int i = 0; i < size; ++i) columns_.push_back("u" + std::to_string(i));
   }
-  if (!settings_.value_names.empty() &&
-      static_cast<int>(settings_.value_names.size()) != size) {
+  if (!settings_.value_names.empty() && static_cast<int>(settings_.value_names.size()) != size) {
     throw std::invalid_argument("Recorder: value_names has " +
                                 std::to_string(settings_.value_names.size()) +
                                 " entries for an input of size " + std::to_string(size) +

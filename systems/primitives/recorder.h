@@ -20,9 +20,9 @@ namespace armguard::systems {
 
 /// The samples a Recorder took: times[k] and row k of the data.
 struct VectorLog {
-  int width = 0;              ///< values per sample (the input's size)
-  std::vector<double> times;  ///< s, one per sample
-  std::vector<double> data;  ///< row major, width values per sample
+  int width = 0;                       ///< values per sample (the input's size)
+  std::vector<double> times;           ///< s, one per sample
+  std::vector<double> data;            ///< row major, width values per sample
   std::shared_ptr<std::ofstream> csv;  ///< open while streaming
   std::string row;  ///< the CSV row being written (reused: no allocation per row)
 

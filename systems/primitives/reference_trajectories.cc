@@ -89,7 +89,8 @@ PiecewisePolynomial MakePiecewiseLinearTrajectory(const Eigen::MatrixXd& knots, 
     double* c = segments.Next(knots(k, 0));
     for (Eigen::Index row = 0; row < n; ++row) {
       c[row * 2] = knots(k, 1 + row);
-      c[row * 2 + 1] = (knots(k + 1, 1 + row) - knots(k, 1 + row)) / (knots(k + 1, 0) - knots(k, 0));
+      c[row * 2 + 1] =
+          (knots(k + 1, 1 + row) - knots(k, 1 + row)) / (knots(k + 1, 0) - knots(k, 0));
     }
   }
   return segments.Finish();
@@ -109,8 +110,9 @@ PiecewisePolynomial MakeCubicHermiteTrajectory(const Eigen::MatrixXd& knots, Kno
     const double h = knots(k + 1, 0) - knots(k, 0);
     double* c = segments.Next(knots(k, 0));
     for (Eigen::Index row = 0; row < n; ++row) {
-      const auto cubic = CubicHermiteCoefficients(knots(k, 1 + row), knots(k + 1, 1 + row),
-                                                  knots(k, 1 + n + row), knots(k + 1, 1 + n + row), h);
+      const auto cubic =
+          CubicHermiteCoefficients(knots(k, 1 + row), knots(k + 1, 1 + row), knots(k, 1 + n + row),
+                                   knots(k + 1, 1 + n + row), h);
       std::copy(cubic.begin(), cubic.end(), c + row * 4);
     }
   }

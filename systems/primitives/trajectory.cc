@@ -133,8 +133,8 @@ PiecewisePolynomial PiecewisePolynomial::CubicHermite(const std::vector<double>&
     const double h = times[k + 1] - times[k];
     Eigen::MatrixXd c(values.rows(), 4);
     for (Eigen::Index row = 0; row < values.rows(); ++row) {
-      const auto segment = CubicHermiteCoefficients(values(row, k), values(row, k + 1),
-                                                    derivatives(row, k), derivatives(row, k + 1), h);
+      const auto segment = CubicHermiteCoefficients(
+          values(row, k), values(row, k + 1), derivatives(row, k), derivatives(row, k + 1), h);
       for (int j = 0; j < 4; ++j) c(row, j) = segment[j];
     }
     coefficients.push_back(c);

@@ -66,7 +66,7 @@ class PiecewisePolynomial final : public Trajectory {
 
   std::vector<double> breaks_;
   int rows_ = 0;
-  int columns_ = 0;  // of every segment (shorter ones padded with zeros)
+  int columns_ = 0;                   // of every segment (shorter ones padded with zeros)
   std::vector<double> coefficients_;  // segment-major, then row, then column
 };
 

@@ -46,7 +46,8 @@ TrajectorySource::TrajectorySource(std::shared_ptr<const Trajectory> trajectory,
 
 void TrajectorySource::CalcStacked(double t, Eigen::VectorXd* y) const {
   const int n = trajectory_->size();
-  for (int order = 0; order < 3; ++order) trajectory_->Eval(t, order, y->segment(static_cast<Eigen::Index>(order) * n, n));
+  for (int order = 0; order < 3; ++order)
+    trajectory_->Eval(t, order, y->segment(static_cast<Eigen::Index>(order) * n, n));
 }
 
 }  // namespace armguard::systems

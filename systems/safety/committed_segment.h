@@ -37,8 +37,8 @@ struct CommittedSegment {
 /// (q_r, q_r', q_r'') of the segment at `time`. Hermite segments are
 /// evaluated at time clamped to [t, t + T]; a stop at any time after its
 /// start. Finite for finite segment data.
-void EvaluateSegment(const CommittedSegment& segment, double time, Vec2<double>* q,
-                     Vec2<double>* v, Vec2<double>* a);
+void EvaluateSegment(const CommittedSegment& segment, double time, Vec2<double>* q, Vec2<double>* v,
+                     Vec2<double>* a);
 
 /// A segment that holds (q, v) reached at `time` (the state before the
 /// guard's first sample): the Hermite that ends there, coming from

@@ -24,9 +24,9 @@ namespace armguard::safety {
 
 /// Where and when a controlled stop starts, and how fast it is.
 struct ControlledStop {
-  double start_time = 0.0;  ///< t0, s
-  Vec2<double> q{};         ///< q0, rad
-  Vec2<double> v{};         ///< v0, rad/s
+  double start_time = 0.0;     ///< t0, s
+  Vec2<double> q{};            ///< q0, rad
+  Vec2<double> v{};            ///< v0, rad/s
   double time_constant = 0.1;  ///< tau, s (> 0)
 };
 

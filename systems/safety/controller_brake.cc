@@ -64,12 +64,18 @@ Vec2<Interval> Accelerations(const multibody::ArmModel<Interval>& model, const V
 
 const char* ToString(ControllerBrakeVerdict verdict) {
   switch (verdict) {
-    case ControllerBrakeVerdict::kCovered: return "covered";
-    case ControllerBrakeVerdict::kDelayUnbounded: return "delay_unbounded";
-    case ControllerBrakeVerdict::kLeavesTargets: return "leaves_targets";
-    case ControllerBrakeVerdict::kDecelerationCapped: return "deceleration_capped";
-    case ControllerBrakeVerdict::kTorqueExceeded: return "torque_exceeded";
-    case ControllerBrakeVerdict::kTooSlow: return "too_slow";
+    case ControllerBrakeVerdict::kCovered:
+      return "covered";
+    case ControllerBrakeVerdict::kDelayUnbounded:
+      return "delay_unbounded";
+    case ControllerBrakeVerdict::kLeavesTargets:
+      return "leaves_targets";
+    case ControllerBrakeVerdict::kDecelerationCapped:
+      return "deceleration_capped";
+    case ControllerBrakeVerdict::kTorqueExceeded:
+      return "torque_exceeded";
+    case ControllerBrakeVerdict::kTooSlow:
+      return "too_slow";
   }
   return "unknown";
 }
@@ -108,7 +114,8 @@ void Validate(const ControllerBrakeParameters& p) {
   if (!(p.loop_time > 0.0 && std::isfinite(p.loop_time))) {
     reject("loop_time", p.loop_time, "finite and > 0");
   }
-  if (!(p.timeout > 0.0 && std::isfinite(p.timeout))) reject("timeout", p.timeout, "finite and > 0");
+  if (!(p.timeout > 0.0 && std::isfinite(p.timeout)))
+    reject("timeout", p.timeout, "finite and > 0");
   if (!(p.rest_hold >= 0.0 && std::isfinite(p.rest_hold))) {
     reject("rest_hold", p.rest_hold, "finite and >= 0");
   }
@@ -146,8 +153,7 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>&
   //    iteration); then over the step v in v_k + [0, h] A and q in q_k +
   //    [0, h] v_k + [0, h^2/2] A. The brake may start at any instant: its
   //    start box is the hull over every step.
-  const int steps =
-      std::max(1, static_cast<int>(std::ceil(p.reaction_delay / kDelayStep)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(p.reaction_delay / kDelayStep)));
   const double h = p.reaction_delay / steps;
   const Interval step(0.0, h);
   const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));

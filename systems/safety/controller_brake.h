@@ -44,8 +44,8 @@ namespace armguard::safety {
 /// The controller's brake as the check must assume it (the constants of
 /// drivers::GalilBrakeConstants in joint units).
 struct ControllerBrakeParameters {
-  std::array<double, 2> target_lower{};  ///< rad: the brake stops each joint above this
-  std::array<double, 2> target_upper{};  ///< rad: ... and below this
+  std::array<double, 2> target_lower{};      ///< rad: the brake stops each joint above this
+  std::array<double, 2> target_upper{};      ///< rad: ... and below this
   std::array<double, 2> min_deceleration{};  ///< rad/s^2 (BMN)
   std::array<double, 2> max_deceleration{};  ///< rad/s^2 (AMX)
   /// Nm each axis makes at its voltage limit (TL x Nm per volt).
@@ -67,12 +67,12 @@ struct ControllerBrakeParameters {
 
 /// The check's answer; kCovered only when every step of the argument holds.
 enum class ControllerBrakeVerdict {
-  kCovered,           ///< the brake stops the arm short of the targets
-  kDelayUnbounded,    ///< no a priori velocity box for the delay was found
-  kLeavesTargets,     ///< the arm may reach a target during the delay or before braking
+  kCovered,             ///< the brake stops the arm short of the targets
+  kDelayUnbounded,      ///< no a priori velocity box for the delay was found
+  kLeavesTargets,       ///< the arm may reach a target during the delay or before braking
   kDecelerationCapped,  ///< the deceleration needed is beyond max_deceleration
-  kTorqueExceeded,    ///< the computed torque may exceed an axis's torque
-  kTooSlow            ///< the brake may not end before the program's timeout
+  kTorqueExceeded,      ///< the computed torque may exceed an axis's torque
+  kTooSlow              ///< the brake may not end before the program's timeout
 };
 
 /// Name of a verdict ("covered", "delay_unbounded", ...).
@@ -105,8 +105,7 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<multibody:
 /// CheckControllerBrake(...) == kCovered.
 inline bool ControllerBrakeCovers(const multibody::ArmModel<multibody::Interval>& model,
                                   const ControllerBrakeParameters& parameters,
-                                  const std::array<double, 2>& q,
-                                  const std::array<double, 2>& v) {
+                                  const std::array<double, 2>& q, const std::array<double, 2>& v) {
   return CheckControllerBrake(model, parameters, q, v) == ControllerBrakeVerdict::kCovered;
 }
 

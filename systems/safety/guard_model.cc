@@ -28,8 +28,7 @@ GuardModel MakeGuardModel(const multibody::ArmParameters& parameters,
     model.stop_upper[i] = limits.position_upper[i] - settings.margin;
     model.check_lower[i] = model.stop_lower[i] - settings.position_slack;
     model.check_upper[i] = model.stop_upper[i] + settings.position_slack;
-    model.torque_limit[i] =
-        multibody::NextDown(limits.torque[i] * (1.0 - reserve));
+    model.torque_limit[i] = multibody::NextDown(limits.torque[i] * (1.0 - reserve));
     model.velocity_limit[i] = limits.velocity[i];
   }
   model.command_arm = model.arm;
@@ -39,7 +38,8 @@ GuardModel MakeGuardModel(const multibody::ArmParameters& parameters,
     const double upper = k + 1 == kBrakePayloadPieces
                              ? settings.payload_upper
                              : settings.payload_lower + width * (k + 1) / kBrakePayloadPieces;
-    model.brake_arms[k] = multibody::MakeArmModel<Interval>(model.parameters, Interval(lower, upper));
+    model.brake_arms[k] =
+        multibody::MakeArmModel<Interval>(model.parameters, Interval(lower, upper));
   }
   if (settings.controller_brake) {
     model.controller_brake = settings.controller_brake->brake;

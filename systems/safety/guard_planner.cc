@@ -53,7 +53,7 @@ bool GuardPlanner::Submit(const PlannerJob& job) {
   // that may wait (wait_for_plan_seconds) lets it finish, so that its runs
   // do not depend on the machine's timing; else the sample is late.
   WaitWhileBusy(/*queued_is_busy=*/false);
-  Withdraw();  // its result, if it finished
+  Withdraw();                                                        // its result, if it finished
   if (slot_.load(std::memory_order_acquire) != kIdle) return false;  // running
   job_ = job;
   job_generation_ = ++generation_;
@@ -102,13 +102,15 @@ void GuardPlanner::Reset() {
 
 void GuardPlanner::CountLate() {
   ++statistics_.late_samples;
-  statistics_.max_consecutive_late = std::max(statistics_.max_consecutive_late, ++consecutive_late_);
+  statistics_.max_consecutive_late =
+      std::max(statistics_.max_consecutive_late, ++consecutive_late_);
 }
 
 PlannerStatistics GuardPlanner::statistics() const {
   PlannerStatistics s = statistics_;
   s.samples_planned = planned_.load(std::memory_order_relaxed);
-  s.max_planning_seconds = 1e-9 * static_cast<double>(longest_plan_ns_.load(std::memory_order_relaxed));
+  s.max_planning_seconds =
+      1e-9 * static_cast<double>(longest_plan_ns_.load(std::memory_order_relaxed));
   return s;
 }
 

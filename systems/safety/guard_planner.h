@@ -100,7 +100,7 @@ struct PlannerResult {
   double sample_time = 0.0;  ///< the job's
   /// From Submit() to the result, s (injected delays included).
   double planning_seconds = 0.0;
-  GuardState state;          ///< committed state after the sample
+  GuardState state;            ///< committed state after the sample
   GuardStatistics statistics;  ///< the sample's (its wall time included)
 };
 

@@ -90,8 +90,10 @@ void Validate(const GuardSettings& s) {
       const double needed = std::max(lower_gap, upper_gap);
       if (!(s.margin >= needed)) {
         Fail("margin", s.margin,
-             "at least " + systems::FormatValue(needed) + " rad with a controller brake whose targets "
-             "lie that far inside joint " + std::to_string(i + 1) + "'s limits");
+             "at least " + systems::FormatValue(needed) +
+                 " rad with a controller brake whose targets "
+                 "lie that far inside joint " +
+                 std::to_string(i + 1) + "'s limits");
       }
     }
     RequireFinite("controller_brake.position_allowance", c.position_allowance);

@@ -33,14 +33,14 @@ inline constexpr double kMaxReferenceMagnitude = 1e6;
 
 /// Per-sample statistics (output port "statistics", in this order).
 struct GuardStatistics {
-  int boxes_evaluated = 0;     ///< F evaluations (boxes and points) in the search
-  int undecided_boxes = 0;     ///< F answers 0
-  long torque_enclosures = 0;  ///< interval evaluations of the dynamics
-  double microseconds = 0.0;   ///< wall time of the sample
-  int fault = kFaultNone;      ///< GuardFault bits
-  double objective_gap = 0.0;  ///< LIMIT: objective minus the search's lower bound
+  int boxes_evaluated = 0;             ///< F evaluations (boxes and points) in the search
+  int undecided_boxes = 0;             ///< F answers 0
+  long torque_enclosures = 0;          ///< interval evaluations of the dynamics
+  double microseconds = 0.0;           ///< wall time of the sample
+  int fault = kFaultNone;              ///< GuardFault bits
+  double objective_gap = 0.0;          ///< LIMIT: objective minus the search's lower bound
   GuardMode mode = GuardMode::kTrack;  ///< mode of the period committed
-  int join_periods = 0;        ///< TRACK: periods of the current join (1 = on the reference)
+  int join_periods = 0;  ///< TRACK: periods of the current join (1 = on the reference)
   /// A hard bound (GuardSettings::max_enclosures, or max_boxes in the
   /// search) stopped a check or the search: the sample's answer is the best
   /// verified one found within it (objective_gap says how far it may be

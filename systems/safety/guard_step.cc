@@ -90,8 +90,7 @@ void PlanStopStep(const GuardModel& model, const GuardState& state, bool fresh, 
 // when the stop's end beats the search's constant-acceleration step on the
 // objective (see GuardStep()).
 void CommitStop(const GuardModel& model, double time, const StopPlan& plan, double elapsed,
-                const Vec2<double>& q1, const Vec2<double>& v1, GuardMode mode,
-                GuardState* state) {
+                const Vec2<double>& q1, const Vec2<double>& v1, GuardMode mode, GuardState* state) {
   CommittedSegment& segment = state->segment;
   segment.kind = SegmentKind::kStop;
   segment.stop = plan;
@@ -227,9 +226,9 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
 
 void RequestControlledStop(double time_constant, GuardState* state) {
   if (!(std::isfinite(time_constant) && time_constant > 0.0)) {
-    throw std::invalid_argument("controlled stop: time_constant = " +
-                                std::to_string(time_constant) +
-                                " s is not accepted; accepted: finite and > 0");
+    throw std::invalid_argument(
+        "controlled stop: time_constant = " + std::to_string(time_constant) +
+        " s is not accepted; accepted: finite and > 0");
   }
   if (state->stopping) return;
   state->stopping = true;
@@ -258,9 +257,9 @@ void GuardStep(const GuardModel& model, VelocitySearch* search, double time,
   // verified one.
   bool fresh_stop = false;
   if (usable && !state->verified) {
-    fresh_stop = state->verified = CheckStopPoint(model, state->q, state->v, model.settings.check_method,
-                                     model.settings.max_stop_pieces,
-                                     &counters) == Verdict::kValid;
+    fresh_stop = state->verified =
+        CheckStopPoint(model, state->q, state->v, model.settings.check_method,
+                       model.settings.max_stop_pieces, &counters) == Verdict::kValid;
   }
   // A BRAKE from here follows a verified stop only if the state is valid.
   const int brake_fault = state->verified ? kFaultNone : kFaultUnverifiedStop;
@@ -356,8 +355,7 @@ void GuardStep(const GuardModel& model, VelocitySearch* search, double time,
         result.position = q;
         search_kept = true;
         // The gap is the objective's distance from the search's bound.
-        result.gap =
-            std::max(0.0, Objective53(model, q, v, state->v, next.q) - result.lower_bound);
+        result.gap = std::max(0.0, Objective53(model, q, v, state->v, next.q) - result.lower_bound);
       }
       if (!stop_wins && !search_kept && !stop_checked && state->verified) {
         stop_wins = stop_keeps();
@@ -383,12 +381,11 @@ void GuardStep(const GuardModel& model, VelocitySearch* search, double time,
     // BRAKE follows the verified stop whatever the condition says; whether
     // this period of it keeps the condition is reported.
     const CommittedSegment& segment = state->segment;
-    const SegmentStates states =
-        segment.kind == SegmentKind::kStop
-            ? StatesOfStop(segment.stop, segment.stop_elapsed, segment.period, segment.q1,
-                           segment.v1)
-            : StatesOf(EncloseHermite(segment.q0, segment.v0, segment.q1, segment.v1,
-                                      segment.period));
+    const SegmentStates states = segment.kind == SegmentKind::kStop
+                                     ? StatesOfStop(segment.stop, segment.stop_elapsed,
+                                                    segment.period, segment.q1, segment.v1)
+                                     : StatesOf(EncloseHermite(segment.q0, segment.v0, segment.q1,
+                                                               segment.v1, segment.period));
     CheckCounters report_counters;  // outside the work bound: a report, not a plan
     statistics->brake_unverified = !KeepsControllerBrake(model, states, &report_counters);
     counters.torque_enclosures += report_counters.torque_enclosures;

@@ -59,8 +59,8 @@ namespace armguard::safety {
 
 /// Everything the guard carries from one sample to the next.
 struct GuardState {
-  Vec2<double> q{};  ///< committed position (end of `segment`)
-  Vec2<double> v{};  ///< committed velocity
+  Vec2<double> q{};                    ///< committed position (end of `segment`)
+  Vec2<double> v{};                    ///< committed velocity
   CommittedSegment segment;            ///< the segment committed last sample
   GuardMode mode = GuardMode::kTrack;  ///< the mode that committed it
   /// TRACK: periods left of the current join, this one included (1: the

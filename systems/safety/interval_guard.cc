@@ -124,8 +124,7 @@ void IntervalGuard::Update(const systems::Context& context,
   PackGuardState(state, statistics, next.data());
 }
 
-void IntervalGuard::CalcDesired(const systems::Context& context,
-                                Eigen::VectorXd* desired) const {
+void IntervalGuard::CalcDesired(const systems::Context& context, Eigen::VectorXd* desired) const {
   GuardState state;
   GuardStatistics statistics;
   UnpackGuardState(context.get_discrete_state().data(), &state, &statistics);
@@ -141,8 +140,7 @@ void IntervalGuard::CalcMode(const systems::Context& context, Eigen::VectorXd* m
   (*mode)[0] = static_cast<double>(static_cast<int>(state.mode));
 }
 
-void IntervalGuard::CalcStatistics(const systems::Context& context,
-                                   Eigen::VectorXd* out) const {
+void IntervalGuard::CalcStatistics(const systems::Context& context, Eigen::VectorXd* out) const {
   GuardState state;
   GuardStatistics s;
   UnpackGuardState(context.get_discrete_state().data(), &state, &s);

@@ -92,9 +92,7 @@ class IntervalGuard final : public systems::LeafSystem {
   const systems::InputPort& get_reference_input_port() const { return get_input_port(0); }
   /// Input 1, "reference_preview" (6): (q, q', q'') of the reference at
   /// t + T.
-  const systems::InputPort& get_reference_preview_input_port() const {
-    return get_input_port(1);
-  }
+  const systems::InputPort& get_reference_preview_input_port() const { return get_input_port(1); }
   /// Input 2, "reference_far_preview" (6): (q, q', q'') of the reference at
   /// t + 2T; declared only when samples are planned ahead (plans_ahead()).
   const systems::InputPort& get_reference_far_preview_input_port() const {
@@ -119,8 +117,8 @@ class IntervalGuard final : public systems::LeafSystem {
 
   /// Makes (q, v) the committed state at `time` in `context`: the state
   /// the next sample plans from (a zero-acceleration segment ending there).
-  void SetCommittedState(systems::Context* context, const Vec2<double>& q,
-                         const Vec2<double>& v, double time = 0.0) const;
+  void SetCommittedState(systems::Context* context, const Vec2<double>& q, const Vec2<double>& v,
+                         double time = 0.0) const;
 
   /// From the next sample on, follow a controlled stop (controlled_stop.h)
   /// with time constant `time_constant` (s) from the committed state

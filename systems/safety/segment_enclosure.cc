@@ -14,8 +14,7 @@ Interval Middle(const Interval& a, const Interval& b) { return 0.5 * (a + b); }
 }  // namespace
 
 SegmentEnclosure EncloseHermite(const Vec2<double>& q0, const Vec2<double>& v0,
-                                const Vec2<double>& q1, const Vec2<double>& v1,
-                                double period) {
+                                const Vec2<double>& q1, const Vec2<double>& v1, double period) {
   SegmentEnclosure s;
   const Interval t = Point(period);
   for (int i = 0; i < 2; ++i) {
@@ -117,16 +116,15 @@ Verdict CheckSegmentPiece(const GuardModel& model, const SegmentEnclosure& piece
   }
   if (limits == Verdict::kInvalid) return Verdict::kInvalid;
   if (counters->OutOfWork()) return Verdict::kUndecided;
-  return Both(limits, TorqueVerdict(EncloseTorque(model, q, v, a, counters),
-                                    model.torque_limit));
+  return Both(limits, TorqueVerdict(EncloseTorque(model, q, v, a, counters), model.torque_limit));
 }
 
 namespace {
 
 // Depth first, the start of the step first; `budget` counts the
 // enclosures left. Returns invalid as soon as one piece is.
-Verdict CheckPieces(const GuardModel& model, const SegmentEnclosure& piece, int depth,
-                    int* budget, CheckCounters* counters) {
+Verdict CheckPieces(const GuardModel& model, const SegmentEnclosure& piece, int depth, int* budget,
+                    CheckCounters* counters) {
   if (*budget <= 0) return Verdict::kUndecided;
   --*budget;
   const Verdict verdict = CheckSegmentPiece(model, piece, counters);

@@ -36,8 +36,7 @@ struct SegmentEnclosure {
 /// The cubic Hermite segment from (q0, v0) to (q1, v1) over duration T
 /// (TRACK joins; the committed LIMIT segment, whose ends are exact doubles).
 SegmentEnclosure EncloseHermite(const Vec2<double>& q0, const Vec2<double>& v0,
-                                const Vec2<double>& q1, const Vec2<double>& v1,
-                                double period);
+                                const Vec2<double>& q1, const Vec2<double>& v1, double period);
 
 /// The constant-acceleration segments (16)-(17) from (q0, v0) to every end
 /// velocity in the box v1, over duration T: a = (v1 - v0) / T,

@@ -52,8 +52,8 @@ Verdict LimitsVerdict(const GuardModel& model, const StateBox& box) {
   Verdict verdict = Verdict::kValid;
   for (int i = 0; i < 2; ++i) {
     verdict = Both(verdict, RangeVerdict(box.q[i], model.check_lower[i], model.check_upper[i]));
-    verdict = Both(verdict, RangeVerdict(box.v[i], -model.velocity_limit[i],
-                                         model.velocity_limit[i]));
+    verdict =
+        Both(verdict, RangeVerdict(box.v[i], -model.velocity_limit[i], model.velocity_limit[i]));
   }
   return verdict;
 }
@@ -88,11 +88,10 @@ Verdict CheckSignedBox(const GuardModel& model, const StateBox& box, CheckMethod
       if (counters->OutOfWork()) return Verdict::kUndecided;
       ++counters->torque_enclosures;
       const Vec2<Interval> reachable = multibody::ForwardDynamics(model.arm, box.q, box.v, tau_box);
-      const Interval least = Square(Interval(joint.speed.lower())) /
-                             Interval(joint.distance.upper());
+      const Interval least =
+          Square(Interval(joint.speed.lower())) / Interval(joint.distance.upper());
       // Moving up (d = +1) the stop needs q'' = -w^2/e >= lower(reachable).
-      const double available = joint.direction > 0 ? -reachable[i].lower()
-                                                   : reachable[i].upper();
+      const double available = joint.direction > 0 ? -reachable[i].lower() : reachable[i].upper();
       if (least.lower() > available) return Verdict::kInvalid;
       return Verdict::kUndecided;
     }
@@ -212,13 +211,12 @@ Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>&
   }
   if (method == CheckMethod::kPaperBox) {
     // (32): rho in [0, 1] for each joint independently, one evaluation.
-    return EvaluateStopPiece(model, joints, {Interval(0.0, 1.0), Interval(0.0, 1.0)},
-                             counters);
+    return EvaluateStopPiece(model, joints, {Interval(0.0, 1.0), Interval(0.0, 1.0)}, counters);
   }
   // The whole path first: this is the paper's box, so whatever it accepts
   // the path method accepts too.
-  const Verdict whole = EvaluateStopPiece(model, joints, {Interval(0.0, 1.0), Interval(0.0, 1.0)},
-                                          counters);
+  const Verdict whole =
+      EvaluateStopPiece(model, joints, {Interval(0.0, 1.0), Interval(0.0, 1.0)}, counters);
   if (whole != Verdict::kUndecided || max_pieces <= 1) return whole;
   // Then the start of the stop alone (u = 1, rho = 1): where the
   // deceleration peaks, so most invalid states are proven invalid here, by a
@@ -255,9 +253,8 @@ Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>&
     const UPiece piece = stack[--size];
     Vec2<Interval> rho;
     for (int i = 0; i < 2; ++i) {
-      rho[i] = joints[i].direction == 0
-                   ? Interval(1.0)
-                   : PowerOnUnit(piece.lower, piece.upper, exponent[i]);
+      rho[i] = joints[i].direction == 0 ? Interval(1.0)
+                                        : PowerOnUnit(piece.lower, piece.upper, exponent[i]);
     }
     const Verdict verdict = EvaluateStopPiece(model, joints, rho, counters);
     ++evaluations;

@@ -31,24 +31,24 @@ struct StateBox {
 
 /// The stop of one joint, enclosed: what (28) and the stop's formulas need.
 struct JointStopEnclosure {
-  int direction = 0;       ///< +1 towards the upper limit, -1 the lower, 0 at rest
-  double target = 0.0;     ///< qo: the margin-limit in that direction
-  Interval position;       ///< q (the joint's position when at rest)
-  Interval distance;       ///< e = d (qo - q) > 0
-  Interval speed;          ///< w = |q'| >= 0
-  Interval gain;           ///< kv = 2 w / e  (28)
-  Interval deceleration;   ///< w^2 / e, the stop's initial deceleration
+  int direction = 0;      ///< +1 towards the upper limit, -1 the lower, 0 at rest
+  double target = 0.0;    ///< qo: the margin-limit in that direction
+  Interval position;      ///< q (the joint's position when at rest)
+  Interval distance;      ///< e = d (qo - q) > 0
+  Interval speed;         ///< w = |q'| >= 0
+  Interval gain;          ///< kv = 2 w / e  (28)
+  Interval deceleration;  ///< w^2 / e, the stop's initial deceleration
 };
 
 /// The stop of a point state in doubles: what a BRAKE segment follows. The
 /// point check encloses exactly these values (see CheckStopPoint()).
 struct StopPlan {
-  Vec2<int> direction{};       ///< as in JointStopEnclosure
-  Vec2<double> target{};       ///< qo
-  Vec2<double> position{};     ///< q at the start of the stop
-  Vec2<double> distance{};     ///< e = fl(d (qo - q))
-  Vec2<double> speed{};        ///< w = |q'|
-  Vec2<double> gain{};         ///< kv = fl(2 w / e)
+  Vec2<int> direction{};    ///< as in JointStopEnclosure
+  Vec2<double> target{};    ///< qo
+  Vec2<double> position{};  ///< q at the start of the stop
+  Vec2<double> distance{};  ///< e = fl(d (qo - q))
+  Vec2<double> speed{};     ///< w = |q'|
+  Vec2<double> gain{};      ///< kv = fl(2 w / e)
 };
 
 /// Builds the stop of the point state (q, v). A moving joint whose distance

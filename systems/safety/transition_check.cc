@@ -33,8 +33,8 @@ Verdict EndLimitsVerdict(const GuardModel& model, const TransitionStart& start,
   const Vec2<Interval> q1 = EndPositionBox(start, velocity);
   Verdict verdict = Verdict::kValid;
   for (int i = 0; i < 2; ++i) {
-    verdict = Both(verdict, RangeVerdict(velocity[i], -model.velocity_limit[i],
-                                         model.velocity_limit[i]));
+    verdict =
+        Both(verdict, RangeVerdict(velocity[i], -model.velocity_limit[i], model.velocity_limit[i]));
     verdict = Both(verdict, RangeVerdict(q1[i], model.check_lower[i], model.check_upper[i]));
   }
   return verdict;
@@ -44,8 +44,7 @@ Verdict EndLimitsVerdict(const GuardModel& model, const TransitionStart& start,
 // interval straddling 0 is split there first, and the end positions of each
 // side computed from that side (tighter than splitting the state box).
 Verdict EndStopVerdict(const GuardModel& model, const TransitionStart& start,
-                       const Vec2<Interval>& velocity, int stop_pieces,
-                       CheckCounters* counters) {
+                       const Vec2<Interval>& velocity, int stop_pieces, CheckCounters* counters) {
   Interval sides[2][2];
   int count[2];
   for (int i = 0; i < 2; ++i) {
@@ -128,8 +127,7 @@ VelocityBox OnePeriodVelocityBox(const GuardModel& model, const TransitionStart&
 }
 
 Verdict CheckVelocityBox(const GuardModel& model, const TransitionStart& start,
-                         const Vec2<Interval>& velocity, int max_pieces,
-                         CheckCounters* counters) {
+                         const Vec2<Interval>& velocity, int max_pieces, CheckCounters* counters) {
   Verdict verdict = EndLimitsVerdict(model, start, velocity);
   if (verdict == Verdict::kInvalid) return verdict;
   verdict = Both(verdict, StartTorqueVerdict(model, start, velocity));
@@ -142,8 +140,7 @@ Verdict CheckVelocityBox(const GuardModel& model, const TransitionStart& start,
 }
 
 Verdict CheckVelocityPoint(const GuardModel& model, const TransitionStart& start,
-                           const Vec2<double>& velocity, int stop_pieces,
-                           CheckCounters* counters) {
+                           const Vec2<double>& velocity, int stop_pieces, CheckCounters* counters) {
   for (int i = 0; i < 2; ++i) {
     if (!std::isfinite(velocity[i])) return Verdict::kInvalid;
   }
@@ -156,9 +153,9 @@ Verdict CheckVelocityPoint(const GuardModel& model, const TransitionStart& start
   const Interval t = Point(start.period);
   const Vec2<Interval> end_acceleration{(v[0] - start.v[0]) / t, (v[1] - start.v[1]) / t};
   if (counters->OutOfWork()) return Verdict::kUndecided;
-  if (TorqueVerdict(EncloseTorque(model, {Point(q1[0]), Point(q1[1])}, v, end_acceleration,
-                                  counters),
-                    model.torque_limit) == Verdict::kInvalid) {
+  if (TorqueVerdict(
+          EncloseTorque(model, {Point(q1[0]), Point(q1[1])}, v, end_acceleration, counters),
+          model.torque_limit) == Verdict::kInvalid) {
     return Verdict::kInvalid;
   }
   return CheckJoin(model, start.q, start.v, EndPosition(start, velocity), velocity, stop_pieces,

@@ -33,11 +33,11 @@ struct VelocityBox {
 /// What every check of one sample shares: the committed state and the
 /// dynamics enclosed there once.
 struct TransitionStart {
-  Vec2<double> q{};                 ///< committed position
-  Vec2<double> v{};                 ///< committed velocity
-  double period = 0.0;              ///< T
-  multibody::Mat2<Interval> mass;   ///< M(q)
-  Vec2<Interval> bias;              ///< f = C(q, q') q' + G(q)
+  Vec2<double> q{};                ///< committed position
+  Vec2<double> v{};                ///< committed velocity
+  double period = 0.0;             ///< T
+  multibody::Mat2<Interval> mass;  ///< M(q)
+  Vec2<Interval> bias;             ///< f = C(q, q') q' + G(q)
 };
 
 /// Encloses M and f at the committed state (one torque-sized evaluation).
@@ -65,16 +65,14 @@ VelocityBox OnePeriodVelocityBox(const GuardModel& model, const TransitionStart&
 /// corners of the parallelogram), then the end states' stop check, then the
 /// whole step. Each of the last two checks gets max_pieces enclosures.
 Verdict CheckVelocityBox(const GuardModel& model, const TransitionStart& start,
-                         const Vec2<Interval>& velocity, int max_pieces,
-                         CheckCounters* counters);
+                         const Vec2<Interval>& velocity, int max_pieces, CheckCounters* counters);
 
 /// F on one next velocity, in the exact form the guard commits: the cubic
 /// Hermite segment from the committed state to (EndPosition(v), v) (the
 /// constant-acceleration step, with its end rounded to doubles) over the
 /// whole period, and the stop check of that end state.
 Verdict CheckVelocityPoint(const GuardModel& model, const TransitionStart& start,
-                           const Vec2<double>& velocity, int stop_pieces,
-                           CheckCounters* counters);
+                           const Vec2<double>& velocity, int stop_pieces, CheckCounters* counters);
 
 /// The check of any committed segment given by its ends: the Hermite join
 /// (q0, v0) -> (q1, v1) over T is valid over the whole period and (q1, v1)

@@ -206,7 +206,8 @@ void VelocitySearch::BranchAndBound(int budget) {
       // valid set is often inside it.
       ++used;
       TryPoint({0.5 * (node.box.lower[0] + node.box.upper[0]),
-                0.5 * (node.box.lower[1] + node.box.upper[1])}, model_.settings.max_stop_pieces);
+                0.5 * (node.box.lower[1] + node.box.upper[1])},
+               model_.settings.max_stop_pieces);
     }
     VelocityBox first = node.box, second = node.box;
     int axis = width0 >= width1 ? 0 : 1;
@@ -248,8 +249,7 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
   SearchResult result;
   // Keep back what the final point check below may need.
   const long limit = counters->enclosure_limit;
-  const long reserve =
-      1L + model_.settings.max_stop_pieces + model_.settings.max_step_pieces;
+  const long reserve = 1L + model_.settings.max_stop_pieces + model_.settings.max_step_pieces;
   if (limit - reserve > counters->torque_enclosures) counters->enclosure_limit = limit - reserve;
   domain_ = OnePeriodVelocityBox(model_, start);
   bool optimal = false;
@@ -265,7 +265,8 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
       if (problem.has_previous_acceleration) {
         TryPoint(Clamp({start.v[0] + problem.previous_acceleration[0] * start.period,
                         start.v[1] + problem.previous_acceleration[1] * start.period},
-                       domain_), model_.settings.max_stop_pieces);
+                       domain_),
+                 model_.settings.max_stop_pieces);
       }
       // The BRAKE stop from the committed state: its velocity one period
       // ahead, and its initial deceleration kept for the period.
@@ -274,8 +275,9 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
       EvaluateStop(plan, start.period, &q_b, &v_b, &a_b);
       EvaluateStop(plan, 0.0, &q_0, &v_0, &a_0);
       TryPoint(Clamp(v_b, domain_), model_.settings.max_stop_pieces);
-      TryPoint(Clamp({start.v[0] + a_0[0] * start.period, start.v[1] + a_0[1] * start.period},
-                     domain_), model_.settings.max_stop_pieces);
+      TryPoint(
+          Clamp({start.v[0] + a_0[0] * start.period, start.v[1] + a_0[1] * start.period}, domain_),
+          model_.settings.max_stop_pieces);
       if (!has_incumbent_) TryPoint(Clamp(start.v, domain_), model_.settings.max_stop_pieces);
       if (!has_incumbent_) {
         TryPoint(Clamp(Vec2<double>{0.0, 0.0}, domain_), model_.settings.max_stop_pieces);
@@ -303,8 +305,8 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
   if (has_incumbent_ && !incumbent_point_verified_) {
     // A box-verified optimum: verify the exact committed form of it once.
     ++evaluations_;
-    if (CheckVelocityPoint(model_, start, incumbent_, model_.settings.max_stop_pieces,
-                           counters_) == Verdict::kValid) {
+    if (CheckVelocityPoint(model_, start, incumbent_, model_.settings.max_stop_pieces, counters_) ==
+        Verdict::kValid) {
       incumbent_point_verified_ = true;
     } else if (has_point_verified_) {
       incumbent_ = point_verified_;

@@ -66,15 +66,15 @@ struct SearchProblem {
 
 /// The answer.
 struct SearchResult {
-  bool found = false;              ///< a verified next velocity exists
-  Vec2<double> velocity{};         ///< v = q'(t + T)
-  Vec2<double> position{};         ///< q(t + T) = EndPosition(v)
-  double objective = 0.0;          ///< J(v), (rad/s)^2
-  double lower_bound = 0.0;        ///< the search's global lower bound of J
-  double gap = 0.0;                ///< objective - lower_bound >= 0
-  int boxes_evaluated = 0;         ///< F evaluations, boxes and points
-  int undecided_boxes = 0;         ///< F answers 0
-  bool optimal = false;            ///< stopped by the rule, not by a budget
+  bool found = false;        ///< a verified next velocity exists
+  Vec2<double> velocity{};   ///< v = q'(t + T)
+  Vec2<double> position{};   ///< q(t + T) = EndPosition(v)
+  double objective = 0.0;    ///< J(v), (rad/s)^2
+  double lower_bound = 0.0;  ///< the search's global lower bound of J
+  double gap = 0.0;          ///< objective - lower_bound >= 0
+  int boxes_evaluated = 0;   ///< F evaluations, boxes and points
+  int undecided_boxes = 0;   ///< F answers 0
+  bool optimal = false;      ///< stopped by the rule, not by a budget
   /// A hard bound (max_boxes evaluations, or the sample's enclosure bound)
   /// stopped the search while it still had work to do; the refinement
   /// budget (refinement_boxes) is part of the design and does not count.
@@ -105,8 +105,7 @@ class VelocitySearch {
   /// constant-acceleration step ending at v with the square completed (so
   /// that a box's lower bound is its distance from v*).
   static void Optimum(const GuardModel& model, const TransitionStart& start,
-                      const Vec2<double>& target_position, Vec2<double>* optimum,
-                      double* constant);
+                      const Vec2<double>& target_position, Vec2<double>* optimum, double* constant);
 
  private:
   struct Node {

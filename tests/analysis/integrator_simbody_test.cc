@@ -31,8 +31,7 @@ using multibody::SimbodyIntegratorKind;
 using multibody::SimbodyRunResult;
 using multibody::Vec2;
 
-constexpr IntegratorKind kAllKinds[] = {IntegratorKind::kCvodeBdf,
-                                        IntegratorKind::kCvodeAdams,
+constexpr IntegratorKind kAllKinds[] = {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
                                         IntegratorKind::kArkodeDormandPrince};
 
 ArmParameters TestArm() {
@@ -60,9 +59,8 @@ class ArmOde final : public OdeSystem {
   int state_size() const override { return 4; }
   void CalcDerivatives(double, const double* x, double* xdot) override {
     const Vec2<double> q{x[0], x[1]}, v{x[2], x[3]};
-    const Vec2<double> a = simbody_ != nullptr
-                               ? simbody_->CalcForwardDynamics(q, v, kTau)
-                               : multibody::ForwardDynamics(model_, q, v, kTau);
+    const Vec2<double> a = simbody_ != nullptr ? simbody_->CalcForwardDynamics(q, v, kTau)
+                                               : multibody::ForwardDynamics(model_, q, v, kTau);
     xdot[0] = v[0];
     xdot[1] = v[1];
     xdot[2] = a[0];
@@ -87,8 +85,7 @@ std::array<double, 4> RunOurs(IntegratorKind kind, OdeSystem& ode, double tol) {
 }
 
 double MaxDiff(const std::array<double, 4>& ours, const SimbodyRunResult& simbody) {
-  const std::array<double, 4> theirs = {simbody.q[0], simbody.q[1], simbody.v[0],
-                                        simbody.v[1]};
+  const std::array<double, 4> theirs = {simbody.q[0], simbody.q[1], simbody.v[0], simbody.v[1]};
   double worst = 0.0;
   for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(ours[i] - theirs[i]));
   return worst;
@@ -131,11 +128,9 @@ TEST(IntegratorSimbodyTest, SundialsSymbolsHiddenInsideArmguardSystems) {
   ASSERT_NE(handle, nullptr) << dlerror();
   // dlsym on the handle searches the library and its own dependencies only.
   for (const char* symbol :
-       {"CVodeCreate", "CVode", "ERKStepCreate", "ERKStepEvolve", "N_VNew_Serial",
-        "SUNDenseMatrix", "SUNLinSol_Dense", "SUNNonlinSol_FixedPoint",
-        "SUNContext_Create", "denseGETRF"}) {
-    EXPECT_EQ(dlsym(handle, symbol), nullptr)
-        << symbol << " is exported by " << library;
+       {"CVodeCreate", "CVode", "ERKStepCreate", "ERKStepEvolve", "N_VNew_Serial", "SUNDenseMatrix",
+        "SUNLinSol_Dense", "SUNNonlinSol_FixedPoint", "SUNContext_Create", "denseGETRF"}) {
+    EXPECT_EQ(dlsym(handle, symbol), nullptr) << symbol << " is exported by " << library;
   }
   dlclose(handle);
 }
@@ -149,9 +144,8 @@ TEST(IntegratorSimbodyTest, SundialsSymbolsHiddenInsideArmguardSystems) {
 TEST(IntegratorSimbodyTest, OursAndSimbodysIntegratorsAgreeInOneProcess) {
   const ArmParameters parameters = TestArm();
   const SimbodyArm simbody(parameters);
-  const ArmModel<double> model =
-      multibody::MakeArmModel<double>(multibody::WithSlenderRodDefaults(parameters),
-                                      parameters.payload);
+  const ArmModel<double> model = multibody::MakeArmModel<double>(
+      multibody::WithSlenderRodDefaults(parameters), parameters.payload);
   ArmOde closed_form(model, nullptr);
 
   std::array<std::array<double, 4>, 3> ours_before{};
@@ -167,8 +161,7 @@ TEST(IntegratorSimbodyTest, OursAndSimbodysIntegratorsAgreeInOneProcess) {
   ASSERT_EQ(cpodes.time, kDuration);
   ASSERT_EQ(merson.time, kDuration);
   EXPECT_GT(cpodes.steps_taken, 10);
-  const double simbody_pair =
-      MaxDiff({cpodes.q[0], cpodes.q[1], cpodes.v[0], cpodes.v[1]}, merson);
+  const double simbody_pair = MaxDiff({cpodes.q[0], cpodes.q[1], cpodes.v[0], cpodes.v[1]}, merson);
   std::printf("[measure] Simbody CPodes vs RungeKuttaMerson (accuracy 1e-10): %.3g\n",
               simbody_pair);
   EXPECT_LT(simbody_pair, 1e-6);
@@ -188,10 +181,10 @@ TEST(IntegratorSimbodyTest, OursAndSimbodysIntegratorsAgreeInOneProcess) {
     const double vs_cpodes = MaxDiff(after, cpodes);
     const double vs_merson = MaxDiff(after, merson);
     const double rhs_vs_cpodes = MaxDiff(simbody_rhs, cpodes);
-    std::printf("[measure] %s closed-form arm vs CPodes %.3g, vs Merson %.3g; "
-                "%s on Simbody's dynamics vs CPodes %.3g\n",
-                ToString(kind).c_str(), vs_cpodes, vs_merson,
-                ToString(kind).c_str(), rhs_vs_cpodes);
+    std::printf(
+        "[measure] %s closed-form arm vs CPodes %.3g, vs Merson %.3g; "
+        "%s on Simbody's dynamics vs CPodes %.3g\n",
+        ToString(kind).c_str(), vs_cpodes, vs_merson, ToString(kind).c_str(), rhs_vs_cpodes);
     EXPECT_LT(vs_cpodes, 1e-6) << ToString(kind);
     EXPECT_LT(vs_merson, 1e-6) << ToString(kind);
     EXPECT_LT(rhs_vs_cpodes, 1e-6) << ToString(kind);

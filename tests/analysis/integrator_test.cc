@@ -18,8 +18,7 @@
 namespace armguard::systems {
 namespace {
 
-constexpr IntegratorKind kAllKinds[] = {IntegratorKind::kCvodeBdf,
-                                        IntegratorKind::kCvodeAdams,
+constexpr IntegratorKind kAllKinds[] = {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
                                         IntegratorKind::kArkodeDormandPrince};
 
 // Global-error factor K: every integrator keeps the largest error over the
@@ -61,9 +60,7 @@ class HarmonicOscillator final : public OdeSystem {
 class ExponentialDecay final : public OdeSystem {
  public:
   int state_size() const override { return 1; }
-  void CalcDerivatives(double, const double* x, double* xdot) override {
-    xdot[0] = -x[0];
-  }
+  void CalcDerivatives(double, const double* x, double* xdot) override { xdot[0] = -x[0]; }
   static std::array<double, 1> Exact(double t) { return {std::exp(-t)}; }
 };
 
@@ -84,8 +81,7 @@ class FallingBall final : public OdeSystem {
  public:
   static constexpr double kGravity = 9.81;
   static constexpr double kHeight = 1.0;
-  explicit FallingBall(std::vector<int> directions)
-      : directions_(std::move(directions)) {}
+  explicit FallingBall(std::vector<int> directions) : directions_(std::move(directions)) {}
   int state_size() const override { return 2; }
   void CalcDerivatives(double, const double* x, double* xdot) override {
     xdot[0] = x[1];
@@ -105,8 +101,7 @@ class FallingBall final : public OdeSystem {
 // Runs from 0 to t_end and returns max over every returned step and every
 // component of |x - exact| / tol.
 template <typename Problem>
-double MaxErrorOverTol(Integrator& integrator, Problem& problem, double t_end,
-                       double tol) {
+double MaxErrorOverTol(Integrator& integrator, Problem& problem, double t_end, double tol) {
   const auto x0 = Problem::Exact(0.0);
   std::vector<double> x(x0.begin(), x0.end());
   integrator.Initialize(&problem, 0.0, x.data());
@@ -137,10 +132,10 @@ TEST_P(PerKind, HarmonicOscillatorGlobalErrorWithinFactorOfTolerance) {
     // 10 s: a little over three periods.
     const double ratio = MaxErrorOverTol(*integrator, problem, 10.0, tol);
     const IntegratorStatistics stats = integrator->statistics();
-    std::printf("[measure] %s harmonic tol=%g max_error/tol=%.3g steps=%ld "
-                "f_evals=%ld\n",
-                integrator->name().c_str(), tol, ratio, stats.steps,
-                stats.derivative_evaluations);
+    std::printf(
+        "[measure] %s harmonic tol=%g max_error/tol=%.3g steps=%ld "
+        "f_evals=%ld\n",
+        integrator->name().c_str(), tol, ratio, stats.steps, stats.derivative_evaluations);
     RecordProperty("max_error_over_tol_" + std::to_string(tol), std::to_string(ratio));
     EXPECT_LT(ratio, GlobalErrorFactor(GetParam())) << integrator->name() << " tol " << tol;
     EXPECT_GT(stats.steps, 0);
@@ -154,10 +149,10 @@ TEST_P(PerKind, ExponentialDecayGlobalErrorWithinFactorOfTolerance) {
     ExponentialDecay problem;
     const double ratio = MaxErrorOverTol(*integrator, problem, 10.0, tol);
     const IntegratorStatistics stats = integrator->statistics();
-    std::printf("[measure] %s decay tol=%g max_error/tol=%.3g steps=%ld "
-                "f_evals=%ld\n",
-                integrator->name().c_str(), tol, ratio, stats.steps,
-                stats.derivative_evaluations);
+    std::printf(
+        "[measure] %s decay tol=%g max_error/tol=%.3g steps=%ld "
+        "f_evals=%ld\n",
+        integrator->name().c_str(), tol, ratio, stats.steps, stats.derivative_evaluations);
     RecordProperty("max_error_over_tol_" + std::to_string(tol), std::to_string(ratio));
     EXPECT_LT(ratio, GlobalErrorFactor(GetParam())) << integrator->name() << " tol " << tol;
   }
@@ -346,8 +341,8 @@ TEST_P(PerKind, FallingBallRootLocatedAndDirectionsRespected) {
   } while (!step.reached_stop);
   ASSERT_EQ(root_times.size(), 1u);
   const double error = std::abs(root_times[0] - FallingBall::ImpactTime());
-  std::printf("[measure] %s falling-ball root time error = %.3g s\n",
-              integrator->name().c_str(), error);
+  std::printf("[measure] %s falling-ball root time error = %.3g s\n", integrator->name().c_str(),
+              error);
   EXPECT_LT(error, 1e-9);
   // Falling crossing: root 0 (falling) and root 2 (either) fire with -1;
   // root 1 (rising only) does not.
@@ -387,8 +382,7 @@ TEST_P(PerKind, StopTimeJustAfterRoot) {
     step = integrator->Step(t_stop, x.data());
   } while (!step.reached_stop);
   EXPECT_EQ(step.time, t_stop);
-  EXPECT_NEAR(x[0], FallingBall::kHeight - 0.5 * FallingBall::kGravity * t_stop * t_stop,
-              1e-9);
+  EXPECT_NEAR(x[0], FallingBall::kHeight - 0.5 * FallingBall::kGravity * t_stop * t_stop, 1e-9);
   do {
     step = integrator->Step(1.0, x.data());
   } while (!step.reached_stop);
@@ -433,19 +427,17 @@ TEST_P(PerKind, BouncingBallReinitializeKeepsWorkingAndStatisticsCumulative) {
     EXPECT_EQ(after.reinitializations, bounce + 1);
     steps_so_far = after.steps;
     roots_so_far = after.root_evaluations;
-    expected_impact += 2.0 * std::pow(kRestitution, bounce + 1) * v1 /
-                       FallingBall::kGravity;
+    expected_impact += 2.0 * std::pow(kRestitution, bounce + 1) * v1 / FallingBall::kGravity;
   }
-  std::printf("[measure] %s bouncing ball worst impact-time error over %d "
-              "impacts = %.3g s, steps = %ld\n",
-              integrator->name().c_str(), kBounces, worst_error,
-              integrator->statistics().steps);
+  std::printf(
+      "[measure] %s bouncing ball worst impact-time error over %d "
+      "impacts = %.3g s, steps = %ld\n",
+      integrator->name().c_str(), kBounces, worst_error, integrator->statistics().steps);
 }
 
 // Robertson at t = 40 against the standard reference solution (e.g.
 // Hindmarsh's CVODE documentation / Hairer-Wanner, 10 significant digits).
-constexpr std::array<double, 3> kRobertsonAt40 = {0.7158270687, 9.185534764e-6,
-                                                  0.2841637457};
+constexpr std::array<double, 3> kRobertsonAt40 = {0.7158270687, 9.185534764e-6, 0.2841637457};
 
 struct RobertsonRun {
   std::array<double, 3> y{};
@@ -466,9 +458,8 @@ RobertsonRun RunRobertson(IntegratorKind kind, double rtol, double atol) {
   }
   run.stats = integrator->statistics();
   for (int i = 0; i < 3; ++i) {
-    run.worst_relative_error =
-        std::max(run.worst_relative_error,
-                 std::abs(run.y[i] - kRobertsonAt40[i]) / kRobertsonAt40[i]);
+    run.worst_relative_error = std::max(run.worst_relative_error,
+                                        std::abs(run.y[i] - kRobertsonAt40[i]) / kRobertsonAt40[i]);
   }
   return run;
 }
@@ -476,10 +467,11 @@ RobertsonRun RunRobertson(IntegratorKind kind, double rtol, double atol) {
 TEST(RobertsonTest, BdfMatchesReferenceAtT40) {
   // Relative error per component below 1e-6; the reference carries 10 digits.
   const RobertsonRun run = RunRobertson(IntegratorKind::kCvodeBdf, 1e-8, 1e-14);
-  std::printf("[measure] cvode_bdf robertson rtol=1e-8 atol=1e-14: y = %.10g "
-              "%.10g %.10g, worst relative error %.3g, steps %ld, f_evals %ld\n",
-              run.y[0], run.y[1], run.y[2], run.worst_relative_error,
-              run.stats.steps, run.stats.derivative_evaluations);
+  std::printf(
+      "[measure] cvode_bdf robertson rtol=1e-8 atol=1e-14: y = %.10g "
+      "%.10g %.10g, worst relative error %.3g, steps %ld, f_evals %ld\n",
+      run.y[0], run.y[1], run.y[2], run.worst_relative_error, run.stats.steps,
+      run.stats.derivative_evaluations);
   EXPECT_LT(run.worst_relative_error, 1e-6);
   // A stiff solver needs few steps here; explicit methods need 10^4 or more.
   EXPECT_LT(run.stats.steps, 5000);
@@ -490,23 +482,19 @@ TEST(RobertsonTest, BdfMatchesReferenceAtT40) {
 // counts are recorded, not asserted.
 TEST(RobertsonTest, NonStiffSolversAreCorrectOrFailClearly) {
   const RobertsonRun bdf = RunRobertson(IntegratorKind::kCvodeBdf, 1e-8, 1e-14);
-  for (IntegratorKind kind :
-       {IntegratorKind::kCvodeAdams, IntegratorKind::kArkodeDormandPrince}) {
+  for (IntegratorKind kind : {IntegratorKind::kCvodeAdams, IntegratorKind::kArkodeDormandPrince}) {
     try {
       const RobertsonRun run = RunRobertson(kind, 1e-8, 1e-14);
-      std::printf("[measure] %s robertson: worst relative error %.3g, steps "
-                  "%ld (BDF: %ld), f_evals %ld (BDF: %ld)\n",
-                  ToString(kind).c_str(), run.worst_relative_error,
-                  run.stats.steps, bdf.stats.steps,
-                  run.stats.derivative_evaluations,
-                  bdf.stats.derivative_evaluations);
-      RecordProperty(ToString(kind) + "_robertson_steps",
-                     std::to_string(run.stats.steps));
+      std::printf(
+          "[measure] %s robertson: worst relative error %.3g, steps "
+          "%ld (BDF: %ld), f_evals %ld (BDF: %ld)\n",
+          ToString(kind).c_str(), run.worst_relative_error, run.stats.steps, bdf.stats.steps,
+          run.stats.derivative_evaluations, bdf.stats.derivative_evaluations);
+      RecordProperty(ToString(kind) + "_robertson_steps", std::to_string(run.stats.steps));
       EXPECT_LT(run.worst_relative_error, 1e-5) << ToString(kind);
     } catch (const std::runtime_error& e) {
       const std::string message = e.what();
-      std::printf("[measure] %s robertson failed: %s\n", ToString(kind).c_str(),
-                  message.c_str());
+      std::printf("[measure] %s robertson failed: %s\n", ToString(kind).c_str(), message.c_str());
       EXPECT_NE(message.find(ToString(kind)), std::string::npos) << message;
       EXPECT_NE(message.find("t = "), std::string::npos) << message;
     }
@@ -546,8 +534,7 @@ TEST(IntegratorSettingsTest, BadSettingsNameTheSettingValueAndRange) {
         ADD_FAILURE() << c.setting << " " << c.value_text << " was accepted";
       } catch (const std::invalid_argument& e) {
         const std::string message = e.what();
-        EXPECT_NE(message.find(std::string(c.setting) + " ="), std::string::npos)
-            << message;
+        EXPECT_NE(message.find(std::string(c.setting) + " ="), std::string::npos) << message;
         EXPECT_NE(message.find(c.value_text), std::string::npos) << message;
         EXPECT_NE(message.find("accepted"), std::string::npos) << message;
       }
@@ -637,9 +624,7 @@ TEST_P(PerKind, StalledStepReportsNoProgress) {
   } catch (const std::runtime_error& e) {
     const std::string message = e.what();
     std::printf("[message] %s\n", message.c_str());
-    EXPECT_EQ(message.rfind(integrator->name() + ": no progress at t = 0.4999", 0),
-              0u)
-        << message;
+    EXPECT_EQ(message.rfind(integrator->name() + ": no progress at t = 0.4999", 0), 0u) << message;
     EXPECT_LT(integrator->statistics().steps, 1000);
   }
 }
@@ -696,12 +681,9 @@ TEST_P(PerKind, BadOdeSystemRejectedAtInitialize) {
     integrator->Initialize(&bad_direction, 0.0, x.data());
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("root_direction(1) is 2"),
-              std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("root_direction(1) is 2"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(integrator->Initialize(nullptr, 0.0, x.data()),
-               std::invalid_argument);
+  EXPECT_THROW(integrator->Initialize(nullptr, 0.0, x.data()), std::invalid_argument);
 }
 
 }  // namespace

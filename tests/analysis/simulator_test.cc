@@ -153,8 +153,8 @@ TEST_P(SimulatorTest, ExponentialDecayMatchesExp) {
     for (int k = 1; k <= 20; ++k) {
       const double t = 0.1 * k;
       simulator.AdvanceTo(t);
-      worst = std::max(worst,
-                       std::abs(simulator.get_context().get_continuous_state()[0] - std::exp(-3.0 * t)));
+      worst = std::max(
+          worst, std::abs(simulator.get_context().get_continuous_state()[0] - std::exp(-3.0 * t)));
     }
     std::printf("[measured] %s decay tol %.0e: max error %.3e (%.1f x tol)\n",
                 ToString(GetParam()).c_str(), tolerance, worst, worst / tolerance);
@@ -247,7 +247,8 @@ TEST(SimulatorRealtimeTest, NeverAheadOfTheWallClock) {
   simulator.set_target_realtime_rate(1.0);
   const auto start = std::chrono::steady_clock::now();
   simulator.AdvanceTo(0.5);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GE(wall, 0.5);
   std::printf("[measured] realtime rate 1.0: achieved %.4f over 0.5 s\n",
               simulator.get_statistics().achieved_realtime_rate());
@@ -299,7 +300,8 @@ TEST(SimulatorRealtimeTest, OneScheduleAcrossCalls) {
     simulator.AdvanceTo(0.01 * k);
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("[measured] 30 x (10 ms paced + 3 ms outside): %.4f s of wall time\n", wall);
   EXPECT_GE(wall, 0.3);
   // Re-anchored at every call, it could not take less than 0.3 + 29 x 3 ms.

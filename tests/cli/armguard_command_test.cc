@@ -113,7 +113,7 @@ TEST_F(ArmguardCommand, BadInputExitsTwoAndWritesNothing) {
       {"arm:\n  links:\n    - {mass: -2, length: 0.2}\n    - {mass: 1, length: 0.2}\n", 3,
        "arm.links[0].mass", "-2", "> 0 (kg)"},  // negative mass
       {"limits:\n  position: [[-1, 1], [0.5, -0.5]]\n", 2, "limits.position[1]", "[0.5, -0.5]",
-       "lo < hi"},                                                   // lo >= hi
+       "lo < hi"},                                                 // lo >= hi
       {"guard:\n  period: 0\n", 2, "guard.period", "0", "> 0 s"},  // period <= 0
       {"initial_state: {q: [0.1, 2.5], v: [0, 0]}\n", 1, "initial_state.q[1]", "2.5",
        "limits.position[1]"},  // outside limits
@@ -268,7 +268,8 @@ TEST_F(ArmguardCommand, AFolderGivenAsTheScenarioIsBadInput) {
     SCOPED_TRACE(args[0]);
     const Outcome o = Run(args);
     EXPECT_EQ(o.status, 2) << o.out << o.err;
-    EXPECT_NE(o.err.find("(file) = '" + folder + "': is a folder; accepted: a readable YAML "
+    EXPECT_NE(o.err.find("(file) = '" + folder +
+                         "': is a folder; accepted: a readable YAML "
                          "scenario file"),
               std::string::npos)
         << o.err;
@@ -334,8 +335,8 @@ TEST_F(ArmguardCommand, BinaryBytesInAFileGiveAWholeMessageShownEscaped) {
 // A guard period longer than the run: one sample, at t = 0, and the
 // summary's modes are the log's.
 TEST_F(ArmguardCommand, GuardStatisticsAgreeWithTheLog) {
-  const std::string file =
-      Scenario("long_period.yaml", "guard: {period: 5}\nsimulation: {plant: analytic, duration: 4}\n");
+  const std::string file = Scenario(
+      "long_period.yaml", "guard: {period: 5}\nsimulation: {plant: analytic, duration: 4}\n");
   const Outcome o = Run({"simulate", file, "--out", Path("out")});
   EXPECT_EQ(o.status, 0) << o.out << o.err;
   const json summary = json::parse(ReadFile(dir_ / "out/summary.json"));
@@ -365,13 +366,13 @@ TEST_F(ArmguardCommand, ACsvReferenceRuns) {
             "," + std::to_string(0.6 * std::cos(2 * t)) + "\n";
   }
   WriteFile(dir_ / "recorded.csv", rows);
-  const std::string file = Scenario(
-      "csv.yaml", "reference: {type: csv, file: recorded.csv}\nsimulation: {plant: analytic, "
-                  "duration: 2}\n");
+  const std::string file =
+      Scenario("csv.yaml",
+               "reference: {type: csv, file: recorded.csv}\nsimulation: {plant: analytic, "
+               "duration: 2}\n");
   const Outcome check = Run({"check", file});
   EXPECT_EQ(check.status, 0) << check.err;
-  EXPECT_NE(check.out.find("file: \"" + (dir_ / "recorded.csv").string() + "\""),
-            std::string::npos)
+  EXPECT_NE(check.out.find("file: \"" + (dir_ / "recorded.csv").string() + "\""), std::string::npos)
       << check.out;
   const Outcome run = Run({"simulate", file, "--out", Path("out")});
   EXPECT_EQ(run.status, 0) << run.out << run.err;

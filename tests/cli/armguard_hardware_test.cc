@@ -35,10 +35,13 @@ class ChildEmulator : public test::ChildEmulator {
 
 // The paper's scenario (high capacity, T = 0.01 s) for `duration` seconds,
 // with the margin and torque reserve a hardware loop on a shared machine
-// needs (tests/diagrams/hardware_diagram_test.cc), logged every millisecond. The arm starts at rest at the reference's start pose.
+// needs (tests/diagrams/hardware_diagram_test.cc), logged every millisecond. The arm starts at rest
+// at the reference's start pose.
 std::string HardwareScenario(double duration, const std::string& torque = "[2.5, 1.0]") {
   return "arm:\n  preset: paper\n"
-         "limits:\n  torque: " + torque + "\n"
+         "limits:\n  torque: " +
+         torque +
+         "\n"
          "reference:\n  type: paper\n"
          "guard:\n  period: 0.01\n  margin: 0.05\n  lambda: 0.5\n  torque_reserve: 0.2\n"
          "simulation:\n  duration: " +
@@ -74,8 +77,8 @@ void ExpectStoppedAtRest(const nlohmann::json& summary, double speed) {
 
 // Hard stops at the paper's limits (50): touching one is a collision.
 std::vector<std::string> EmulatorArgs() {
-  return {"--port", "0", "--plant", "analytic", "--q0", "-0.5,0.4", "--watchdog-ms", "100",
-          "--stops", "2.0943951"};
+  return {"--port",        "0",   "--plant", "analytic", "--q0", "-0.5,0.4",
+          "--watchdog-ms", "100", "--stops", "2.0943951"};
 }
 
 // The emulator's watchdog here is 100 ms (EmulatorArgs(): the host's loop
@@ -110,10 +113,11 @@ TEST_F(ArmguardHardware, RunsTheScenarioOnTheEmulatorAndWritesEveryOutput) {
   // The paper's torque limits; the default axes make 2.749 and 1.0998 Nm.
   const std::string scenario = HardwareFile("hw.yaml", HardwareScenario(2.0) + kDefaultAxesSection);
   const auto start = std::chrono::steady_clock::now();
-  const Outcome r = Run({"hardware", scenario, "--address",
-                         "127.0.0.1:" + std::to_string(emulator.port()), "--out", Path("out"),
-                         "--max-late-cycles", "1000"});
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Outcome r =
+      Run({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+           "--out", Path("out"), "--max-late-cycles", "1000"});
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(wall, 2.0);  // real time
   const fs::path out = Path("out");
   ASSERT_TRUE(fs::exists(out / "summary.json")) << r.out << r.err;
@@ -237,9 +241,9 @@ TEST_F(ArmguardHardware, NonDefaultScalingRunsSafeAndRight) {
     ASSERT_GT(emulator.port(), 0);
     // The paper's torque limits: 9.998 x 0.6 x 0.5 = 3.0 and 9.998 x 0.5 x 0.25 = 1.25 Nm.
     const std::string scenario = HardwareFile("hw.yaml", HardwareScenario(2.0) + section(-1));
-    const Outcome r = Run({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out", Path("out"),
-                           "--max-late-cycles", "1000"});
+    const Outcome r =
+        Run({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", Path("out"), "--max-late-cycles", "1000"});
     const fs::path out = Path("out");
     ASSERT_TRUE(fs::exists(out / "summary.json")) << r.out << r.err;
     const auto summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
@@ -269,9 +273,9 @@ TEST_F(ArmguardHardware, NonDefaultScalingRunsSafeAndRight) {
     ChildEmulator emulator(args);
     ASSERT_GT(emulator.port(), 0);
     const std::string scenario = HardwareFile("wrong.yaml", HardwareScenario(2.0) + section(1));
-    const Outcome r = Run({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out",
-                           Path("wrong"), "--max-late-cycles", "1000"});
+    const Outcome r =
+        Run({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", Path("wrong"), "--max-late-cycles", "1000"});
     EXPECT_EQ(r.status, 3) << r.out << r.err;
     EXPECT_NE(r.err.find("the controller's brake program has NMV2 = -125"), std::string::npos)
         << r.err;
@@ -287,9 +291,9 @@ TEST_F(ArmguardHardware, NonDefaultScalingRunsSafeAndRight) {
     std::string text = WithTestWatchdog(HardwareScenario(2.0) + section(1));
     text.replace(text.find("{watchdog_ms: 100}"), 18, "{guard_keeps: false}");
     const std::string scenario = Scenario("wrong_unchecked.yaml", text);
-    const Outcome r = Run({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out",
-                           Path("wrong_unchecked"), "--max-late-cycles", "1000"});
+    const Outcome r =
+        Run({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", Path("wrong_unchecked"), "--max-late-cycles", "1000"});
     EXPECT_NE(r.status, 0) << r.out << r.err;
     const Tracking t = TrackingOf(Path("wrong_unchecked") + "/log.csv");
     EXPECT_GT(t.max_error[1], 0.05);
@@ -301,9 +305,9 @@ TEST_F(ArmguardHardware, AddressFromTheFileAndFlagsOverrideIt) {
   ASSERT_GT(emulator.port(), 0);
   const std::string address = "127.0.0.1:" + std::to_string(emulator.port());
   // The file's address is used when the flag is missing.
-  const std::string scenario = HardwareFile(
-      "hw.yaml", HardwareScenario(0.3, "[2.4, 0.95]") + "hardware:\n  address: \"" + address +
-                     "\"\n  max_late_cycles: 1000\n");
+  const std::string scenario =
+      HardwareFile("hw.yaml", HardwareScenario(0.3, "[2.4, 0.95]") + "hardware:\n  address: \"" +
+                                  address + "\"\n  max_late_cycles: 1000\n");
   Outcome r = Run({"hardware", scenario, "--out", Path("out")});
   EXPECT_NE(r.status, 2) << r.out << r.err;
   EXPECT_NE(r.status, 3) << r.out << r.err;
@@ -312,9 +316,9 @@ TEST_F(ArmguardHardware, AddressFromTheFileAndFlagsOverrideIt) {
   EXPECT_EQ(summary["driver"]["period"].get<double>(), 0.001);
   // The flags override the file: --address (to a port nothing listens on:
   // a refused connection, exit 3) ...
-  const std::string file_only = HardwareFile(
-      "hw2.yaml", HardwareScenario(0.3, "[2.4, 0.95]") + "hardware:\n  address: \"" + address +
-                      "\"\n  period: 0.001\n");
+  const std::string file_only =
+      HardwareFile("hw2.yaml", HardwareScenario(0.3, "[2.4, 0.95]") + "hardware:\n  address: \"" +
+                                   address + "\"\n  period: 0.001\n");
   r = Run({"hardware", file_only, "--address", "127.0.0.1:1", "--out", Path("out2")});
   EXPECT_EQ(r.status, 3) << r.out << r.err;
   EXPECT_NE(ReadFile(Path("out2") + "/driver.log").find("127.0.0.1:1"), std::string::npos)
@@ -350,13 +354,14 @@ TEST_F(ArmguardHardware, InterruptStopsTheArmUnderControlAndExits4) {
     ChildEmulator emulator(EmulatorArgs());
     ASSERT_GT(emulator.port(), 0);
     const std::string out_name = "out_" + std::string(c.name) + std::to_string(c.after.count());
-    const std::string scenario = HardwareFile("hw.yaml", HardwareScenario(4.0) + kDefaultAxesSection);
-    const pid_t pid = Start({"hardware", scenario, "--address",
-                             "127.0.0.1:" + std::to_string(emulator.port()), "--out",
-                             Path(out_name), "--max-late-cycles", "1000",
-                             // A reply late by 10 ms on a loaded machine (or
-                             // under AddressSanitizer) is not what this tests.
-                             "--cycle-timeout-ms", "200"});
+    const std::string scenario =
+        HardwareFile("hw.yaml", HardwareScenario(4.0) + kDefaultAxesSection);
+    const pid_t pid =
+        Start({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+               "--out", Path(out_name), "--max-late-cycles", "1000",
+               // A reply late by 10 ms on a loaded machine (or
+               // under AddressSanitizer) is not what this tests.
+               "--cycle-timeout-ms", "200"});
     std::this_thread::sleep_for(c.after);
     ::kill(pid, c.signal_number);
     const Outcome r = Wait(pid);
@@ -396,9 +401,9 @@ TEST_F(ArmguardHardware, SecondInterruptTurnsTheMotorsOffAtOnce) {
   ChildEmulator emulator(EmulatorArgs());
   ASSERT_GT(emulator.port(), 0);
   const std::string scenario = HardwareFile("hw.yaml", HardwareScenario(4.0) + kDefaultAxesSection);
-  const pid_t pid = Start({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out", Path("out"),
-                           "--max-late-cycles", "1000", "--cycle-timeout-ms", "200"});
+  const pid_t pid =
+      Start({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", Path("out"), "--max-late-cycles", "1000", "--cycle-timeout-ms", "200"});
   std::this_thread::sleep_for(1200ms);
   ::kill(pid, SIGINT);
   std::this_thread::sleep_for(50ms);
@@ -417,9 +422,9 @@ TEST_F(ArmguardHardware, EmulatorKilledMidRunExits3WithTheLogKept) {
   ChildEmulator emulator(EmulatorArgs());
   ASSERT_GT(emulator.port(), 0);
   const std::string scenario = HardwareFile("hw.yaml", HardwareScenario(3.0));
-  const pid_t pid = Start({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out", Path("out"),
-                           "--max-late-cycles", "1000"});
+  const pid_t pid =
+      Start({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", Path("out"), "--max-late-cycles", "1000"});
   std::this_thread::sleep_for(1000ms);
   emulator.Kill();
   const auto killed = std::chrono::steady_clock::now();
@@ -472,21 +477,22 @@ TEST_F(ArmguardHardware, BadUsageExits2AndWritesNothing) {
         std::vector<std::string>{"hardware", Scenario("bad.yaml", "arm:\n  preset: nope\n"),
                                  "--address", "127.0.0.1:23", "--out", Path("out")},
         std::vector<std::string>{"hardware",
-                                 Scenario("moving.yaml", "initial_state:\n  q: [0, 0]\n"
-                                                         "  v: [1, 0]\n"),
+                                 Scenario("moving.yaml",
+                                          "initial_state:\n  q: [0, 0]\n"
+                                          "  v: [1, 0]\n"),
                                  "--address", "127.0.0.1:23", "--out", Path("out")},
         // A hardware section whose axes cannot make the torque limits
         // (the default axes make 2.749 Nm on joint 1).
-        std::vector<std::string>{"hardware",
-                                 HardwareFile("weak.yaml",
-                                          HardwareScenario(1.0, "[2.8, 1.0]") + "hardware:\n"),
-                                 "--address", "127.0.0.1:23", "--out", Path("out")},
-        std::vector<std::string>{"hardware",
-                                 HardwareFile("bad_axis.yaml",
-                                          HardwareScenario(1.0, "[2.4, 0.95]") +
+        std::vector<std::string>{
+            "hardware",
+            HardwareFile("weak.yaml", HardwareScenario(1.0, "[2.8, 1.0]") + "hardware:\n"),
+            "--address", "127.0.0.1:23", "--out", Path("out")},
+        std::vector<std::string>{
+            "hardware",
+            HardwareFile("bad_axis.yaml", HardwareScenario(1.0, "[2.4, 0.95]") +
                                               "hardware:\n  axes:\n    - {direction: 0}\n"
                                               "    - {axis: B}\n"),
-                                 "--address", "127.0.0.1:23", "--out", Path("out")}}) {
+            "--address", "127.0.0.1:23", "--out", Path("out")}}) {
     const Outcome r = Run(args);
     EXPECT_EQ(r.status, 2) << args[2] << " " << args.back() << "\n" << r.err;
     EXPECT_FALSE(r.err.empty());
@@ -540,9 +546,10 @@ TEST_F(ArmguardHardware, MovingArmAndWrongPoseExit3AndLeaveTheMotorsOff) {
     std::string message;
   };
   const Case cases[] = {
-      {"moving", {"--v0", "1.0,0"}, "",
-       "the arm is moving with the motors off: joint 1 at q' = "},
-      {"pose", {}, "hardware:\n  define_positions: false\n",
+      {"moving", {"--v0", "1.0,0"}, "", "the arm is moving with the motors off: joint 1 at q' = "},
+      {"pose",
+       {},
+       "hardware:\n  define_positions: false\n",
        "the encoders disagree with the start pose: joint 1 reads q = 0 rad, "
        "initial_position[0] = -0.5 rad, off by 0.5 rad; accepted: at most start_pose_tolerance "
        "= 0.01 rad (checked because define_positions is off: the counts are the pose)"}};
@@ -553,10 +560,11 @@ TEST_F(ArmguardHardware, MovingArmAndWrongPoseExit3AndLeaveTheMotorsOff) {
     ChildEmulator emulator(args);
     ASSERT_GT(emulator.port(), 0);
     const std::string out = Path(c.name);
-    const Outcome r = Run({"hardware", HardwareFile(std::string(c.name) + ".yaml",
-                                                HardwareScenario(1.0, "[2.4, 0.95]") + c.hardware),
-                           "--address", "127.0.0.1:" + std::to_string(emulator.port()), "--out",
-                           out});
+    const Outcome r =
+        Run({"hardware",
+             HardwareFile(std::string(c.name) + ".yaml",
+                          HardwareScenario(1.0, "[2.4, 0.95]") + c.hardware),
+             "--address", "127.0.0.1:" + std::to_string(emulator.port()), "--out", out});
     EXPECT_EQ(r.status, 3) << r.out << r.err;
     EXPECT_NE(r.err.find("driver fault (start-up)"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
@@ -645,7 +653,8 @@ TEST_F(ArmguardHardware, NothingListeningExits3) {
 // took from the file (axes, joint limits as hard stops), and a flag given
 // explicitly wins over the file.
 TEST_F(ArmguardHardware, EmulatorTakesTheScenarioAndFlagsOverrideIt) {
-  const std::string scenario = std::string(ARMGUARD_SOURCE_DIR) + "/cli/scenarios/paper_hardware.yaml";
+  const std::string scenario =
+      std::string(ARMGUARD_SOURCE_DIR) + "/cli/scenarios/paper_hardware.yaml";
   auto constants = [](const std::vector<std::string>& args) {
     ChildEmulator emulator(args);
     EXPECT_GT(emulator.port(), 0);
@@ -658,8 +667,8 @@ TEST_F(ArmguardHardware, EmulatorTakesTheScenarioAndFlagsOverrideIt) {
   EXPECT_EQ(constants({"--port", "0", "--scenario", scenario}),
             " 260760.5855 -260760.5855 300.0000 -120.0000 2.0744 -2.0744");
   // --stops and --torque-constant given: they win.
-  EXPECT_EQ(constants({"--port", "0", "--scenario", scenario, "--stops", "2.3",
-                       "--torque-constant", "0.5,0.25"}),
+  EXPECT_EQ(constants({"--port", "0", "--scenario", scenario, "--stops", "2.3", "--torque-constant",
+                       "0.5,0.25"}),
             " 260760.5855 -260760.5855 300.0000 -150.0000 2.2800 -2.2800");
   // Without a scenario: the emulator's defaults (DefaultGalilAxes, +-2.3).
   EXPECT_EQ(constants({"--port", "0"}), " 25464.7909 25464.7909 275.0000 110.0000 2.2800 -2.2800");
@@ -683,9 +692,10 @@ double NumberAfter(const std::string& text, const std::string& key, std::size_t 
 // record.
 void ArmguardHardware::SweepLinkDrops(const std::string& name, const std::vector<long>& drops) {
   const std::string scenario = std::string(ARMGUARD_SOURCE_DIR) + "/cli/scenarios/" + name;
-  std::printf("[ sweep    ] armguard-galil-sim --scenario %s --plant analytic --drop-after N; "
-              "armguard hardware (same file) --address ...\n",
-              scenario.c_str());
+  std::printf(
+      "[ sweep    ] armguard-galil-sim --scenario %s --plant analytic --drop-after N; "
+      "armguard hardware (same file) --address ...\n",
+      scenario.c_str());
   std::printf("[ sweep    ] %6s %9s %12s %14s %24s %8s\n", "N", "drop t/s", "brake t/s",
               "rest after/ms", "speed at MO (rad/s)", "contacts");
   for (const long n : drops) {
@@ -693,9 +703,9 @@ void ArmguardHardware::SweepLinkDrops(const std::string& name, const std::vector
                             "--drop-after", std::to_string(n)});
     ASSERT_GT(emulator.port(), 0);
     const std::string out = Path("drop" + std::to_string(n));
-    const Outcome r = Run({"hardware", scenario, "--address",
-                           "127.0.0.1:" + std::to_string(emulator.port()), "--out", out,
-                           "--max-late-cycles", "1000", "--cycle-timeout-ms", "500"});
+    const Outcome r =
+        Run({"hardware", scenario, "--address", "127.0.0.1:" + std::to_string(emulator.port()),
+             "--out", out, "--max-late-cycles", "1000", "--cycle-timeout-ms", "500"});
     // The link is lost (or, after a stall of the shared machine longer than
     // the watchdog, the controller's brake came first and switched the
     // motors off): a driver fault either way. The host's own timeouts are
@@ -738,8 +748,7 @@ void ArmguardHardware::SweepLinkDrops(const std::string& name, const std::vector
 }
 
 TEST_F(ArmguardHardware, LinkDropsSweptOverThePaperRunEndAtRestWithoutContacts) {
-  SweepLinkDrops("paper_hardware.yaml",
-                 {600L, 1200L, 2200L, 2600L, 3000L, 3400L, 4400L, 6000L});
+  SweepLinkDrops("paper_hardware.yaml", {600L, 1200L, 2200L, 2600L, 3000L, 3400L, 4400L, 6000L});
 }
 
 // The hard scenario: references far outside the limits, a payload interval,

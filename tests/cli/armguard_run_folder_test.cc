@@ -57,9 +57,8 @@ TEST_F(ArmguardRunFolder, ASecondRunIntoAFolderInUseIsRefusedNamingTheProcess) {
   const std::string scenario = Scenario("long.yaml", kLongRun);
   const fs::path out = Path("out");
   const pid_t first = Start({"simulate", scenario, "--out", out.string()}, "first.");
-  ASSERT_TRUE(WaitForLines(fs::path(out.string() + ".incomplete-" + std::to_string(first)) /
-                               "log.csv",
-                           10));
+  ASSERT_TRUE(WaitForLines(
+      fs::path(out.string() + ".incomplete-" + std::to_string(first)) / "log.csv", 10));
   const Outcome second = Run({"simulate", Scenario("short.yaml", ""), "--out", out.string()});
   EXPECT_EQ(second.status, 2) << second.out << second.err;
   EXPECT_NE(second.err.find("--out '" + out.string() + "' is in use by another run, process " +
@@ -74,15 +73,15 @@ TEST_F(ArmguardRunFolder, ASecondRunIntoAFolderInUseIsRefusedNamingTheProcess) {
 
 TEST_F(ArmguardRunFolder, ALaterRunReplacesAnEarlierOneWhole) {
   const fs::path out = Path("out");
-  const Outcome safe =
-      Run({"simulate", Scenario("safe.yaml", "simulation: {duration: 4}\n"), "--out", out.string()});
+  const Outcome safe = Run(
+      {"simulate", Scenario("safe.yaml", "simulation: {duration: 4}\n"), "--out", out.string()});
   ASSERT_EQ(safe.status, 0) << safe.out << safe.err;
   EXPECT_EQ(CountLines(out / "log.csv"), 402);  // header, t = 0 .. 4 s every 10 ms
   // The guard off: a collision (exit 1), a shorter run, no plots asked
   // for beyond its own.
-  const Outcome unsafe =
-      Run({"simulate", Scenario("unsafe.yaml", "guard: {enabled: false}\nsimulation: {duration: 2}\n"),
-           "--out", out.string()});
+  const Outcome unsafe = Run(
+      {"simulate", Scenario("unsafe.yaml", "guard: {enabled: false}\nsimulation: {duration: 2}\n"),
+       "--out", out.string()});
   ASSERT_EQ(unsafe.status, 1) << unsafe.out << unsafe.err;
   EXPECT_EQ(CountLines(out / "log.csv"), 202);  // only the second run's rows
   const auto summary = json::parse(ReadFile(out / "summary.json"));
@@ -91,9 +90,9 @@ TEST_F(ArmguardRunFolder, ALaterRunReplacesAnEarlierOneWhole) {
   EXPECT_NE(ReadFile(out / "scenario.yaml").find("enabled: false"), std::string::npos);
   EXPECT_TRUE(LeftBeside(out).empty()) << LeftBeside(out).front();  // no lock, no copies
   // stdout names the files where they are now, each one there.
-  EXPECT_NE(unsafe.out.find("wrote " + out.string() + "/log.csv, " + out.string() +
-                            "/summary.json"),
-            std::string::npos)
+  EXPECT_NE(
+      unsafe.out.find("wrote " + out.string() + "/log.csv, " + out.string() + "/summary.json"),
+      std::string::npos)
       << unsafe.out;
 }
 

@@ -7,13 +7,13 @@
 #include <signal.h>
 #include <algorithm>
 #include <chrono>
-#include <fstream>
-#include <thread>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "armguard/cli/campaign.h"
@@ -128,8 +128,8 @@ std::string WithoutTimings(const std::string& csv) {
 TEST_F(ArmguardRuns, AnInterruptedCampaignKeepsItsRunsAndResumesToTheSameResult) {
   const std::string base = Scenario(
       "base.yaml", "simulation: {plant: analytic, duration: 1.5}\nguard: {torque_reserve: 0.05}\n");
-  const std::vector<std::string> campaign = {"campaign", "--count", "150", "--seed", "77",
-                                             "--threads", "2", "--base", base, "--out"};
+  const std::vector<std::string> campaign = {"campaign",  "--count", "150",    "--seed", "77",
+                                             "--threads", "2",       "--base", base,     "--out"};
   std::vector<std::string> args = campaign;
   args.push_back(Path("c"));
   const pid_t pid = Start(args);

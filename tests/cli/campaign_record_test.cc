@@ -85,8 +85,9 @@ TEST(CampaignRecord, AMalformedRecordNamesItsColumn) {
     ReadCampaignCsvRecord(in, &row);
     ADD_FAILURE() << "accepted " << record;
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("campaign.csv record 3: status = 'fine' is not a run status"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("campaign.csv record 3: status = 'fine' is not a run status"),
+        std::string::npos)
         << e.what();
   }
   std::istringstream short_record("4,knots,horizontal\n");
@@ -102,8 +103,9 @@ TEST(CampaignRecord, TotalsLeaveUndefinedWorstCasesNull) {
   EXPECT_TRUE(json["worst_min_limit_distance"].is_null());
   EXPECT_TRUE(json["worst_guard_time_us"].is_null());
   EXPECT_EQ(json["failed"], 1);
-  EXPECT_EQ(none.WorstCases(), "worst min limit distance n/a, worst torque ratio 0, worst guard "
-                               "time n/a");
+  EXPECT_EQ(none.WorstCases(),
+            "worst min limit distance n/a, worst torque ratio 0, worst guard "
+            "time n/a");
   // A failed run that could not be drawn has no scenario to replay.
   EXPECT_TRUE(none.failing()[0]["scenario"].is_null());
 

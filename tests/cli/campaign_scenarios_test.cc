@@ -54,7 +54,8 @@ TEST(CampaignScenarios, DrawsAreValidDeterministicAndVaried) {
     ++types[static_cast<int>(s.reference.type)];
     vertical += s.arm.gravity > 0;
     mismatch += s.guard.payload_lower != s.guard.payload_upper;
-    EXPECT_EQ(kind.find("mismatch") != std::string::npos, s.guard.payload_lower != s.guard.payload_upper);
+    EXPECT_EQ(kind.find("mismatch") != std::string::npos,
+              s.guard.payload_lower != s.guard.payload_upper);
     // The true payload lies in the guard's interval; so does the controller's.
     EXPECT_GE(s.arm.payload, s.guard.payload_lower);
     EXPECT_LE(s.arm.payload, s.guard.payload_upper);

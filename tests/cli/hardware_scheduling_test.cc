@@ -102,7 +102,8 @@ TEST(HardwareScheduling, ReportOfARealRequestMatchesTheSystem) {
   const auto json = SchedulingJson(request, outcome);
   EXPECT_EQ(json["loop"]["granted"]["policy"], policy == SCHED_FIFO ? "SCHED_FIFO" : "SCHED_OTHER");
   EXPECT_EQ(json["loop"]["granted"]["priority"], parameters.sched_priority);
-  EXPECT_EQ(json["loop"]["warnings"].empty(), policy == SCHED_FIFO && parameters.sched_priority == 5);
+  EXPECT_EQ(json["loop"]["warnings"].empty(),
+            policy == SCHED_FIFO && parameters.sched_priority == 5);
   EXPECT_TRUE(drivers::RestoreThreadScheduling(pthread_self(), *outcome.loop));
 }
 

@@ -3,11 +3,11 @@
 // (cli/reference_csv.h), and messages safe to print (cli/printable_text.h).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "armguard/cli/printable_text.h"
 #include "armguard/cli/run_bounds.h"
@@ -46,8 +46,8 @@ TEST(ScenarioBounds, EveryQuantitySettingARunsWorkIsBounded) {
   ExpectRejected("simulation: {duration: 100, log_period: 1e-12}\n", "simulation.log_period",
                  "makes more than 1000000 rows of log.csv",
                  "a log period >= simulation.duration / 1000000 = 1e-04 s");
-  ExpectRejected("guard: {period: 1e-9}\n", "guard.period", "is shorter than the guard can be paced",
-                 ">= 1e-04 s");
+  ExpectRejected("guard: {period: 1e-9}\n", "guard.period",
+                 "is shorter than the guard can be paced", ">= 1e-04 s");
   ExpectRejected("guard: {period: 0.001}\nsimulation: {duration: 5000, log_period: 1}\n",
                  "guard.period", "makes more than 1000000 guard samples",
                  "a period >= simulation.duration / 1000000 = 0.005 s");
@@ -55,9 +55,10 @@ TEST(ScenarioBounds, EveryQuantitySettingARunsWorkIsBounded) {
   // At the bounds: accepted.
   EXPECT_NO_THROW(ParseScenarioText(
       "simulation: {duration: 10000, log_period: 0.01}\nguard: {period: 0.01}\n", "ok.yaml"));
-  EXPECT_NO_THROW(ParseScenarioText("guard: {period: 0.0001}\nsimulation: {duration: 1}\n"
-                                    "arm: {gravity: 100}\n",
-                                    "ok.yaml"));
+  EXPECT_NO_THROW(
+      ParseScenarioText("guard: {period: 0.0001}\nsimulation: {duration: 1}\n"
+                        "arm: {gravity: 100}\n",
+                        "ok.yaml"));
   // With the guard off its period sets no work.
   EXPECT_NO_THROW(ParseScenarioText("guard: {enabled: false, period: 0.00001}\n", "ok.yaml"));
 }
@@ -112,7 +113,8 @@ TEST_F(CsvReference, ReadsRowsRelativeToTheScenarioAndWritesTheFileBack) {
   EXPECT_EQ(again.reference.knots.size(), 3u);
   // Without velocities: straight segments, as knots.
   Write("line.csv", "t,q1,q2\n0,0,0\n2,1,-1\n");
-  const Scenario line = ParseScenarioFile(Write("l.yaml", "reference: {type: csv, file: line.csv}\n"));
+  const Scenario line =
+      ParseScenarioFile(Write("l.yaml", "reference: {type: csv, file: line.csv}\n"));
   EXPECT_TRUE(line.reference.velocities.empty());
   EXPECT_EQ(EvaluateReference(line.reference, 1.0).q[1], -0.5);
   EXPECT_EQ(EvaluateReference(line.reference, 1.0).v[0], 0.5);
@@ -184,7 +186,9 @@ TEST(PrintableText, ShowsControlBytesAndBrokenUtf8Escaped) {
   EXPECT_EQ(PrintableText("tab\there\n"), "tab\\x09here\\x0a");
   EXPECT_EQ(PrintableText("\x7f"), "\\x7f");
   EXPECT_EQ(PrintableText("caf\xc3\xa9 90\xc2\xb0"), "caf\xc3\xa9 90\xc2\xb0");  // UTF-8 stays
-  EXPECT_EQ(PrintableText("\xc2\x9b" "2J"), "\\xc2\\x9b2J");  // C1 CSI
+  EXPECT_EQ(PrintableText("\xc2\x9b"
+                          "2J"),
+            "\\xc2\\x9b2J");  // C1 CSI
   EXPECT_EQ(PrintableText("\xff\xfe"), "\\xff\\xfe");
   EXPECT_EQ(PrintableText("\xe2\x82"), "\\xe2\\x82");  // cut short
 }

@@ -188,7 +188,8 @@ TEST(ScenarioRoundTrip, WrittenFormReadsBackBitForBit) {
 
 // The example scenarios shipped with the command are valid and read back.
 TEST(ScenarioExamples, AllValidate) {
-  const std::filesystem::path folder = std::filesystem::path(ARMGUARD_SOURCE_DIR) / "cli" / "scenarios";
+  const std::filesystem::path folder =
+      std::filesystem::path(ARMGUARD_SOURCE_DIR) / "cli" / "scenarios";
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -572,8 +573,8 @@ TEST(ScenarioHardware, BadValuesNameTheKey) {
               "[1, 1000000]");
   ExpectError(WithHardware("  velocity_source: encoder\n"), 4, "hardware.velocity_source",
               "encoder", "differentiated | tv");
-  ExpectError(WithHardware("  define_positions: maybe\n"), 4, "hardware.define_positions",
-              "maybe", "true or false");
+  ExpectError(WithHardware("  define_positions: maybe\n"), 4, "hardware.define_positions", "maybe",
+              "true or false");
   ExpectError(WithHardware("  require_watchdog: 3\n"), 4, "hardware.require_watchdog", "3",
               "true or false");
   ExpectError(WithHardware("  address: localhost\n"), 4, "hardware.address", "localhost",
@@ -588,7 +589,8 @@ TEST(ScenarioHardware, BadValuesNameTheKey) {
               "> 0 (rad/s)");
   ExpectError(WithHardware("  stop: {timeout: 100}\n"), 4, "hardware.stop.timeout", "100",
               "[0, 60] (s)");
-  ExpectError(WithHardware("  stop: 2\n"), 4, "hardware.stop", "2", "time_constant, speed, timeout");
+  ExpectError(WithHardware("  stop: 2\n"), 4, "hardware.stop", "2",
+              "time_constant, speed, timeout");
   // The start-up checks: types here, the driver's rules on the scenario's keys.
   ExpectError(WithHardware("  start: {pose_check: sometimes}\n"), 4, "hardware.start.pose_check",
               "sometimes", "auto | required | off");
@@ -596,8 +598,8 @@ TEST(ScenarioHardware, BadValuesNameTheKey) {
               "true or false");
   ExpectError(WithHardware("  start: {speed: 0}\n"), 4, "hardware.start.speed", "0",
               "finite and > 0 (rad/s)");
-  ExpectError(WithHardware("  start: {interval: 0.001}\n"), 4, "hardware.start.interval",
-              "0.001", "one encoder count of joint 1 over it is 0.0392699 rad/s");
+  ExpectError(WithHardware("  start: {interval: 0.001}\n"), 4, "hardware.start.interval", "0.001",
+              "one encoder count of joint 1 over it is 0.0392699 rad/s");
   ExpectError(WithHardware("  start: {spede: 1}\n"), 4, "hardware.start.spede", "1", "speed");
 }
 
@@ -622,14 +624,15 @@ TEST(ScenarioHardware, BadAxesNameTheAxisAndTheField) {
               "smaller in magnitude than voltage_limit");
   ExpectError(WithAxis2("position_offset: .nan"), 6, "hardware.axes[1].position_offset", ".nan",
               "finite");
-  ExpectError(WithHardware("  axes:\n    - {axis: A}\n    - {axis: Z}\n"), 6, "hardware.axes[1].axis", "Z", "'A' to 'H'");
-  ExpectError(WithHardware("  axes:\n    - {axis: A}\n    - {axis: AB}\n"), 6, "hardware.axes[1].axis", "AB", "axis letter");
+  ExpectError(WithHardware("  axes:\n    - {axis: A}\n    - {axis: Z}\n"), 6,
+              "hardware.axes[1].axis", "Z", "'A' to 'H'");
+  ExpectError(WithHardware("  axes:\n    - {axis: A}\n    - {axis: AB}\n"), 6,
+              "hardware.axes[1].axis", "AB", "axis letter");
   ExpectError(WithHardware("  axes:\n    - {axis: B}\n    - {axis: B}\n"), 6,
               "hardware.axes[1].axis", "B", "must differ from axes[0].axis");
   // +1 is accepted as a direction.
   EXPECT_EQ(ParseScenarioText(WithAxis2("direction: +1"), "h.yaml").hardware.axes[1].direction, 1);
-  EXPECT_EQ(ParseScenarioText(WithAxis2("direction: -1"), "h.yaml").hardware.axes[1].direction,
-            -1);
+  EXPECT_EQ(ParseScenarioText(WithAxis2("direction: -1"), "h.yaml").hardware.axes[1].direction, -1);
 }
 
 TEST(ScenarioHardware, UnknownKeysAndShapes) {
@@ -675,21 +678,22 @@ TEST(ScenarioHardware, AxesMustMakeTheTorqueLimits) {
   ExpectError(WithHardware("  axes:\n    - {axis: A, voltage_offset: 1.5}\n    - {axis: B}\n"), 5,
               "hardware.axes[0].voltage_limit", "9.998", "limits.torque[0] <= 2.33695 Nm");
   // Covered exactly is enough; just below is not.
-  const std::string exact = "limits:\n  torque: [2.5, 1.0]\nhardware:\n  axes:\n"
-                            "    - {axis: A, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.5}\n"
-                            "    - {axis: B, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.2}\n" +
-                            std::string(kBrakeMargin);
+  const std::string exact =
+      "limits:\n  torque: [2.5, 1.0]\nhardware:\n  axes:\n"
+      "    - {axis: A, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.5}\n"
+      "    - {axis: B, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.2}\n" +
+      std::string(kBrakeMargin);
   EXPECT_NO_THROW(ParseScenarioText(exact, "h.yaml"));
-  ExpectError("limits:\n  torque: [2.5, 1.0001]\nhardware:\n  axes:\n"
-              "    - {axis: A, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.5}\n"
-              "    - {axis: B, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.2}\n",
-              6, "hardware.axes[1].voltage_limit", "5", "limits.torque[1] <= 1 Nm");
+  ExpectError(
+      "limits:\n  torque: [2.5, 1.0001]\nhardware:\n  axes:\n"
+      "    - {axis: A, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.5}\n"
+      "    - {axis: B, voltage_limit: 5, amplifier_gain: 1, torque_constant: 0.2}\n",
+      6, "hardware.axes[1].voltage_limit", "5", "limits.torque[1] <= 1 Nm");
   // The full section above with joint 2 at 8 V: (8 - 0.02) x 1.25 x 0.1 = 0.9975 Nm;
   // the flow map's second line is where voltage_limit is written.
   std::string full = kFullHardware;
   full.replace(full.find("voltage_limit: 8.5"), 18, "voltage_limit: 8");
-  ExpectError(full, 23, "hardware.axes[1].voltage_limit", "8",
-              "limits.torque[1] <= 0.9975 Nm");
+  ExpectError(full, 23, "hardware.axes[1].voltage_limit", "8", "limits.torque[1] <= 0.9975 Nm");
   // Without a section the defaults are not held against the limits (the
   // command warns instead).
   EXPECT_NO_THROW(ParseScenarioText("limits:\n  torque: [2.5, 1.0]\n", "h.yaml"));
@@ -705,9 +709,9 @@ TEST(ScenarioHardware, TheSectionMustSuitTheRestOfTheScenario) {
   ExpectError(std::string(kCoveredLimits) + "hardware:\n  controller_brake: {margin: 0.03}\n" +
                   "guard:\n  margin: 0.025\n",
               6, "guard.margin", "0.025", "guard.margin >= hardware.controller_brake.margin");
-  EXPECT_NO_THROW(ParseScenarioText(std::string(kCoveredLimits) +
-                                        "hardware:\n  controller_brake: {guard_keeps: false}\n",
-                                    "h.yaml"));
+  EXPECT_NO_THROW(ParseScenarioText(
+      std::string(kCoveredLimits) + "hardware:\n  controller_brake: {guard_keeps: false}\n",
+      "h.yaml"));
   ExpectError(WithHardware("  controller_brake: {watchdog_ms: 15}\n"), 4,
               "hardware.controller_brake.watchdog_ms", "15", "watchdog_ms > 20 ms");
   ExpectError(WithHardware("  controller_brake: {loop_ms: 0}\n"), 4,

@@ -36,10 +36,10 @@ struct BrakeOutcome {
 /// galil_brake_program.h, the torque held for the loop (clamped to the
 /// axes' torque, as the controller's TL clamps). RK4 in steps of loop / 8.
 /// `reached_limit` if any joint touched +-2 pi / 3.
-inline BrakeOutcome SimulateBrakeProgram(const multibody::ArmParameters &arm,
-                                         const drivers::GalilBrakeConstants &c,
-                                         const safety::ControllerBrakeParameters &p,
-                                         std::array<double, 4> x, const std::array<double, 2> &held,
+inline BrakeOutcome SimulateBrakeProgram(const multibody::ArmParameters& arm,
+                                         const drivers::GalilBrakeConstants& c,
+                                         const safety::ControllerBrakeParameters& p,
+                                         std::array<double, 4> x, const std::array<double, 2>& held,
                                          double delay, double loop) {
   const auto model = multibody::MakeArmModel(arm, arm.payload);
   constexpr double kCounts = 260760.5855;

@@ -33,8 +33,8 @@ class ChildEmulator {
   /// Starts `executable` (default: next to this test executable's build
   /// tree) with `args` and waits for its "listening on" line.
   explicit ChildEmulator(std::vector<std::string> args,
-                         std::filesystem::path executable = EmulatorExecutableNear(
-                             std::filesystem::canonical("/proc/self/exe"))) {
+                         std::filesystem::path executable =
+                             EmulatorExecutableNear(std::filesystem::canonical("/proc/self/exe"))) {
     if (!std::filesystem::exists(executable)) {
       ADD_FAILURE() << executable << " is missing: build the armguard-galil-sim target";
       return;

@@ -82,7 +82,8 @@ int main() {
   auto* controller = builder.AddSystem(ag::diagrams::MakeControllerDiagram(control));
   auto* plant = builder.AddNamedSystem<ag::multibody::SimbodyArmPlant>("plant", arm, limits);
   builder.Connect(reference->GetOutputPort("stacked"), controller->GetInputPort("reference"));
-  builder.Connect(reference->GetOutputPort("preview"), controller->GetInputPort("reference_preview"));
+  builder.Connect(reference->GetOutputPort("preview"),
+                  controller->GetInputPort("reference_preview"));
   builder.Connect(plant->get_state_output_port(), controller->GetInputPort("measured"));
   builder.Connect(controller->GetOutputPort("torque"), plant->get_torque_input_port());
   auto diagram = builder.Build("consumer");

@@ -76,8 +76,9 @@ TEST(ControllerDiagramAllocationTest, SamplesAndTorqueEvaluationsDoNotAllocate) 
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << (guard_enabled ? "guard on" : "guard off");
     if (const safety::IntervalGuard* guard = GetGuard(*controller)) {
-      EXPECT_EQ(guard->GetPlannerStatistics(
-                       controller->GetSubsystemContext(*guard, simulator.get_context()))
+      EXPECT_EQ(guard
+                    ->GetPlannerStatistics(
+                        controller->GetSubsystemContext(*guard, simulator.get_context()))
                     .late_samples,
                 0);
     }

@@ -78,7 +78,8 @@ TEST(HardwareDiagram, PaperScenarioOnTheEmulatorIsSafeAndFollowsTheSimulation) {
   // Safe: no hard-stop contact in the emulator, none in the measured state.
   EXPECT_TRUE(emulator.collisions().empty())
       << emulator.collisions().size() << " hard-stop contacts, the first of joint "
-      << emulator.collisions().front().joint + 1 << " at t = " << emulator.collisions().front().time;
+      << emulator.collisions().front().joint + 1
+      << " at t = " << emulator.collisions().front().time;
   EXPECT_TRUE(result.limit_crossings.empty());
   for (int j = 0; j < 2; ++j) {
     EXPECT_GT(result.metrics.min_distance_lower[j], 0.0) << "joint " << j + 1;
@@ -96,7 +97,7 @@ TEST(HardwareDiagram, PaperScenarioOnTheEmulatorIsSafeAndFollowsTheSimulation) {
   EXPECT_EQ(result.log.width, static_cast<int>(LogColumnNames().size()));
   for (int j = 0; j < 2; ++j) {
     EXPECT_NEAR(result.start_state[j], run.initial_position[j], 1e-3);
-    EXPECT_DOUBLE_EQ(result.log.value(0, 6 + j), result.start_state[j]);    // qr
+    EXPECT_DOUBLE_EQ(result.log.value(0, 6 + j), result.start_state[j]);      // qr
     EXPECT_DOUBLE_EQ(result.log.value(0, 8 + j), result.start_state[2 + j]);  // vr
   }
   EXPECT_TRUE(Contains(result.driver_log, "start-up: done"));
@@ -142,8 +143,8 @@ TEST(HardwareDiagram, PaperScenarioOnTheEmulatorIsSafeAndFollowsTheSimulation) {
       }
       // The guarded reference qr, qr', qr'' (columns 6..11).
       for (int c = 6 + j; c < 12; c += 2) {
-        worst_plan = std::max(worst_plan,
-                              std::abs(result.log.value(k, c) - simulated.log.value(s, c)));
+        worst_plan =
+            std::max(worst_plan, std::abs(result.log.value(k, c) - simulated.log.value(s, c)));
       }
     }
     ++compared;
@@ -163,12 +164,13 @@ TEST(HardwareDiagram, PaperScenarioOnTheEmulatorIsSafeAndFollowsTheSimulation) {
             << " s over " << compared << " samples; loop: " << result.loop.Summary()
             << "; emulator realtime rate " << emulator.achieved_realtime_rate() << ", lag max "
             << emulator.max_realtime_lag() * 1e3 << " ms"
-            << "; max torque ratio hw " << result.metrics.max_torque_ratio[0] << " (t = "
-            << result.metrics.max_torque_ratio_time[0] << "), " << result.metrics.max_torque_ratio[1]
+            << "; max torque ratio hw " << result.metrics.max_torque_ratio[0]
+            << " (t = " << result.metrics.max_torque_ratio_time[0] << "), "
+            << result.metrics.max_torque_ratio[1]
             << " (t = " << result.metrics.max_torque_ratio_time[1] << "), sim "
-            << simulated.metrics.max_torque_ratio[0] << ", " << simulated.metrics.max_torque_ratio[1]
-            << "; max plan error hw " << result.metrics.max_plan_error[0] << ", "
-            << result.metrics.max_plan_error[1] << "\n";
+            << simulated.metrics.max_torque_ratio[0] << ", "
+            << simulated.metrics.max_torque_ratio[1] << "; max plan error hw "
+            << result.metrics.max_plan_error[0] << ", " << result.metrics.max_plan_error[1] << "\n";
   RecordProperty("largest_q_difference_rad", std::to_string(worst));
   RecordProperty("loop_lateness_max_us", std::to_string(result.loop.lateness_max_us));
   // Both ends must have kept time: the host's loop and the emulator's
@@ -198,8 +200,8 @@ TEST(HardwareDiagram, EmulatorKilledMidRunReportsTheFaultAndKeepsTheLog) {
   const auto csv = std::filesystem::temp_directory_path() /
                    ("hardware_diagram_test_" + std::to_string(getpid()) + ".csv");
   run.csv_path = csv.string();
-  ChildEmulator child({"--port", "0", "--plant", "analytic", "--q0", "-0.5,0.4",
-                       "--watchdog-ms", "300"});
+  ChildEmulator child(
+      {"--port", "0", "--plant", "analytic", "--q0", "-0.5,0.4", "--watchdog-ms", "300"});
   ASSERT_GT(child.port(), 0);
   LogLines driver_log;
   std::thread killer([&] {

@@ -65,7 +65,8 @@ void ExpectStoppedSafely(const HardwareResult& result, const drivers::GalilEmula
   EXPECT_TRUE(result.shutdown_confirmed);
   EXPECT_TRUE(emulator.collisions().empty())
       << emulator.collisions().size() << " hard-stop contacts, the first of joint "
-      << emulator.collisions().front().joint + 1 << " at t = " << emulator.collisions().front().time;
+      << emulator.collisions().front().joint + 1
+      << " at t = " << emulator.collisions().front().time;
   EXPECT_TRUE(emulator.motor_off(0) && emulator.motor_off(1));
   // The arm's own speed once the motors are off: the stop's criterion is
   // the mean measured speed over its last 0.1 s below stop_speed (0.01
@@ -154,8 +155,9 @@ TEST(HardwareStops, AStopRequestAtAnyTimeBringsTheArmToRestBeforeTheMotorsGoOff)
     EXPECT_LT(result.end_time, request_after + 0.5);  // start-up included
     EXPECT_LT(result.simulated_s, 4.0);
     EXPECT_TRUE(Contains(result.driver_log, "run ended early"));
-    std::cout << "[ stop     ] requested at " << request_after << " s: ended at t = "
-              << result.end_time << " s, at rest " << result.stop_seconds << " s later, speed at "
+    std::cout << "[ stop     ] requested at " << request_after
+              << " s: ended at t = " << result.end_time << " s, at rest " << result.stop_seconds
+              << " s later, speed at "
               << "motors off " << result.speed_at_motors_off[0] << ", "
               << result.speed_at_motors_off[1] << " rad/s, peak speed before "
               << PeakSpeed(result.log, result.end_time - 0.1, result.end_time) << " rad/s\n";
@@ -169,7 +171,8 @@ TEST(HardwareStops, AStopRequestAtAnyTimeBringsTheArmToRestBeforeTheMotorsGoOff)
 // heartbeat watchdog with `watchdog_ms` (> 0; its brake program with it),
 // or none (0: no watchdog, no brake program). `brakes` gets the brakes the
 // controller's program started.
-HardwareResult RunWithLateReplies(double watchdog_ms, std::vector<drivers::GalilBrakeRecord>* brakes,
+HardwareResult RunWithLateReplies(double watchdog_ms,
+                                  std::vector<drivers::GalilBrakeRecord>* brakes,
                                   std::array<double, 4>* arm_at_end,
                                   std::vector<multibody::CollisionEvent>* contacts) {
   const SimulationOptions run = HardwareScenario(4.0);
@@ -216,7 +219,8 @@ TEST(HardwareStops, ADeadlineFaultHandsTheStopToTheControllersBrake) {
   // Injected at about 0.5 s: the fault came well before the end of the run.
   EXPECT_LT(result.simulated_s, 1.5);
   EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
-                                << contacts.front().joint + 1 << " at t = " << contacts.front().time;
+                                << contacts.front().joint + 1
+                                << " at t = " << contacts.front().time;
   EXPECT_TRUE(result.limit_crossings.empty());
   for (int j = 0; j < 2; ++j) {
     EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
@@ -243,7 +247,8 @@ TEST(HardwareStops, WithoutTheBrakeProgramADeadlineFaultIsTheHostsStopAtTheRateT
   EXPECT_TRUE(result.stopped_at_rest);
   EXPECT_TRUE(result.shutdown_confirmed);
   EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
-                                << contacts.front().joint + 1 << " at t = " << contacts.front().time;
+                                << contacts.front().joint + 1
+                                << " at t = " << contacts.front().time;
   EXPECT_TRUE(result.limit_crossings.empty());
   for (int j = 0; j < 2; ++j) {
     EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
@@ -279,7 +284,8 @@ TEST(HardwareStops, GarbageRepliesWithTheLinkOpenStopTheArmUnderControl) {
   emulator_options.garbage_replies = 3;
   drivers::GalilEmulator emulator(emulator_options);
   emulator.Start();
-  const HardwareResult result = RunHardware(PatientHardwareOptionsFor(run, emulator.port(), &driver_log));
+  const HardwareResult result =
+      RunHardware(PatientHardwareOptionsFor(run, emulator.port(), &driver_log));
   ExpectStoppedSafely(result, emulator);
   EXPECT_EQ(result.end, HardwareEnd::kSurvivedFault) << result.end_cause;
   EXPECT_NE(result.end_cause.find("protocol"), std::string::npos) << result.end_cause;

@@ -6,7 +6,6 @@
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/systems/framework/configuration_error.h"
 
-
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -22,13 +21,13 @@
 
 #include "armguard/drivers/galil/galil_connection.h"
 #include "armguard/drivers/galil/galil_emulator.h"
-#include "armguard/tests/common/child_emulator.h"
-#include "armguard/tests/common/log_lines.h"
 #include "armguard/multibody/arm_model.h"
 #include "armguard/systems/analysis/simulator.h"
 #include "armguard/systems/framework/diagram_builder.h"
 #include "armguard/systems/primitives/constant_source.h"
 #include "armguard/systems/primitives/recorder.h"
+#include "armguard/tests/common/child_emulator.h"
+#include "armguard/tests/common/log_lines.h"
 
 namespace {
 // Per thread: the emulator's threads allocate freely.
@@ -135,16 +134,27 @@ TEST(GalilArmDriver, StartUpAndShutdownSequences) {
   EXPECT_EQ(driver.controller_identity(), "DMC4020 Rev 1.2h (armguard emulator)");
   // The sequence, in order.
   const std::vector<std::string> steps = {
-      "connected to 127.0.0.1:", "TCP_NODELAY on", "identifies as 'DMC4020",
+      "connected to 127.0.0.1:",
+      "TCP_NODELAY on",
+      "identifies as 'DMC4020",
       "Ethernet handles (TH): this driver on IHA, no other client",
-      "servo period TM 1000 us", "motors off: MO", "zero command: OF 0.0000,0.0000",
-      "proportional gain to zero: KP 0.0000,0.0000", "integral gain to zero: KI",
-      "derivative gain to zero: KD", "off-on-error off (no position loop): OE 0,0",
-      "torque (voltage) limits: TL 9.9980,9.9980", "heartbeat watchdog present: timeout 300 ms",
-      "reset the heartbeat: HB=0", "start-up: at rest: q' = (0, 0) rad/s from the positions over",
+      "servo period TM 1000 us",
+      "motors off: MO",
+      "zero command: OF 0.0000,0.0000",
+      "proportional gain to zero: KP 0.0000,0.0000",
+      "integral gain to zero: KI",
+      "derivative gain to zero: KD",
+      "off-on-error off (no position loop): OE 0,0",
+      "torque (voltage) limits: TL 9.9980,9.9980",
+      "heartbeat watchdog present: timeout 300 ms",
+      "reset the heartbeat: HB=0",
+      "start-up: at rest: q' = (0, 0) rad/s from the positions over",
       "not checked against the start pose: DP defines them",
       "define positions from the initial pose: DP -12732,10186",
-      "start-up: q = (-0.49998", "servo on: SH AB", "arm the heartbeat: HB=1", "start-up: done"};
+      "start-up: q = (-0.49998",
+      "servo on: SH AB",
+      "arm the heartbeat: HB=1",
+      "start-up: done"};
   const auto lines = driver.log_lines();
   std::string all;
   for (const auto& line : lines) all += line + "\n";
@@ -184,17 +194,20 @@ std::array<double, 4> Integrate(const multibody::ArmParameters& arm, std::array<
     return std::array<double, 4>{s[2], s[3], a[0], a[1]};
   };
   auto add = [](const std::array<double, 4>& a, const std::array<double, 4>& b, double k) {
-    return std::array<double, 4>{a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2], a[3] + k * b[3]};
+    return std::array<double, 4>{a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2],
+                                 a[3] + k * b[3]};
   };
   for (int i = 0; i < steps; ++i) {
-    const auto k1 = f(x), k2 = f(add(x, k1, h / 2)), k3 = f(add(x, k2, h / 2)), k4 = f(add(x, k3, h));
+    const auto k1 = f(x), k2 = f(add(x, k1, h / 2)), k3 = f(add(x, k2, h / 2)),
+               k4 = f(add(x, k3, h));
     for (int j = 0; j < 4; ++j) x[j] += h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
   }
   return x;
 }
 
 TEST(GalilArmDriver, TorqueCommandsProduceTheExpectedMotion) {
-  for (const GalilEmulatedPlant plant : {GalilEmulatedPlant::kAnalytic, GalilEmulatedPlant::kSimbody}) {
+  for (const GalilEmulatedPlant plant :
+       {GalilEmulatedPlant::kAnalytic, GalilEmulatedPlant::kSimbody}) {
     SCOPED_TRACE(plant == GalilEmulatedPlant::kSimbody ? "simbody" : "analytic");
     LogLines emulator_log, driver_log;
     GalilEmulatorOptions emulator_options = EmulatorOptions(&emulator_log);
@@ -224,7 +237,8 @@ TEST(GalilArmDriver, TorqueCommandsProduceTheExpectedMotion) {
     for (int j = 0; j < 2; ++j) {
       const double expected_moved = expected[j] - x0[j];
       EXPECT_GT(std::abs(expected_moved), 0.1) << "joint " << j;
-      EXPECT_NEAR(truth[j] - x0[j], expected_moved, 0.02 * std::abs(expected_moved)) << "joint " << j;
+      EXPECT_NEAR(truth[j] - x0[j], expected_moved, 0.02 * std::abs(expected_moved))
+          << "joint " << j;
       EXPECT_NEAR(truth[2 + j], expected[2 + j], 0.02 * std::abs(expected[2 + j])) << "joint " << j;
     }
     // Measurement: the driver's last state against the arm's. The arm moves
@@ -240,7 +254,8 @@ TEST(GalilArmDriver, TorqueCommandsProduceTheExpectedMotion) {
     EXPECT_GE(dt, -1e-9);
     for (int j = 0; j < 2; ++j) {
       const double count = 1.0 / options_counts_per_radian;
-      EXPECT_NEAR(log.value(last, j) + truth[2 + j] * dt, truth[j], 2 * count + 0.5 * 10.0 * dt * dt)
+      EXPECT_NEAR(log.value(last, j) + truth[2 + j] * dt, truth[j],
+                  2 * count + 0.5 * 10.0 * dt * dt)
           << "joint " << j;
       EXPECT_NEAR(log.value(last, 2 + j), truth[2 + j], 0.05 + 10.0 * dt) << "joint " << j;
     }
@@ -381,10 +396,10 @@ TEST(GalilArmDriverStartUp, RefusesAnArmMovingWithTheMotorsOff) {
   GalilEmulator emulator(options);
   emulator.Start();
   GalilArmDriver driver(DriverOptions(emulator.port(), &driver_log));
-  const std::string what = ExpectRefused(
-      driver, {"the arm is moving with the motors off: joint 1 at q' = ",
-               "ms of the controller's clock; TV ",
-               "accepted: at most start_speed_limit = 0.02 rad/s on every joint"});
+  const std::string what =
+      ExpectRefused(driver, {"the arm is moving with the motors off: joint 1 at q' = ",
+                             "ms of the controller's clock; TV ",
+                             "accepted: at most start_speed_limit = 0.02 rad/s on every joint"});
   // What the driver measured is what the emulated arm does (its own state).
   const double measured = NumberAfter(what, "joint 1 at q' = ");
   const auto arm = emulator.arm_state();

@@ -82,8 +82,8 @@ TEST(GalilBrakeProgram, DefaultsAndValidation) {
   EXPECT_DOUBLE_EQ(c.beta, model.beta);
   // The least decelerations use at most half of each axis at rest.
   const auto axes = DefaultGalilAxes();
-  const double tau1 = (c.alpha + 2 * c.beta) * c.min_deceleration[0] +
-                      (c.delta + c.beta) * c.min_deceleration[1];
+  const double tau1 =
+      (c.alpha + 2 * c.beta) * c.min_deceleration[0] + (c.delta + c.beta) * c.min_deceleration[1];
   const double tau2 = (c.delta + c.beta) * c.min_deceleration[0] + c.delta * c.min_deceleration[1];
   EXPECT_LE(tau1, 0.5 * 9.998 * axes[0].torque_per_volt() + 1e-12);
   EXPECT_LE(tau2, 0.5 * 9.998 * axes[1].torque_per_volt() + 1e-12);

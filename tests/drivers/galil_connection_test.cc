@@ -155,7 +155,7 @@ TEST(GalilConnection, ReplySplitAcrossSegments) {
 
 TEST(GalilConnection, TimeoutThenLateReplyIsDiscarded) {
   ScriptedServer server([](tcp::socket& socket) {
-    ReadCommand(socket);                      // MG _TPA: answered late
+    ReadCommand(socket);  // MG _TPA: answered late
     std::this_thread::sleep_for(150ms);
     Send(socket, " 1.0000\r\n:");
     EXPECT_EQ(ReadCommand(socket), "OF 0,0");  // its own reply follows the late one

@@ -1,8 +1,8 @@
 // The emulated controller's command interpreter, servo loop and watchdog
 // (drivers/galil/galil_controller_model.h).
 
-#include "armguard/tests/common/arm_rk4.h"
 #include "armguard/drivers/galil/galil_controller_model.h"
+#include "armguard/tests/common/arm_rk4.h"
 
 #include <gtest/gtest.h>
 
@@ -196,7 +196,7 @@ class ArmBehindModel {
   const std::array<double, 2>& largest() const { return largest_; }
   double time() const { return ticks_ * kTick; }
 
-  static constexpr double kTick = 0.0009765625;  // TM 1000
+  static constexpr double kTick = 0.0009765625;                    // TM 1000
   static constexpr double kCounts = 160000.0 / 6.283185307179586;  // DefaultGalilAxes()
 
  private:
@@ -265,10 +265,11 @@ TEST(GalilControllerModel, StaleHeartbeatBrakesTheArmToRestThenMotorsOff) {
   const auto& brake_constants = model.options().brake;
   EXPECT_LT(arm.largest()[0], brake_constants.target_upper[0]);
   EXPECT_LT(arm.largest()[1], brake_constants.target_upper[1]);
-  std::printf("[ brake    ] from v = 2, -2.5 rad/s: at rest after %.1f ms, speed at MO %.4f, "
-              "%.4f rad/s, largest |q| %.4f, %.4f rad\n",
-              (brake.rest_time - brake.start_time) * 1e3, arm.state()[2], arm.state()[3],
-              arm.largest()[0], arm.largest()[1]);
+  std::printf(
+      "[ brake    ] from v = 2, -2.5 rad/s: at rest after %.1f ms, speed at MO %.4f, "
+      "%.4f rad/s, largest |q| %.4f, %.4f rad\n",
+      (brake.rest_time - brake.start_time) * 1e3, arm.state()[2], arm.state()[3], arm.largest()[0],
+      arm.largest()[1]);
   const auto events = model.TakeEvents();
   EXPECT_EQ(CountEvents(events, "watchdog: heartbeat HB unchanged for "), 1);
   EXPECT_EQ(CountEvents(events, "brake started at v = "), 1);

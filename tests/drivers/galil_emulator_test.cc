@@ -2,8 +2,8 @@
 // through GalilConnection. Each test runs the emulator in-process on port 0
 // for well under a second of realtime.
 
-#include "armguard/tests/common/arm_rk4.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/tests/common/arm_rk4.h"
 
 #include <gtest/gtest.h>
 
@@ -56,7 +56,7 @@ TEST(GalilEmulator, IdentifiesAndAnswersTheProtocol) {
   GalilConnection c;
   c.Connect("127.0.0.1", emulator->port(), 1s);
   EXPECT_EQ(Data(c, "\x12\x16"), "DMC4020 Rev 1.2h (armguard emulator)");
-  EXPECT_EQ(Data(c, "TP"), "0,0");  // incremental encoders: 0 at power-up
+  EXPECT_EQ(Data(c, "TP"), "0,0");                       // incremental encoders: 0 at power-up
   EXPECT_EQ(Data(c, "MG _MOA,_MOB"), " 1.0000 1.0000");  // motors off at power-up
   try {
     c.Command("FOO", 500ms);
@@ -69,7 +69,8 @@ TEST(GalilEmulator, IdentifiesAndAnswersTheProtocol) {
 }
 
 TEST(GalilEmulator, TorqueFromOffsetVoltsMovesTheArmAsTheModelSays) {
-  for (const GalilEmulatedPlant plant : {GalilEmulatedPlant::kAnalytic, GalilEmulatedPlant::kSimbody}) {
+  for (const GalilEmulatedPlant plant :
+       {GalilEmulatedPlant::kAnalytic, GalilEmulatedPlant::kSimbody}) {
     SCOPED_TRACE(plant == GalilEmulatedPlant::kSimbody ? "simbody" : "analytic");
     LogLines log;
     GalilEmulatorOptions options;
@@ -319,7 +320,8 @@ TEST(GalilEmulator, ThListsTheConnectedHandles) {
   };
   std::string expected = "CONTROLLER IP ADDRESS 127,0,0,1 ETHERNET ADDRESS 00-50-4C-00-00-00\n" +
                          line('A', first) + "\n" + line('B', second);
-  for (const char handle : std::string("CDEFGH")) expected += std::string("\nIH") + handle + " AVAILABLE";
+  for (const char handle : std::string("CDEFGH"))
+    expected += std::string("\nIH") + handle + " AVAILABLE";
   EXPECT_EQ(Data(second, "TH"), expected);  // the same listing from any handle
   EXPECT_EQ(Data(first, "TH"), expected);
   first.Close();

@@ -97,13 +97,12 @@ TEST(GalilReplyFramer, MultiLineAndEmptyLineData) {
 
 TEST(GalilReplyFramer, SeveralRepliesInOneRead) {
   const std::string stream = ":?-3.0000,0.0000\r\n::1 Unrecognized command\r\n:?";
-  const std::vector<Reply> expected = {
-      {GalilReplyKind::kAccepted, ""},
-      {GalilReplyKind::kRejected, ""},
-      {GalilReplyKind::kData, "-3.0000,0.0000"},
-      {GalilReplyKind::kAccepted, ""},
-      {GalilReplyKind::kData, "1 Unrecognized command"},
-      {GalilReplyKind::kRejected, ""}};
+  const std::vector<Reply> expected = {{GalilReplyKind::kAccepted, ""},
+                                       {GalilReplyKind::kRejected, ""},
+                                       {GalilReplyKind::kData, "-3.0000,0.0000"},
+                                       {GalilReplyKind::kAccepted, ""},
+                                       {GalilReplyKind::kData, "1 Unrecognized command"},
+                                       {GalilReplyKind::kRejected, ""}};
   EXPECT_EQ(Frame(stream, {stream.size()}), expected);
 }
 
@@ -114,14 +113,12 @@ TEST(GalilReplyFramer, ConsumeStopsRightAfterOneReply) {
   ASSERT_EQ(framer.Consume(stream, &used), Status::kComplete);
   EXPECT_EQ(used, 5u);
   EXPECT_EQ(framer.data(), " 1");
-  ASSERT_EQ(framer.Consume(std::span<const char>(stream).subspan(used), &used),
-            Status::kComplete);
+  ASSERT_EQ(framer.Consume(std::span<const char>(stream).subspan(used), &used), Status::kComplete);
   EXPECT_EQ(framer.data(), " 2");
 }
 
 TEST(GalilReplyFramer, RepliesSplitAcrossReadsAtEveryPoint) {
-  const std::string stream =
-      ": 1234.0000 -56.0000 0.0000 3.5000\r\n:?4 Operand error\r\n:0,0\r\n:";
+  const std::string stream = ": 1234.0000 -56.0000 0.0000 3.5000\r\n:?4 Operand error\r\n:0,0\r\n:";
   const std::vector<Reply> whole = Frame(stream, {stream.size()});
   ASSERT_EQ(whole.size(), 5u);
   // Byte by byte, every two-piece split, and seeded random chunkings.
@@ -180,7 +177,8 @@ TEST(GalilReplyFramer, RandomBytesNeverOverrun) {
   // a need for more, or an error; never consume past the input or hand out
   // more data than the limit.
   std::mt19937 random(2024);
-  const char alphabet[] = {':', '?', '\r', '\n', ' ', '1', '-', '.', ',', 'A', '\x00', '\x1b', '\xff'};
+  const char alphabet[] = {':', '?', '\r', '\n',   ' ',    '1',   '-',
+                           '.', ',', 'A',  '\x00', '\x1b', '\xff'};
   std::uniform_int_distribution<int> pick(0, sizeof(alphabet) - 1);
   std::uniform_int_distribution<int> length(1, 3000);
   for (int trial = 0; trial < 2000; ++trial) {
@@ -217,8 +215,8 @@ TEST(ParseGalilNumber, AcceptsGalilFixedPoint) {
 }
 
 TEST(ParseGalilNumber, RejectsWhatGalilDoesNotPrint) {
-  for (const char* text : {"", " ", "-", ".", "1e3", "1E3", "$0015", "nan", "inf", "-inf",
-                           "1.2.3", "--1", "1 2", "0x10", "12abc", "1,2", "- 1", "1 "}) {
+  for (const char* text : {"", " ", "-", ".", "1e3", "1E3", "$0015", "nan", "inf", "-inf", "1.2.3",
+                           "--1", "1 2", "0x10", "12abc", "1,2", "- 1", "1 "}) {
     EXPECT_THROW(ParseGalilNumber(text), GalilProtocolError) << "'" << text << "'";
   }
   try {

@@ -101,7 +101,7 @@ TEST(ThreadScheduling, RefusalsAreWarningsAndLeaveTheThreadAsItWas) {
   IdleThread thread;
   const Observed before = Observe(thread.handle());
   ThreadScheduling asked;
-  asked.fifo_priority = 100;  // beyond SCHED_FIFO's 1..99
+  asked.fifo_priority = 100;       // beyond SCHED_FIFO's 1..99
   asked.cpus = {CPU_SETSIZE - 1};  // representable, but no such CPU online
   const ThreadSchedulingGranted granted = ApplyThreadScheduling(thread.handle(), asked);
   ASSERT_EQ(granted.warnings.size(), 2u);
@@ -140,8 +140,7 @@ TEST(ThreadScheduling, LockMemoryReportsWhatHappened) {
     EXPECT_TRUE(granted.warning.empty());
     EXPECT_EQ(munlockall(), 0);  // undo for the other tests of this process
   } else {
-    EXPECT_NE(granted.warning.find("mlockall(MCL_CURRENT | MCL_FUTURE) refused"),
-              std::string::npos)
+    EXPECT_NE(granted.warning.find("mlockall(MCL_CURRENT | MCL_FUTURE) refused"), std::string::npos)
         << granted.warning;
   }
 }

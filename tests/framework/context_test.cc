@@ -18,9 +18,8 @@ class ParameterizedDecay final : public LeafSystem {
     rate_ = DeclareNumericParameter(Eigen::VectorXd::Constant(1, 1.0));
     label_ = DeclareAbstractState(std::string("initial"));
     steps_ = DeclareRecord(0);
-    DeclareInitializationEvent([this](Context* c) {
-      c->get_mutable_abstract_state<std::string>(label_) = "initialized";
-    });
+    DeclareInitializationEvent(
+        [this](Context* c) { c->get_mutable_abstract_state<std::string>(label_) = "initialized"; });
     DeclarePerStepPublishEvent([this](const Context& c) { ++c.get_mutable_record<int>(steps_); });
     DeclareVectorOutputPort(
         "x", 1,
@@ -59,7 +58,8 @@ TEST(ContextTest, ParametersLiveInTheContext) {
 TEST(ContextTest, InitializationAndPerStepEventsRun) {
   ParameterizedDecay decay;
   Simulator simulator(decay);
-  EXPECT_EQ(simulator.get_context().get_abstract_state<std::string>(decay.label_index()), "initial");
+  EXPECT_EQ(simulator.get_context().get_abstract_state<std::string>(decay.label_index()),
+            "initial");
   simulator.AdvanceTo(1.0);
   EXPECT_EQ(simulator.get_context().get_abstract_state<std::string>(decay.label_index()),
             "initialized");

@@ -11,9 +11,9 @@
 namespace armguard::systems {
 namespace {
 
+using testing::AddOne;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-using testing::AddOne;
 using testing::Integrator1;
 
 /// Runs `action`, expects a std::logic_error and returns its message.
@@ -51,7 +51,8 @@ TEST(DiagramBuilderTest, NestedDiagramIsASystem) {
   EXPECT_TRUE(inner->HasDirectFeedthrough(0, 0));
 
   DiagramBuilder builder;
-  auto* source = builder.AddNamedSystem<ConstantSource>("source", Eigen::VectorXd::Constant(1, 5.0));
+  auto* source =
+      builder.AddNamedSystem<ConstantSource>("source", Eigen::VectorXd::Constant(1, 5.0));
   auto* nested = builder.AddSystem(std::move(inner));
   auto* outer_add = builder.AddNamedSystem<AddOne>("outer_add");
   builder.Connect(source->get_output_port(0), nested->get_input_port(0));
@@ -91,8 +92,8 @@ TEST(DiagramBuilderTest, UnknownSystemIsNamed) {
   stranger.set_name("stranger");
   const std::string message =
       LogicErrorOf([&] { builder.Connect(stranger.get_output_port(0), added->get_input_port(0)); });
-  EXPECT_THAT(message, AllOf(HasSubstr("stranger.y"), HasSubstr("not added"),
-                             HasSubstr("AddSystem")));
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("stranger.y"), HasSubstr("not added"), HasSubstr("AddSystem")));
 }
 
 TEST(DiagramBuilderTest, InputAlreadyConnectedIsNamed) {
@@ -103,8 +104,8 @@ TEST(DiagramBuilderTest, InputAlreadyConnectedIsNamed) {
   builder.Connect(a->get_output_port(0), c->get_input_port(0));
   const std::string message =
       LogicErrorOf([&] { builder.Connect(b->get_output_port(0), c->get_input_port(0)); });
-  EXPECT_THAT(message, AllOf(HasSubstr("'c.u' (size 1)"), HasSubstr("already connected"),
-                             HasSubstr("a.y")));
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("'c.u' (size 1)"), HasSubstr("already connected"), HasSubstr("a.y")));
 }
 
 TEST(DiagramBuilderTest, SizeMismatchNamesBothPortsAndSizes) {

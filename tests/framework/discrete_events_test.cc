@@ -74,7 +74,8 @@ TEST(DiscreteEventsTest, PublishSeesStateBeforeUpdatesAtTheSameTime) {
   auto diagram = builder.Build();
   Simulator simulator(*diagram);
   simulator.AdvanceTo(0.5);
-  const VectorLog& log = recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
+  const VectorLog& log =
+      recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
   ASSERT_EQ(log.num_samples(), 6);  // t = 0, 0.1, ..., 0.5
   for (int k = 0; k < log.num_samples(); ++k) {
     EXPECT_EQ(log.times[k], k * 0.1);

@@ -68,11 +68,12 @@ struct Setup {
 Setup MakeSetup(std::uint8_t choice) {
   Setup setup;
   const bool vertical = choice & 1;
-  setup.arm = vertical ? ag::multibody::VerticalArmParameters() : ag::multibody::PaperArmParameters();
-  setup.settings.limits = vertical ? ag::multibody::VerticalArmLimits()
-                                   : ag::multibody::PaperArmLimits((choice & 2)
-                                                                       ? ag::multibody::Capacity::kLow
-                                                                       : ag::multibody::Capacity::kHigh);
+  setup.arm =
+      vertical ? ag::multibody::VerticalArmParameters() : ag::multibody::PaperArmParameters();
+  setup.settings.limits =
+      vertical ? ag::multibody::VerticalArmLimits()
+               : ag::multibody::PaperArmLimits((choice & 2) ? ag::multibody::Capacity::kLow
+                                                            : ag::multibody::Capacity::kHigh);
   setup.settings.period = (choice & 4) ? 0.2 : 0.01;
   setup.settings.check_method =
       (choice & 8) ? ag::safety::CheckMethod::kPaperBox : ag::safety::CheckMethod::kPath;
@@ -101,8 +102,8 @@ void CheckSegment(const ag::safety::GuardModel& model, const Setup& setup,
     for (int i = 0; i < 2; ++i) {
       Require(q[i] >= limits.position_lower[i] && q[i] <= limits.position_upper[i],
               "segment leaves the joint limits", s);
-      Require(std::abs(v[i]) <= limits.velocity[i] * (1.0 + 1e-9), "segment exceeds the speed limit",
-              s);
+      Require(std::abs(v[i]) <= limits.velocity[i] * (1.0 + 1e-9),
+              "segment exceeds the speed limit", s);
     }
     for (const auto* arm : {&low, &high}) {
       const Vec2<double> tau = ag::multibody::InverseDynamics(*arm, q, v, a);

@@ -4,8 +4,8 @@
 // crash, a sanitizer report) is a bug.
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "armguard/cli/scenario_parser.h"

@@ -46,13 +46,12 @@ struct OracleResult {
   Real tau[2];      // M a + C q' + G
   Real accel[2];    // M^-1 (tau_in - C q' - G)
   Real det;
-  Real tip[2];      // p_WE
+  Real tip[2];  // p_WE
 };
 
 // `p` must have its slender-rod defaults resolved.
 OracleResult Oracle(const ArmParameters& p, double payload, const Vec2<double>& q,
-                    const Vec2<double>& v, const Vec2<double>& a,
-                    const Vec2<double>& tau_in) {
+                    const Vec2<double>& v, const Vec2<double>& a, const Vec2<double>& tau_in) {
   const Real m1 = p.links[0].mass, l1 = p.links[0].length, c1 = p.links[0].com,
              i1 = p.links[0].inertia;
   const Real m2 = p.links[1].mass, l2 = p.links[1].length, c2 = p.links[1].com,
@@ -66,8 +65,8 @@ OracleResult Oracle(const ArmParameters& p, double payload, const Vec2<double>& 
   const Real cos2 = cos(q2), sin2 = sin(q2), cos1 = cos(q1), cos12 = cos(q1 + q2);
 
   OracleResult r;
-  r.mass[0][0] = i1 + m1 * c1 * c1 + i2f +
-                 m2f * (l1 * l1 + c2f * c2f + Real(2.0) * l1 * c2f * cos2);
+  r.mass[0][0] =
+      i1 + m1 * c1 * c1 + i2f + m2f * (l1 * l1 + c2f * c2f + Real(2.0) * l1 * c2f * cos2);
   r.mass[0][1] = i2f + m2f * (c2f * c2f + l1 * c2f * cos2);
   r.mass[1][0] = r.mass[0][1];
   r.mass[1][1] = i2f + m2f * c2f * c2f;
@@ -82,8 +81,7 @@ OracleResult Oracle(const ArmParameters& p, double payload, const Vec2<double>& 
   r.inverse[1][0] = -r.mass[1][0] / r.det;
   r.inverse[1][1] = r.mass[0][0] / r.det;
   for (int i = 0; i < 2; ++i) {
-    r.tau[i] = r.mass[i][0] * Real(a[0]) + r.mass[i][1] * Real(a[1]) + r.bias[i] +
-               r.gravity[i];
+    r.tau[i] = r.mass[i][0] * Real(a[0]) + r.mass[i][1] * Real(a[1]) + r.bias[i] + r.gravity[i];
   }
   const Real f0 = Real(tau_in[0]) - r.bias[0] - r.gravity[0];
   const Real f1 = Real(tau_in[1]) - r.bias[1] - r.gravity[1];
@@ -108,14 +106,18 @@ ArmParameters RandomArm(Rng& rng) {
       link.mass = LogUniform(rng, 0.05, 30.0);
       link.length = LogUniform(rng, 0.03, 2.0);
       link.com = (rng() % 3 == 0) ? -1.0 : Uniform(rng, 0.0, link.length);
-      link.inertia = (rng() % 3 == 0)
-                         ? -1.0
-                         : Uniform(rng, 0.0, link.mass * link.length * link.length / 4);
+      link.inertia =
+          (rng() % 3 == 0) ? -1.0 : Uniform(rng, 0.0, link.mass * link.length * link.length / 4);
     }
     switch (rng() % 3) {
-      case 0: p.gravity = 0.0; break;
-      case 1: p.gravity = 9.81; break;
-      default: p.gravity = Uniform(rng, 0.0, 20.0);
+      case 0:
+        p.gravity = 0.0;
+        break;
+      case 1:
+        p.gravity = 9.81;
+        break;
+      default:
+        p.gravity = Uniform(rng, 0.0, 20.0);
     }
     try {
       Validate(p);
@@ -130,19 +132,30 @@ ArmParameters RandomArm(Rng& rng) {
 Interval RandomBoxSide(Rng& rng, double centre) {
   double half_width = 0.0;
   switch (rng() % 5) {
-    case 0: half_width = 0.0; break;
-    case 1: half_width = std::pow(10.0, Uniform(rng, -12.0, -6.0)); break;
-    case 2: half_width = std::pow(10.0, Uniform(rng, -6.0, -1.0)); break;
-    case 3: half_width = Uniform(rng, 0.0, 0.5); break;
-    default: half_width = Uniform(rng, 0.0, 2.5);
+    case 0:
+      half_width = 0.0;
+      break;
+    case 1:
+      half_width = std::pow(10.0, Uniform(rng, -12.0, -6.0));
+      break;
+    case 2:
+      half_width = std::pow(10.0, Uniform(rng, -6.0, -1.0));
+      break;
+    case 3:
+      half_width = Uniform(rng, 0.0, 0.5);
+      break;
+    default:
+      half_width = Uniform(rng, 0.0, 2.5);
   }
   return Interval(centre - half_width, centre + half_width);
 }
 
 Interval RandomPayload(Rng& rng) {
   switch (rng() % 4) {
-    case 0: return Interval(0.0);
-    case 1: return Interval(Uniform(rng, 0.0, 5.0));
+    case 0:
+      return Interval(0.0);
+    case 1:
+      return Interval(Uniform(rng, 0.0, 5.0));
     default: {
       const double lo = Uniform(rng, 0.0, 3.0);
       return Interval(lo, lo + Uniform(rng, 0.0, 3.0));
@@ -153,10 +166,14 @@ Interval RandomPayload(Rng& rng) {
 // A random point of x; the two bounds and the midpoint now and then.
 double PointIn(Rng& rng, const Interval& x) {
   switch (rng() % 8) {
-    case 0: return Lower(x);
-    case 1: return Upper(x);
-    case 2: return Mid(x);
-    default: return std::clamp(Uniform(rng, Lower(x), Upper(x)), Lower(x), Upper(x));
+    case 0:
+      return Lower(x);
+    case 1:
+      return Upper(x);
+    case 2:
+      return Mid(x);
+    default:
+      return std::clamp(Uniform(rng, Lower(x), Upper(x)), Lower(x), Upper(x));
   }
 }
 
@@ -214,10 +231,10 @@ std::string Describe(const ArmParameters& p, const Box& box) {
                 "arm m=(%a,%a) l=(%a,%a) c=(%a,%a) I=(%a,%a) g=%a payload=[%a,%a] "
                 "q1=[%a,%a] q2=[%a,%a] v1=[%a,%a] v2=[%a,%a]",
                 p.links[0].mass, p.links[1].mass, p.links[0].length, p.links[1].length,
-                p.links[0].com, p.links[1].com, p.links[0].inertia, p.links[1].inertia,
-                p.gravity, Lower(box.payload), Upper(box.payload), Lower(box.q[0]),
-                Upper(box.q[0]), Lower(box.q[1]), Upper(box.q[1]), Lower(box.v[0]),
-                Upper(box.v[0]), Lower(box.v[1]), Upper(box.v[1]));
+                p.links[0].com, p.links[1].com, p.links[0].inertia, p.links[1].inertia, p.gravity,
+                Lower(box.payload), Upper(box.payload), Lower(box.q[0]), Upper(box.q[0]),
+                Lower(box.q[1]), Upper(box.q[1]), Lower(box.v[0]), Upper(box.v[0]), Lower(box.v[1]),
+                Upper(box.v[1]));
   return buffer;
 }
 
@@ -255,8 +272,8 @@ TEST(ArmModelIntervalOracle, RandomBoxesContainMpfrPoints) {
       const Vec2<double> t = {PointIn(rng, box.tau[0]), PointIn(rng, box.tau[1])};
       const double payload = PointIn(rng, box.payload);
       const OracleResult r = Oracle(p, payload, q, v, a, t);
-      bool m_ok = true, inv_ok = true, bias_ok = true, g_ok = true, tau_ok = true,
-           accel_ok = true, split_ok = true, tip_ok = true;
+      bool m_ok = true, inv_ok = true, bias_ok = true, g_ok = true, tau_ok = true, accel_ok = true,
+           split_ok = true, tip_ok = true;
       for (int i = 0; i < 2; ++i) {
         for (int j = 0; j < 2; ++j) {
           m_ok = m_ok && Inside(e.mass(i, j), r.mass[i][j]);
@@ -265,8 +282,7 @@ TEST(ArmModelIntervalOracle, RandomBoxesContainMpfrPoints) {
         }
         tip_ok = tip_ok && Inside(e.tip[i], r.tip[i]);
         split_ok = split_ok && Inside(e.split_bias[i], r.bias[i]) &&
-                   Inside(e.split_gravity[i], r.gravity[i]) &&
-                   Inside(e.split_tau[i], r.tau[i]);
+                   Inside(e.split_gravity[i], r.gravity[i]) && Inside(e.split_tau[i], r.tau[i]);
         bias_ok = bias_ok && Inside(e.bias[i], r.bias[i]);
         g_ok = g_ok && Inside(e.gravity[i], r.gravity[i]);
         tau_ok = tau_ok && Inside(e.tau[i], r.tau[i]);
@@ -282,13 +298,17 @@ TEST(ArmModelIntervalOracle, RandomBoxesContainMpfrPoints) {
       tip.Record(tip_ok, where);
     }
   }
-  const std::pair<const char*, const Tally*> all[] = {
-      {"M(q)", &mass},   {"M^-1(q)", &inverse}, {"C(q,q')q'", &bias},  {"G(q)", &gravity},
-      {"tau", &tau},     {"q''", &accel},       {"det M > 0", &det_positive},
-      {"split M, C q', G, tau", &split}, {"p_WE", &tip}};
+  const std::pair<const char*, const Tally*> all[] = {{"M(q)", &mass},
+                                                      {"M^-1(q)", &inverse},
+                                                      {"C(q,q')q'", &bias},
+                                                      {"G(q)", &gravity},
+                                                      {"tau", &tau},
+                                                      {"q''", &accel},
+                                                      {"det M > 0", &det_positive},
+                                                      {"split M, C q', G, tau", &split},
+                                                      {"p_WE", &tip}};
   for (const auto& [name, tally] : all) {
-    std::printf("%-22s %ld evaluations, %ld failures\n", name, tally->evaluations,
-                tally->failures);
+    std::printf("%-22s %ld evaluations, %ld failures\n", name, tally->evaluations, tally->failures);
     EXPECT_EQ(tally->failures, 0) << name << ": first failure " << tally->first;
   }
 }
@@ -320,8 +340,7 @@ TEST(ArmModelIntervalOracle, DoublePointsInsideIntervalResults) {
       bool ok = Contains(e.det, MassMatrixDeterminant(model, q));
       for (int i = 0; i < 2; ++i) {
         for (int j = 0; j < 2; ++j) {
-          ok = ok && Contains(e.mass(i, j), mass(i, j)) &&
-               Contains(e.inverse(i, j), inverse(i, j));
+          ok = ok && Contains(e.mass(i, j), mass(i, j)) && Contains(e.inverse(i, j), inverse(i, j));
         }
         ok = ok && Contains(e.bias[i], bias[i]) && Contains(e.gravity[i], gravity[i]) &&
              Contains(e.tau[i], tau[i]) && Contains(e.accel[i], accel[i]);
@@ -454,9 +473,10 @@ TEST(ArmModelIntervalOracle, SplitModelIsTightOverPayloadAtPointStates) {
     const OracleResult at_hi = Oracle(p, hi, q, v, a, a);
     // Scale of the terms summed, for the rounding allowance.
     const ArmModel<double> heavy = MakeArmModel<double>(p, hi);
-    const double scale = (heavy.alpha + 3 * heavy.beta + heavy.delta) *
-                             (std::abs(a[0]) + std::abs(a[1]) + Square(std::abs(v[0]) + std::abs(v[1]))) +
-                         heavy.gravity1 + heavy.gravity2;
+    const double scale =
+        (heavy.alpha + 3 * heavy.beta + heavy.delta) *
+            (std::abs(a[0]) + std::abs(a[1]) + Square(std::abs(v[0]) + std::abs(v[1]))) +
+        heavy.gravity1 + heavy.gravity2;
     for (int j = 0; j < 2; ++j) {
       ASSERT_TRUE(Inside(split[j], at_lo.tau[j]) && Inside(split[j], at_hi.tau[j]));
       const double spread = std::abs((at_hi.tau[j] - at_lo.tau[j]).ToDouble());

@@ -33,8 +33,7 @@ std::string ValidationMessage(const Parameters& parameters) {
 }
 
 // Expects every fragment in the message.
-void ExpectMentions(const std::string& message,
-                    std::initializer_list<std::string> fragments) {
+void ExpectMentions(const std::string& message, std::initializer_list<std::string> fragments) {
   for (const std::string& fragment : fragments) {
     EXPECT_NE(message.find(fragment), std::string::npos)
         << "'" << fragment << "' missing from: " << message;
@@ -64,12 +63,9 @@ TEST(ArmParametersValidate, NamesTheFieldValueAndRange) {
   const Case cases[] = {
       {[](ArmParameters& p) { p.links[0].mass = 0.0; },
        {"ArmParameters", "links[0].mass = 0", "> 0"}},
-      {[](ArmParameters& p) { p.links[1].mass = -2.5; },
-       {"links[1].mass = -2.5", "> 0"}},
-      {[](ArmParameters& p) { p.links[1].length = 0.0; },
-       {"links[1].length = 0", "> 0"}},
-      {[](ArmParameters& p) { p.links[0].length = -1.0; },
-       {"links[0].length = -1", "> 0"}},
+      {[](ArmParameters& p) { p.links[1].mass = -2.5; }, {"links[1].mass = -2.5", "> 0"}},
+      {[](ArmParameters& p) { p.links[1].length = 0.0; }, {"links[1].length = 0", "> 0"}},
+      {[](ArmParameters& p) { p.links[0].length = -1.0; }, {"links[0].length = -1", "> 0"}},
       {[](ArmParameters& p) { p.links[1].com = 0.2; },
        {"links[1].com = 0.2", "[0, links[1].length = 0.175]", "< 0 for the default"}},
       {[](ArmParameters& p) {

@@ -66,8 +66,7 @@ std::unique_ptr<Simulator> MakeSimulator(const ArmPlantBase& plant, IntegratorKi
   simulator->set_integrator(kind, settings);
   systems::Context& context = simulator->get_mutable_context();
   plant.SetState(&context, q0, v0);
-  context.FixInputPort(plant.get_torque_input_port().get_index(),
-                       Eigen::Vector2d(tau[0], tau[1]));
+  context.FixInputPort(plant.get_torque_input_port().get_index(), Eigen::Vector2d(tau[0], tau[1]));
   return simulator;
 }
 
@@ -81,8 +80,8 @@ ArmState GetState(const Simulator& simulator) {
 
 double KineticEnergy(const ArmModel<double>& model, const ArmState& s) {
   const Mat2<double> m = MassMatrix(model, s.q);
-  return 0.5 * (m(0, 0) * s.v[0] * s.v[0] + 2 * m(0, 1) * s.v[0] * s.v[1] +
-                m(1, 1) * s.v[1] * s.v[1]);
+  return 0.5 *
+         (m(0, 0) * s.v[0] * s.v[0] + 2 * m(0, 1) * s.v[0] * s.v[1] + m(1, 1) * s.v[1] * s.v[1]);
 }
 // Angular momentum about the base axis: the momentum conjugate to q1, which
 // rotates the whole arm (checked against Simbody's system momentum in
@@ -141,8 +140,7 @@ TEST(ArmPlant, RejectsBadParameters) {
   EXPECT_THROW(AnalyticArmPlant(TestArm(0.0), bad_limits), std::invalid_argument);
   ArmPlantOptions bad_stop;
   bad_stop.stop.dissipation = -1.0;
-  EXPECT_THROW(SimbodyArmPlant(TestArm(0.0), Limits(1.0, 1.0), bad_stop),
-               std::invalid_argument);
+  EXPECT_THROW(SimbodyArmPlant(TestArm(0.0), Limits(1.0, 1.0), bad_stop), std::invalid_argument);
 }
 
 // ---- saturation -------------------------------------------------------------
@@ -152,11 +150,11 @@ TEST(ArmPlant, SaturationClampsAndIsRecorded) {
   const ArmLimits limits = Limits(3.0, 2.0);
   const AnalyticArmPlant plant(p, limits);
   // Joint 1 asks for 3x its limit, joint 2 for less than its limit.
-  auto over = MakeSimulator(plant, IntegratorKind::kCvodeAdams, 1e-10, 1e-12, {0.1, 0.2},
-                            {0, 0}, {-6.0, 1.0});
+  auto over = MakeSimulator(plant, IntegratorKind::kCvodeAdams, 1e-10, 1e-12, {0.1, 0.2}, {0, 0},
+                            {-6.0, 1.0});
   // The same run with the torque already at the limit.
-  auto at = MakeSimulator(plant, IntegratorKind::kCvodeAdams, 1e-10, 1e-12, {0.1, 0.2},
-                          {0, 0}, {-2.0, 1.0});
+  auto at = MakeSimulator(plant, IntegratorKind::kCvodeAdams, 1e-10, 1e-12, {0.1, 0.2}, {0, 0},
+                          {-2.0, 1.0});
   over->AdvanceTo(0.5);
   at->AdvanceTo(0.5);
   // The dynamics only see the clamped torque: the two runs are identical.
@@ -197,19 +195,18 @@ struct Drift {
 
 // 10 s of free swing sampled every 0.1 s.
 Drift FreeSwing(const ArmPlantBase& plant, IntegratorKind integrator, double rtol) {
-  const ArmModel<double> model = MakeArmModel<double>(plant.parameters(), plant.parameters().payload);
+  const ArmModel<double> model =
+      MakeArmModel<double>(plant.parameters(), plant.parameters().payload);
   const ArmState start{{0.2, 1.0}, {3.0, -4.0}};
   const double energy0 = KineticEnergy(model, start);
   const double momentum0 = AngularMomentum(model, start);
-  auto simulator =
-      MakeSimulator(plant, integrator, rtol, rtol / 100, start.q, start.v, {0.0, 0.0});
+  auto simulator = MakeSimulator(plant, integrator, rtol, rtol / 100, start.q, start.v, {0.0, 0.0});
   Drift drift;
   for (int k = 1; k <= 100; ++k) {
     simulator->AdvanceTo(0.1 * k);
     const ArmState s = GetState(*simulator);
     drift.energy = std::max(drift.energy, std::abs(KineticEnergy(model, s) / energy0 - 1));
-    drift.momentum =
-        std::max(drift.momentum, std::abs(AngularMomentum(model, s) / momentum0 - 1));
+    drift.momentum = std::max(drift.momentum, std::abs(AngularMomentum(model, s) / momentum0 - 1));
   }
   EXPECT_TRUE(plant.GetCollisions(simulator->get_context()).empty());
   drift.steps = simulator->get_statistics().steps;
@@ -230,11 +227,12 @@ TEST(ArmPlant, FreeSwingConservesEnergyAndMomentum) {
       const Drift loose = FreeSwing(*plant, integrator, kLooseRtol);
       const Drift tight = FreeSwing(*plant, integrator, kTightRtol);
       for (const auto& [rtol, d] : {std::pair{kLooseRtol, loose}, std::pair{kTightRtol, tight}}) {
-        std::printf("free swing 10 s, %-8s plant, %-11s rtol %.0e: %5ld steps, %6ld "
-                    "derivatives, relative drift: energy %.2e, momentum %.2e "
-                    "(budget steps x rtol %.1e)\n",
-                    Name(kind).c_str(), systems::ToString(integrator).c_str(), rtol, d.steps,
-                    d.derivatives, d.energy, d.momentum, d.steps * rtol);
+        std::printf(
+            "free swing 10 s, %-8s plant, %-11s rtol %.0e: %5ld steps, %6ld "
+            "derivatives, relative drift: energy %.2e, momentum %.2e "
+            "(budget steps x rtol %.1e)\n",
+            Name(kind).c_str(), systems::ToString(integrator).c_str(), rtol, d.steps, d.derivatives,
+            d.energy, d.momentum, d.steps * rtol);
         EXPECT_LE(d.energy, d.steps * rtol);
         EXPECT_LE(d.momentum, d.steps * rtol);
       }
@@ -247,8 +245,8 @@ TEST(ArmPlant, FreeSwingConservesEnergyAndMomentum) {
 // ---- the two plants agree -------------------------------------------------------
 
 struct Agreement {
-  long steps = 0;     // the larger of the two runs' step counts
-  double worst = 0;   // worst max-norm state difference / (1 + |x|)
+  long steps = 0;    // the larger of the two runs' step counts
+  double worst = 0;  // worst max-norm state difference / (1 + |x|)
 };
 
 // 3 s under gravity and constant torque (joint 2's beyond its limit, so the
@@ -268,8 +266,8 @@ Agreement CompareAnalyticAndSimbody(IntegratorKind integrator, double rtol) {
     s->AdvanceTo(0.1 * k);
     const auto xa = a->get_context().get_continuous_state();
     const auto xs = s->get_context().get_continuous_state();
-    agreement.worst = std::max(
-        agreement.worst, (xa - xs).cwiseAbs().maxCoeff() / (1 + xa.cwiseAbs().maxCoeff()));
+    agreement.worst =
+        std::max(agreement.worst, (xa - xs).cwiseAbs().maxCoeff() / (1 + xa.cwiseAbs().maxCoeff()));
   }
   EXPECT_TRUE(simbody.GetSaturation(s->get_context()).was_saturated(1));
   EXPECT_FALSE(simbody.GetSaturation(s->get_context()).was_saturated(0));
@@ -283,10 +281,10 @@ TEST(ArmPlant, BothPlantsGiveTheSameTrajectory) {
     const Agreement loose = CompareAnalyticAndSimbody(integrator, kLooseRtol);
     const Agreement tight = CompareAnalyticAndSimbody(integrator, kTightRtol);
     for (const auto& [rtol, r] : {std::pair{kLooseRtol, loose}, std::pair{kTightRtol, tight}}) {
-      std::printf("analytic vs simbody plant, 3 s, %-11s rtol %.0e: %5ld steps, worst state "
-                  "difference %.2e (budget 2 x steps x rtol %.1e)\n",
-                  systems::ToString(integrator).c_str(), rtol, r.steps, r.worst,
-                  2 * r.steps * rtol);
+      std::printf(
+          "analytic vs simbody plant, 3 s, %-11s rtol %.0e: %5ld steps, worst state "
+          "difference %.2e (budget 2 x steps x rtol %.1e)\n",
+          systems::ToString(integrator).c_str(), rtol, r.steps, r.worst, 2 * r.steps * rtol);
       EXPECT_LE(r.worst, 2 * r.steps * rtol);
     }
     EXPECT_LE(10 * tight.worst, loose.worst);
@@ -355,10 +353,10 @@ TEST(ArmPlant, SpinningArmHitsJointOneStopAtTheAnalyticTime) {
     const std::vector<CollisionEvent>& collisions = plant->GetCollisions(simulator->get_context());
     ASSERT_EQ(collisions.size(), 1u);
     const CollisionEvent& hit = collisions[0];
-    std::printf("joint-1 stop, %-30s crossing time error %.1e s, speed error %.1e, "
-                "deepest penetration %.3e rad (bound %.3e)\n",
-                Describe(c).c_str(), hit.time - crossing, hit.speed - w, deepest,
-                max_penetration);
+    std::printf(
+        "joint-1 stop, %-30s crossing time error %.1e s, speed error %.1e, "
+        "deepest penetration %.3e rad (bound %.3e)\n",
+        Describe(c).c_str(), hit.time - crossing, hit.speed - w, deepest, max_penetration);
     EXPECT_EQ(hit.joint, 0);
     EXPECT_EQ(hit.limit, c.side);
     EXPECT_NEAR(hit.time, crossing, kCrossingTolerance);
@@ -427,13 +425,14 @@ TEST(ArmPlant, PushedJointTwoHitsItsStopAtTheAnalyticTimeAndIsHeld) {
       deepest = std::max(deepest, sign * (GetState(*simulator).q[1] - limit));
     }
     const ArmState end = GetState(*simulator);
-    const long collisions = static_cast<long>(plant->GetCollisions(simulator->get_context()).size());
-    std::printf("joint-2 stop, %-30s crossing time error %.1e s, speed error %.1e, "
-                "deepest %.3e rad (bound %.3e), after 3 s: %.2e rad from the rest "
-                "penetration, speed %.1e rad/s, %ld collisions (bounces)\n",
-                Describe(c).c_str(), hit.time - crossing, hit.speed - v_hit[1], deepest,
-                max_penetration, sign * (end.q[1] - limit) - rest_penetration,
-                std::abs(end.v[1]), collisions);
+    const long collisions =
+        static_cast<long>(plant->GetCollisions(simulator->get_context()).size());
+    std::printf(
+        "joint-2 stop, %-30s crossing time error %.1e s, speed error %.1e, "
+        "deepest %.3e rad (bound %.3e), after 3 s: %.2e rad from the rest "
+        "penetration, speed %.1e rad/s, %ld collisions (bounces)\n",
+        Describe(c).c_str(), hit.time - crossing, hit.speed - v_hit[1], deepest, max_penetration,
+        sign * (end.q[1] - limit) - rest_penetration, std::abs(end.v[1]), collisions);
     EXPECT_EQ(hit.joint, 1);
     EXPECT_EQ(hit.limit, c.side);
     EXPECT_NEAR(hit.time, crossing, kCrossingTolerance);

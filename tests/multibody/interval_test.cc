@@ -25,9 +25,8 @@ constexpr double kDenormMin = std::numeric_limits<double>::denorm_min();
 constexpr double kMax = std::numeric_limits<double>::max();
 
 TEST(NextUpDown, MatchesNextafter) {
-  for (double x : {0.0, -0.0, kDenormMin, -kDenormMin, 1.0, -1.0, 0.1, kMax,
-                   -kMax, kInf, -kInf, 2.2250738585072014e-308,
-                   -2.2250738585072014e-308, 1e300, 4.9e-320}) {
+  for (double x : {0.0, -0.0, kDenormMin, -kDenormMin, 1.0, -1.0, 0.1, kMax, -kMax, kInf, -kInf,
+                   2.2250738585072014e-308, -2.2250738585072014e-308, 1e300, 4.9e-320}) {
     EXPECT_EQ(NextUp(x), std::nextafter(x, kInf)) << x;
     EXPECT_EQ(NextDown(x), std::nextafter(x, -kInf)) << x;
   }
@@ -111,8 +110,8 @@ TEST(IntervalBasics, Helpers) {
   EXPECT_EQ(Mid(Interval(-kInf, kInf)), 0.0);
   EXPECT_EQ(Mid(Interval(-kInf, 5.0)), -kMax);
   EXPECT_EQ(Mid(Interval(5.0, kInf)), kMax);
-  EXPECT_TRUE(Contains(Interval(kDenormMin, 3 * kDenormMin),
-                       Mid(Interval(kDenormMin, 3 * kDenormMin))));
+  EXPECT_TRUE(
+      Contains(Interval(kDenormMin, 3 * kDenormMin), Mid(Interval(kDenormMin, 3 * kDenormMin))));
 }
 
 // ---------------------------------------------------------------------------
@@ -139,17 +138,14 @@ double Uniform(Rng& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
-int UniformInt(Rng& rng, int lo, int hi) {
-  return std::uniform_int_distribution<int>(lo, hi)(rng);
-}
+int UniformInt(Rng& rng, int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
 
 double RandomSign(Rng& rng) { return (rng() & 1) ? 1.0 : -1.0; }
 
 // |x| = (1 + f) 2^e with e uniform in [min_exponent, max_exponent]: every
 // scale equally often, subnormals included when min_exponent < -1022.
 double LogUniform(Rng& rng, int min_exponent, int max_exponent) {
-  return std::ldexp(1.0 + Uniform(rng, 0.0, 1.0),
-                    UniformInt(rng, min_exponent, max_exponent));
+  return std::ldexp(1.0 + Uniform(rng, 0.0, 1.0), UniformInt(rng, min_exponent, max_exponent));
 }
 
 // Steps x by n doubles (n may be negative).
@@ -163,15 +159,24 @@ double StepDoubles(double x, int n) {
 // from subnormal to near overflow, and special values.
 double ArithmeticArgument(Rng& rng) {
   static constexpr std::array<double, 10> kSpecial = {
-      0.0, -0.0, kDenormMin, -kDenormMin, kMax, -kMax, 1.0, -1.0, 3.0,
-      2.2250738585072014e-308};
+      0.0, -0.0, kDenormMin, -kDenormMin, kMax, -kMax, 1.0, -1.0, 3.0, 2.2250738585072014e-308};
   switch (UniformInt(rng, 0, 9)) {
-    case 0: case 1: case 2: return Uniform(rng, -10.0, 10.0);
-    case 3: case 4: return RandomSign(rng) * LogUniform(rng, -1074, 1023);
-    case 5: case 6: return RandomSign(rng) * LogUniform(rng, -40, 40);
-    case 7: return RandomSign(rng) * std::ldexp(UniformInt(rng, 1, 1 << 20), UniformInt(rng, -30, 10));
-    case 8: return StepDoubles(Uniform(rng, -2.0, 2.0) > 0 ? 1.0 : -1.0, UniformInt(rng, -5, 5));
-    default: return kSpecial[UniformInt(rng, 0, kSpecial.size() - 1)];
+    case 0:
+    case 1:
+    case 2:
+      return Uniform(rng, -10.0, 10.0);
+    case 3:
+    case 4:
+      return RandomSign(rng) * LogUniform(rng, -1074, 1023);
+    case 5:
+    case 6:
+      return RandomSign(rng) * LogUniform(rng, -40, 40);
+    case 7:
+      return RandomSign(rng) * std::ldexp(UniformInt(rng, 1, 1 << 20), UniformInt(rng, -30, 10));
+    case 8:
+      return StepDoubles(Uniform(rng, -2.0, 2.0) > 0 ? 1.0 : -1.0, UniformInt(rng, -5, 5));
+    default:
+      return kSpecial[UniformInt(rng, 0, kSpecial.size() - 1)];
   }
 }
 
@@ -179,8 +184,12 @@ double ArithmeticArgument(Rng& rng) {
 // the result is tiny and glibc's reduction matters most), huge, tiny.
 double TrigArgument(Rng& rng) {
   switch (UniformInt(rng, 0, 9)) {
-    case 0: case 1: case 2: return Uniform(rng, -10.0, 10.0);
-    case 3: return Uniform(rng, -1e6, 1e6);
+    case 0:
+    case 1:
+    case 2:
+      return Uniform(rng, -10.0, 10.0);
+    case 3:
+      return Uniform(rng, -1e6, 1e6);
     case 4: {
       const double k = UniformInt(rng, -2000000, 2000000);
       return StepDoubles(k * (M_PI / 2.0), UniformInt(rng, -3, 3));
@@ -189,10 +198,14 @@ double TrigArgument(Rng& rng) {
       const double k = UniformInt(rng, -20, 20);
       return StepDoubles(k * (M_PI / 2.0), UniformInt(rng, -3, 3));
     }
-    case 6: return RandomSign(rng) * LogUniform(rng, 20, 73);  // up to 1.9e22
-    case 7: return RandomSign(rng) * LogUniform(rng, -1074, -20);
-    case 8: return RandomSign(rng) * LogUniform(rng, -20, 20);
-    default: return RandomSign(rng) * Uniform(rng, 1e6, 1e22);
+    case 6:
+      return RandomSign(rng) * LogUniform(rng, 20, 73);  // up to 1.9e22
+    case 7:
+      return RandomSign(rng) * LogUniform(rng, -1074, -20);
+    case 8:
+      return RandomSign(rng) * LogUniform(rng, -20, 20);
+    default:
+      return RandomSign(rng) * Uniform(rng, 1e6, 1e22);
   }
 }
 
@@ -201,16 +214,28 @@ double TrigArgument(Rng& rng) {
 Interval IntervalAt(Rng& rng, double x, bool wide) {
   double width = 0.0;
   switch (UniformInt(rng, 0, wide ? 7 : 5)) {
-    case 0: case 1: width = 0.0; break;
+    case 0:
+    case 1:
+      width = 0.0;
+      break;
     case 2: {
       const double hi = StepDoubles(x, UniformInt(rng, 1, 1000));
       return std::isfinite(hi) ? Interval(x, hi) : Interval(x);
     }
-    case 3: width = std::abs(x) * std::pow(10.0, Uniform(rng, -15.0, -1.0)); break;
-    case 4: width = std::pow(10.0, Uniform(rng, -15.0, 0.0)); break;
-    case 5: width = Uniform(rng, 0.0, 1.0); break;
-    case 6: width = Uniform(rng, 0.0, 8.0); break;
-    default: width = (rng() & 1) ? Uniform(rng, 2.8, 3.4) : Uniform(rng, 6.0, 6.5);
+    case 3:
+      width = std::abs(x) * std::pow(10.0, Uniform(rng, -15.0, -1.0));
+      break;
+    case 4:
+      width = std::pow(10.0, Uniform(rng, -15.0, 0.0));
+      break;
+    case 5:
+      width = Uniform(rng, 0.0, 1.0);
+      break;
+    case 6:
+      width = Uniform(rng, 0.0, 8.0);
+      break;
+    default:
+      width = (rng() & 1) ? Uniform(rng, 2.8, 3.4) : Uniform(rng, 6.0, 6.5);
   }
   double hi = x + width;
   if (!std::isfinite(hi)) hi = kMax;
@@ -263,8 +288,8 @@ void Check(const char* op, const std::string& inputs, const Interval& result,
 }
 
 void Report(const char* op, const Tally& tally) {
-  std::printf("%-10s %ld cases: %ld enclosure failures, %ld tightness failures\n",
-              op, tally.cases, tally.enclosure_failures, tally.tightness_failures);
+  std::printf("%-10s %ld cases: %ld enclosure failures, %ld tightness failures\n", op, tally.cases,
+              tally.enclosure_failures, tally.tightness_failures);
   EXPECT_EQ(tally.enclosure_failures, 0) << op << ": " << tally.first_failure;
   EXPECT_EQ(tally.tightness_failures, 0) << op << ": " << tally.first_failure;
 }
@@ -322,23 +347,23 @@ void RunBinary(const char* op, const BinaryOp& interval_op, MpfrBinary mpfr_op,
 }
 
 TEST(IntervalOracle, Add) {
-  RunBinary("add", [](const Interval& x, const Interval& y) { return x + y; },
-            mpfr_add, false, 1);
+  RunBinary(
+      "add", [](const Interval& x, const Interval& y) { return x + y; }, mpfr_add, false, 1);
 }
 
 TEST(IntervalOracle, Subtract) {
-  RunBinary("sub", [](const Interval& x, const Interval& y) { return x - y; },
-            mpfr_sub, false, 2);
+  RunBinary(
+      "sub", [](const Interval& x, const Interval& y) { return x - y; }, mpfr_sub, false, 2);
 }
 
 TEST(IntervalOracle, Multiply) {
-  RunBinary("mul", [](const Interval& x, const Interval& y) { return x * y; },
-            mpfr_mul, false, 3);
+  RunBinary(
+      "mul", [](const Interval& x, const Interval& y) { return x * y; }, mpfr_mul, false, 3);
 }
 
 TEST(IntervalOracle, Divide) {
-  RunBinary("div", [](const Interval& x, const Interval& y) { return x / y; },
-            mpfr_div, true, 4);
+  RunBinary(
+      "div", [](const Interval& x, const Interval& y) { return x / y; }, mpfr_div, true, 4);
 }
 
 TEST(IntervalOracle, Square) {
@@ -353,8 +378,7 @@ TEST(IntervalOracle, Square) {
     mpfr_set_d(lo, Lower(x), MPFR_RNDN);
     mpfr_set_d(hi, Upper(x), MPFR_RNDN);
     HullOfCandidates(
-        2, [&](int k, Mpfr& out, mpfr_rnd_t rnd) { mpfr_sqr(out, k == 0 ? lo : hi, rnd); },
-        &exact);
+        2, [&](int k, Mpfr& out, mpfr_rnd_t rnd) { mpfr_sqr(out, k == 0 ? lo : hi, rnd); }, &exact);
     if (Lower(x) <= 0.0 && Upper(x) >= 0.0) mpfr_set_zero(exact.min, 1);
     Check("sqr", Show(x), result, exact, 1, &tally);
   }
@@ -415,8 +439,8 @@ void RunTrig(const char* op, Interval (*interval_op)(const Interval&),
   Tally tally, sincos_tally;
   const bool is_sin = interval_op == static_cast<Interval (*)(const Interval&)>(&sin);
   const long count = test::RandomCount(1000000);
-  Mpfr a(kReductionPrecision), b(kReductionPrecision), value(kTrigPrecision),
-      below(kTrigPrecision), above(kTrigPrecision);
+  Mpfr a(kReductionPrecision), b(kReductionPrecision), value(kTrigPrecision), below(kTrigPrecision),
+      above(kTrigPrecision);
   ExactRange exact;
   CriticalPoints critical;
   for (long i = 0; i < count; ++i) {

@@ -50,9 +50,18 @@ class Real {
  public:
   static constexpr mpfr_prec_t kPrecision = 192;
 
-  Real() { Init(); mpfr_set_zero(value_, 1); }
-  Real(double x) { Init(); mpfr_set_d(value_, x, MPFR_RNDN); }  // exact
-  Real(const Real& other) { Init(); mpfr_set(value_, other.value_, MPFR_RNDN); }
+  Real() {
+    Init();
+    mpfr_set_zero(value_, 1);
+  }
+  Real(double x) {
+    Init();
+    mpfr_set_d(value_, x, MPFR_RNDN);
+  }  // exact
+  Real(const Real& other) {
+    Init();
+    mpfr_set(value_, other.value_, MPFR_RNDN);
+  }
   Real& operator=(const Real& other) {
     mpfr_set(value_, other.value_, MPFR_RNDN);
     return *this;
@@ -74,8 +83,7 @@ class Real {
   friend Real cos(const Real& a) { return Apply(mpfr_cos, a); }
 
  private:
-  static constexpr int kLimbs =
-      (kPrecision + GMP_NUMB_BITS - 1) / GMP_NUMB_BITS;
+  static constexpr int kLimbs = (kPrecision + GMP_NUMB_BITS - 1) / GMP_NUMB_BITS;
 
   void Init() {
     mpfr_custom_init(limbs_, kPrecision);
@@ -100,13 +108,9 @@ class Real {
 
 /// True when the double `lower` <= the number `exact_or_below` (so, when the
 /// oracle value was rounded down, a sufficient condition for lower <= exact).
-inline bool AtOrBelow(double lower, mpfr_srcptr value) {
-  return mpfr_cmp_d(value, lower) >= 0;
-}
+inline bool AtOrBelow(double lower, mpfr_srcptr value) { return mpfr_cmp_d(value, lower) >= 0; }
 /// True when the double `upper` >= `value`.
-inline bool AtOrAbove(double upper, mpfr_srcptr value) {
-  return mpfr_cmp_d(value, upper) <= 0;
-}
+inline bool AtOrAbove(double upper, mpfr_srcptr value) { return mpfr_cmp_d(value, upper) <= 0; }
 
 /// Number of random cases per suite: ARMGUARD_RANDOM_COUNT if set (to run a
 /// longer or shorter campaign), else `fallback`.

@@ -54,8 +54,7 @@ struct Worst {
 void CompareOneConfiguration(bool payload, bool gravity, int arms, int states_per_arm,
                              std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> angle(-kPi, kPi), speed(-5.0, 5.0),
-      torque(-10.0, 10.0);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), speed(-5.0, 5.0), torque(-10.0, 10.0);
   Worst worst;
   int evaluated = 0;
   for (int a = 0; a < arms; ++a) {
@@ -80,8 +79,8 @@ void CompareOneConfiguration(bool payload, bool gravity, int arms, int states_pe
 
       const Vec2<double> c_ref = CoriolisTimesVelocity(model, q, v);
       const Vec2<double> c_sim = simbody.CalcBiasTorque(q, v);
-      const double c_scale = std::abs(model.beta) *
-                             (v[0] * v[0] + 2 * std::abs(v[0] * v[1]) + v[1] * v[1]);
+      const double c_scale =
+          std::abs(model.beta) * (v[0] * v[0] + 2 * std::abs(v[0] * v[1]) + v[1] * v[1]);
       if (c_scale > 0) worst.bias = std::max(worst.bias, MaxDiff(c_ref, c_sim) / c_scale);
 
       const Vec2<double> g_ref = Gravity(model, q);
@@ -96,44 +95,40 @@ void CompareOneConfiguration(bool payload, bool gravity, int arms, int states_pe
       const Vec2<double> a_ref = ForwardDynamics(model, q, v, tau);
       const Vec2<double> a_sim = simbody.CalcForwardDynamics(q, v, tau);
       const Mat2<double> inv = InverseMassMatrix(model, q);
-      const double inv_norm = std::max({std::abs(inv(0, 0)), std::abs(inv(0, 1)),
-                                        std::abs(inv(1, 1))});
-      const double a_scale =
-          inv_norm * (MaxAbs(tau) + MaxAbs(c_ref) + MaxAbs(g_ref));
+      const double inv_norm =
+          std::max({std::abs(inv(0, 0)), std::abs(inv(0, 1)), std::abs(inv(1, 1))});
+      const double a_scale = inv_norm * (MaxAbs(tau) + MaxAbs(c_ref) + MaxAbs(g_ref));
       worst.acceleration = std::max(worst.acceleration, MaxDiff(a_ref, a_sim) / a_scale);
 
       const Vec2<double> e_ref = EndEffectorPosition(model, q);
       const Vec2<double> e_sim = simbody.CalcEndEffectorPosition(q);
-      worst.end_effector = std::max(worst.end_effector,
-                                    MaxDiff(e_ref, e_sim) / (model.length1 + model.length2));
+      worst.end_effector =
+          std::max(worst.end_effector, MaxDiff(e_ref, e_sim) / (model.length1 + model.length2));
 
       // T = v^T M v / 2; the momentum conjugate to q1, (M v)_1, is the arm's
       // angular momentum about the base axis (q1 rotates the whole arm).
-      const double kinetic_ref =
-          0.5 * (m_ref(0, 0) * v[0] * v[0] + 2 * m_ref(0, 1) * v[0] * v[1] +
-                 m_ref(1, 1) * v[1] * v[1]);
+      const double kinetic_ref = 0.5 * (m_ref(0, 0) * v[0] * v[0] + 2 * m_ref(0, 1) * v[0] * v[1] +
+                                        m_ref(1, 1) * v[1] * v[1]);
       const double kinetic_scale =
           0.5 * (m_scale * (v[0] * v[0] + 2 * std::abs(v[0] * v[1]) + v[1] * v[1]));
       worst.kinetic = std::max(
-          worst.kinetic,
-          std::abs(simbody.CalcKineticEnergy(q, v) - kinetic_ref) / kinetic_scale);
+          worst.kinetic, std::abs(simbody.CalcKineticEnergy(q, v) - kinetic_ref) / kinetic_scale);
       const double momentum_ref = m_ref(0, 0) * v[0] + m_ref(0, 1) * v[1];
-      worst.momentum = std::max(
-          worst.momentum, std::abs(simbody.CalcAngularMomentum(q, v) - momentum_ref) /
-                              (m_scale * (std::abs(v[0]) + std::abs(v[1]))));
+      worst.momentum =
+          std::max(worst.momentum, std::abs(simbody.CalcAngularMomentum(q, v) - momentum_ref) /
+                                       (m_scale * (std::abs(v[0]) + std::abs(v[1]))));
       if (gravity) {
         // V = g (m1 c1 y-part + m2 (l1 sin q1 + c2 sin q12) + m_p y_tip).
         const double m1 = r.links[0].mass, c1 = r.links[0].com, l1 = r.links[0].length;
         const double m2 = r.links[1].mass, c2 = r.links[1].com, l2 = r.links[1].length;
         const double s1 = std::sin(q[0]), s12 = std::sin(q[0] + q[1]);
-        const double potential_ref =
-            r.gravity * (m1 * c1 * s1 + m2 * (l1 * s1 + c2 * s12) +
-                         r.payload * (l1 * s1 + l2 * s12));
+        const double potential_ref = r.gravity * (m1 * c1 * s1 + m2 * (l1 * s1 + c2 * s12) +
+                                                  r.payload * (l1 * s1 + l2 * s12));
         const double potential_scale =
             r.gravity * (m1 * c1 + m2 * (l1 + c2) + r.payload * (l1 + l2));
-        worst.potential = std::max(
-            worst.potential,
-            std::abs(simbody.CalcPotentialEnergy(q, v) - potential_ref) / potential_scale);
+        worst.potential =
+            std::max(worst.potential,
+                     std::abs(simbody.CalcPotentialEnergy(q, v) - potential_ref) / potential_scale);
       }
     }
   }
@@ -141,9 +136,8 @@ void CompareOneConfiguration(bool payload, bool gravity, int arms, int states_pe
   std::printf(
       "payload %d gravity %d, %d states: worst relative M %.2e  Cq' %.2e  G %.2e  "
       "q'' %.2e  p_E %.2e  T %.2e  V %.2e  H %.2e\n",
-      payload, gravity, evaluated, worst.mass, worst.bias, worst.gravity,
-      worst.acceleration, worst.end_effector, worst.kinetic, worst.potential,
-      worst.momentum);
+      payload, gravity, evaluated, worst.mass, worst.bias, worst.gravity, worst.acceleration,
+      worst.end_effector, worst.kinetic, worst.potential, worst.momentum);
   EXPECT_LE(worst.mass, kTolerance);
   EXPECT_LE(worst.bias, kTolerance);
   EXPECT_LE(worst.gravity, kTolerance);
@@ -155,7 +149,9 @@ void CompareOneConfiguration(bool payload, bool gravity, int arms, int states_pe
 }
 
 // 10^4 random states (100 random arms x 100 states) per configuration.
-TEST(SimbodyVsClosedForm, NoPayloadNoGravity) { CompareOneConfiguration(false, false, 100, 100, 1); }
+TEST(SimbodyVsClosedForm, NoPayloadNoGravity) {
+  CompareOneConfiguration(false, false, 100, 100, 1);
+}
 TEST(SimbodyVsClosedForm, PayloadNoGravity) { CompareOneConfiguration(true, false, 100, 100, 2); }
 TEST(SimbodyVsClosedForm, NoPayloadGravity) { CompareOneConfiguration(false, true, 100, 100, 3); }
 TEST(SimbodyVsClosedForm, PayloadGravity) { CompareOneConfiguration(true, true, 100, 100, 4); }
@@ -181,8 +177,7 @@ TEST(SimbodyVsClosedForm, SlenderRodDefaults) {
 // stopped forward dynamics are the closed form with StopTorque added to tau.
 TEST(SimbodyVsClosedForm, HardStops) {
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> unit(0.0, 1.0), speed(-5.0, 5.0),
-      torque(-10.0, 10.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), speed(-5.0, 5.0), torque(-10.0, 10.0);
   const HardStopSettings stops{2e4, 0.7};
   double worst_stop = 0, worst_acceleration = 0;
   int inside = 0, beyond = 0, pulling_clamped = 0;
@@ -204,23 +199,26 @@ TEST(SimbodyVsClosedForm, HardStops) {
         // Half the samples beyond a limit by up to 0.05 rad.
         const double lo = limits.position_lower[j], hi = limits.position_upper[j];
         const double u = unit(rng);
-        q[j] = u < 0.25   ? lo - 0.05 * unit(rng)
-               : u < 0.5  ? hi + 0.05 * unit(rng)
-                          : lo + (hi - lo) * unit(rng);
+        q[j] = u < 0.25  ? lo - 0.05 * unit(rng)
+               : u < 0.5 ? hi + 0.05 * unit(rng)
+                         : lo + (hi - lo) * unit(rng);
       }
       const Vec2<double> v{speed(rng), speed(rng)}, tau{torque(rng), torque(rng)};
       Vec2<double> stop_ref;
       double stop_scale = 0;
       for (int j = 0; j < 2; ++j) {
-        stop_ref[j] = StopTorque(q[j], v[j], limits.position_lower[j],
-                                 limits.position_upper[j], stops);
-        const double x = std::max({q[j] - limits.position_upper[j],
-                                   limits.position_lower[j] - q[j], 0.0});
-        stop_scale = std::max(stop_scale, stops.stiffness * x *
-                                              (1 + stops.dissipation * std::abs(v[j])));
-        if (x == 0) ++inside;
-        else if (stop_ref[j] == 0) ++pulling_clamped;
-        else ++beyond;
+        stop_ref[j] =
+            StopTorque(q[j], v[j], limits.position_lower[j], limits.position_upper[j], stops);
+        const double x =
+            std::max({q[j] - limits.position_upper[j], limits.position_lower[j] - q[j], 0.0});
+        stop_scale =
+            std::max(stop_scale, stops.stiffness * x * (1 + stops.dissipation * std::abs(v[j])));
+        if (x == 0)
+          ++inside;
+        else if (stop_ref[j] == 0)
+          ++pulling_clamped;
+        else
+          ++beyond;
       }
       const Vec2<double> stop_sim = simbody.CalcStopTorque(q, v);
       if (stop_scale > 0) {
@@ -232,17 +230,18 @@ TEST(SimbodyVsClosedForm, HardStops) {
       const Vec2<double> a_ref = ForwardDynamics(model, q, v, total);
       const Vec2<double> a_sim = simbody.CalcForwardDynamics(q, v, tau);
       const Mat2<double> inv = InverseMassMatrix(model, q);
-      const double inv_norm = std::max({std::abs(inv(0, 0)), std::abs(inv(0, 1)),
-                                        std::abs(inv(1, 1))});
+      const double inv_norm =
+          std::max({std::abs(inv(0, 0)), std::abs(inv(0, 1)), std::abs(inv(1, 1))});
       const double a_scale =
           inv_norm * (MaxAbs(tau) + stop_scale + MaxAbs(CoriolisTimesVelocity(model, q, v)) +
                       MaxAbs(Gravity(model, q)));
       worst_acceleration = std::max(worst_acceleration, MaxDiff(a_ref, a_sim) / a_scale);
     }
   }
-  std::printf("hard stops: %d joint samples inside, %d pushed, %d clamped (no pull); "
-              "worst relative stop torque %.2e, q'' %.2e\n",
-              inside, beyond, pulling_clamped, worst_stop, worst_acceleration);
+  std::printf(
+      "hard stops: %d joint samples inside, %d pushed, %d clamped (no pull); "
+      "worst relative stop torque %.2e, q'' %.2e\n",
+      inside, beyond, pulling_clamped, worst_stop, worst_acceleration);
   // Every branch of the law was exercised.
   EXPECT_GT(inside, 100);
   EXPECT_GT(beyond, 100);
@@ -260,8 +259,8 @@ TEST(SimbodyVsClosedForm, TorqueChangeIsNotStale) {
   const SimbodyArm simbody(p);
   const ArmModel<double> model = MakeArmModel<double>(p, 0.0);
   const Vec2<double> q{0.1, 0.2}, v{0.3, 0.4};
-  for (const Vec2<double>& tau : {Vec2<double>{0, 0}, Vec2<double>{1, 0},
-                                  Vec2<double>{1, -2}, Vec2<double>{0, 0}}) {
+  for (const Vec2<double>& tau :
+       {Vec2<double>{0, 0}, Vec2<double>{1, 0}, Vec2<double>{1, -2}, Vec2<double>{0, 0}}) {
     const Vec2<double> a_ref = ForwardDynamics(model, q, v, tau);
     const Vec2<double> a_sim = simbody.CalcForwardDynamics(q, v, tau);
     EXPECT_NEAR(a_sim[0], a_ref[0], 1e-12 * (1 + MaxAbs(a_ref)));
@@ -291,11 +290,11 @@ TEST(SimbodyVsClosedForm, OwnIntegratorsConserve) {
     EXPECT_GE(run.realizations, run.steps_taken);
     const double energy = simbody.CalcKineticEnergy(run.q, run.v);
     const double momentum = simbody.CalcAngularMomentum(run.q, run.v);
-    std::printf("Simbody %s, accuracy %.0e, 2 s: %ld steps, %ld realizations, "
-                "relative energy drift %.2e, momentum drift %.2e\n",
-                kind == SimbodyIntegratorKind::kCPodes ? "CPodes" : "RK-Merson", accuracy,
-                run.steps_taken, run.realizations, std::abs(energy / energy0 - 1),
-                std::abs(momentum / momentum0 - 1));
+    std::printf(
+        "Simbody %s, accuracy %.0e, 2 s: %ld steps, %ld realizations, "
+        "relative energy drift %.2e, momentum drift %.2e\n",
+        kind == SimbodyIntegratorKind::kCPodes ? "CPodes" : "RK-Merson", accuracy, run.steps_taken,
+        run.realizations, std::abs(energy / energy0 - 1), std::abs(momentum / momentum0 - 1));
     // A few hundred steps, each within the accuracy: allow 100 x accuracy.
     EXPECT_LT(std::abs(energy / energy0 - 1), 100 * accuracy);
     EXPECT_LT(std::abs(momentum / momentum0 - 1), 100 * accuracy);
@@ -312,8 +311,7 @@ TEST(SimbodyVsClosedForm, RejectsBadInput) {
   limits.position_upper = {1, 1};
   limits.velocity = {1, 1};
   limits.torque = {1, 1};
-  EXPECT_THROW((SimbodyArm{good, limits, HardStopSettings{-1.0, 1.0}}),
-               std::invalid_argument);
+  EXPECT_THROW((SimbodyArm{good, limits, HardStopSettings{-1.0, 1.0}}), std::invalid_argument);
   const SimbodyArm arm(good);
   EXPECT_THROW(arm.SimulateWithSimbodyIntegrator({0, 0}, {0, 0}, {0, 0}, 1.0, 0.0),
                std::invalid_argument);

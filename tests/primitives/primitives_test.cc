@@ -95,8 +95,8 @@ TEST(TrajectorySourceTest, PreviewIsOnePeriodAhead) {
 TEST(BlocksTest, SaturationGainAdderMuxDemux) {
   DiagramBuilder builder;
   auto* source = builder.AddNamedSystem<ConstantSource>("source", Eigen::Vector3d(-5.0, 0.5, 5.0));
-  auto* saturation = builder.AddNamedSystem<Saturation>("saturation", Eigen::Vector3d::Constant(-1.0),
-                                                        Eigen::Vector3d::Constant(1.0));
+  auto* saturation = builder.AddNamedSystem<Saturation>(
+      "saturation", Eigen::Vector3d::Constant(-1.0), Eigen::Vector3d::Constant(1.0));
   auto* gain = builder.AddNamedSystem<Gain>("gain", Eigen::Vector3d(1.0, 2.0, 3.0));
   auto* adder = builder.AddNamedSystem<Adder>("adder", 2, 3);
   auto* demux = builder.AddNamedSystem<Demultiplexer>("demux", std::vector<int>{1, 2});
@@ -159,7 +159,8 @@ TEST(RecorderTest, StreamsCsvWithHeaderAsItGoes) {
   EXPECT_EQ(header, "t,a,b");
   EXPECT_EQ(row0, "0,0,0");
   EXPECT_EQ(row1, "0.5,0.5,-0.5");
-  const VectorLog& log = recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
+  const VectorLog& log =
+      recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
   EXPECT_EQ(log.num_samples(), 2);
   std::filesystem::remove(path);
 }

@@ -22,8 +22,8 @@
 #include "armguard/multibody/arm_presets.h"
 #include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/guard_step.h"
-#include "armguard/tests/common/brake_program_simulation.h"
 #include "armguard/testing/paper_arm.h"
+#include "armguard/tests/common/brake_program_simulation.h"
 
 namespace armguard::safety {
 namespace {
@@ -44,7 +44,7 @@ std::array<drivers::GalilAxisScaling, 2> PaperHardwareAxes() {
 struct Counts {
   int modes[3] = {0, 0, 0};
   int unverified = 0;
-  int losses = 0;  // link losses on periods that keep the condition
+  int losses = 0;              // link losses on periods that keep the condition
   int unverified_losses = 0;   // ... on BRAKE periods not verified to keep it
   int unverified_reached = 0;  // of those, how many reached a limit
   double squared_error = 0.0;
@@ -59,7 +59,7 @@ struct Case {
   multibody::ArmParameters arm;
   ReferenceSample (*reference)(double);
   double duration;
-  bool start_at_rest = false;  // else on the reference
+  bool start_at_rest = false;        // else on the reference
   double watchdog_ms = kWatchdogMs;  // the controller's heartbeat timeout
 };
 
@@ -71,9 +71,9 @@ struct Case {
 Counts RunAndLoseTheLink(bool condition, const Case& c) {
   const auto axes = PaperHardwareAxes();
   const multibody::ArmLimits& limits = c.settings.limits;
-  const diagrams::GalilBrakeCondition brake = diagrams::MakeGalilBrakeCondition(
-      c.arm, axes, limits.position_lower, limits.position_upper, 0.02, c.watchdog_ms, kLoopMs, 0.0,
-      0.0);
+  const diagrams::GalilBrakeCondition brake =
+      diagrams::MakeGalilBrakeCondition(c.arm, axes, limits.position_lower, limits.position_upper,
+                                        0.02, c.watchdog_ms, kLoopMs, 0.0, 0.0);
   GuardSettings settings = c.settings;
   if (condition) {
     settings.controller_brake = brake.condition;

@@ -37,9 +37,8 @@ ControllerBrakeCondition PaperHardwareBrake() {
   axes[0] = {'A', 260760.5855, 0.6, 0.5, 1, 0.0, 0.0, 9.998};
   axes[1] = {'B', 260760.5855, 0.6, 0.2, -1, 0.0, 0.0, 9.998};
   const double limit = 2.0 * M_PI / 3.0;
-  return diagrams::MakeGalilBrakeCondition(multibody::PaperArmParameters(), axes,
-                                           {-limit, -limit}, {limit, limit}, 0.02, 30.0, 4.0,
-                                           0.001, 0.02)
+  return diagrams::MakeGalilBrakeCondition(multibody::PaperArmParameters(), axes, {-limit, -limit},
+                                           {limit, limit}, 0.02, 30.0, 4.0, 0.001, 0.02)
       .condition;
 }
 
@@ -69,9 +68,9 @@ TEST(GuardAllocation, NoSampleAllocates) {
           g_counting = true;
           GuardStep(model, &search, t, PaperReference(t), next, &state, &statistics);
           g_counting = false;
-          ASSERT_EQ(g_allocations.load(), 0) << "T " << period << " method "
-                                             << ToString(method) << " sample " << k << " ("
-                                             << ToString(statistics.mode) << ")";
+          ASSERT_EQ(g_allocations.load(), 0)
+              << "T " << period << " method " << ToString(method) << " sample " << k << " ("
+              << ToString(statistics.mode) << ")";
           ++modes[static_cast<int>(statistics.mode)];
         }
         EXPECT_GT(modes[0], 0);

@@ -212,8 +212,8 @@ TEST(GuardPlanner, EachContextHasItsOwnPlannerAndAStopRequestReplans) {
   simulator.AdvanceTo(2.0);
   GuardState state;
   GuardStatistics statistics;
-  g.guard->GetGuardState(g.diagram->GetSubsystemContext(*g.guard, simulator.get_context()),
-                         &state, &statistics);
+  g.guard->GetGuardState(g.diagram->GetSubsystemContext(*g.guard, simulator.get_context()), &state,
+                         &statistics);
   EXPECT_TRUE(state.stopping);
   EXPECT_LT(std::abs(state.v[0]) + std::abs(state.v[1]), 1e-4) << "at rest after the stop";
   const PlannerStatistics planner = g.guard->GetPlannerStatistics(
@@ -222,8 +222,8 @@ TEST(GuardPlanner, EachContextHasItsOwnPlannerAndAStopRequestReplans) {
   // A second Context of the same diagram plans independently.
   systems::Simulator other(*g.diagram);
   other.AdvanceTo(0.105);
-  const PlannerStatistics fresh = g.guard->GetPlannerStatistics(
-      g.diagram->GetSubsystemContext(*g.guard, other.get_context()));
+  const PlannerStatistics fresh =
+      g.guard->GetPlannerStatistics(g.diagram->GetSubsystemContext(*g.guard, other.get_context()));
   EXPECT_EQ(fresh.samples_taken, 10);
 }
 

@@ -49,7 +49,7 @@ void ExpectVerified(const GuardModel& model, const GuardState& state, const std:
 
 template <typename Reference>
 std::vector<Sample> RunGuard(const GuardModel& model, const Reference& reference, double duration,
-                        const V2& q0, const V2& v0, bool check = true) {
+                             const V2& q0, const V2& v0, bool check = true) {
   VelocitySearch search(model);
   GuardState state = MakeInitialGuardState(model, q0, v0, 0.0);
   std::vector<Sample> samples;
@@ -112,11 +112,12 @@ TEST_P(PaperScenario, EverySegmentVerifiedAndTheArmReturnsToTheReference) {
       exact = s.time + run.period;
     }
   }
-  std::printf("T = %.2f %s lambda %.1f: TRACK %d LIMIT %d BRAKE %d, first non-TRACK at %.2f s, "
-              "joints back within 1 mrad at %.2f s and %.2f s, exactly on the reference "
-              "from %.2f s\n",
-              run.period, run.capacity == test::kHighCapacity ? "high" : "low", run.lambda,
-              counts[0], counts[1], counts[2], first_limit, back[0], back[1], exact);
+  std::printf(
+      "T = %.2f %s lambda %.1f: TRACK %d LIMIT %d BRAKE %d, first non-TRACK at %.2f s, "
+      "joints back within 1 mrad at %.2f s and %.2f s, exactly on the reference "
+      "from %.2f s\n",
+      run.period, run.capacity == test::kHighCapacity ? "high" : "low", run.lambda, counts[0],
+      counts[1], counts[2], first_limit, back[0], back[1], exact);
   EXPECT_GT(first_limit, 0.5);
   EXPECT_LT(first_limit, 1.2);  // the reference leaves the valid region by ~1.17 s
   // The reference re-enters the allowed region at ~2.81 s (joint 1) and
@@ -174,27 +175,24 @@ TEST(GuardWorkBound, TheDefaultDoesNotCutThePaperRuns) {
         GuardSettings settings = test::PaperSettings(capacity, period);
         settings.lambda = lambda;
         const GuardModel model = MakeGuardModel(test::PaperArm(), settings);
-        const std::vector<Sample> samples = RunGuard(model, PaperReference, 4.0,
-                                                     PaperReference(0.0).q,
-                                                     PaperReference(0.0).v, false);
+        const std::vector<Sample> samples = RunGuard(
+            model, PaperReference, 4.0, PaperReference(0.0).q, PaperReference(0.0).v, false);
         for (const Sample& s : samples) {
           ASSERT_FALSE(s.statistics.budget_cut)
-              << "T " << period << " t = " << s.time << " work "
-              << s.statistics.torque_enclosures;
+              << "T " << period << " t = " << s.time << " work " << s.statistics.torque_enclosures;
         }
       }
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Runs, PaperScenario,
-    ::testing::Values(PaperRun{0.01, test::kHighCapacity, 0.0},
-                      PaperRun{0.01, test::kLowCapacity, 0.0},
-                      PaperRun{0.01, test::kHighCapacity, 0.5},
-                      PaperRun{0.2, test::kHighCapacity, 0.0},
-                      PaperRun{0.2, test::kLowCapacity, 0.0},
-                      PaperRun{0.2, test::kHighCapacity, 0.5}));
+INSTANTIATE_TEST_SUITE_P(Runs, PaperScenario,
+                         ::testing::Values(PaperRun{0.01, test::kHighCapacity, 0.0},
+                                           PaperRun{0.01, test::kLowCapacity, 0.0},
+                                           PaperRun{0.01, test::kHighCapacity, 0.5},
+                                           PaperRun{0.2, test::kHighCapacity, 0.0},
+                                           PaperRun{0.2, test::kLowCapacity, 0.0},
+                                           PaperRun{0.2, test::kHighCapacity, 0.5}));
 
 TEST(PaperScenarioComparison, LowCapacitySlowsEarlierAndThePenaltySmoothsTheVelocity) {
   const auto first_limit = [](const std::vector<Sample>& samples) {
@@ -206,14 +204,17 @@ TEST(PaperScenarioComparison, LowCapacitySlowsEarlierAndThePenaltySmoothsTheVelo
   const auto variation = [](const std::vector<Sample>& samples) {
     double total = 0.0;
     for (std::size_t k = 1; k < samples.size(); ++k) {
-      for (int i = 0; i < 2; ++i) total += std::fabs(samples[k].state.v[i] - samples[k - 1].state.v[i]);
+      for (int i = 0; i < 2; ++i)
+        total += std::fabs(samples[k].state.v[i] - samples[k - 1].state.v[i]);
     }
     return total;
   };
   for (double period : {0.01, 0.2}) {
     const V2 q0 = PaperReference(0.0).q, v0 = PaperReference(0.0).v;
-    const GuardModel high = MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kHighCapacity, period));
-    const GuardModel low = MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kLowCapacity, period));
+    const GuardModel high =
+        MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kHighCapacity, period));
+    const GuardModel low =
+        MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kLowCapacity, period));
     GuardSettings smooth_settings = test::PaperSettings(test::kHighCapacity, period);
     smooth_settings.lambda = 0.5;
     const GuardModel smooth = MakeGuardModel(test::PaperArm(), smooth_settings);
@@ -244,8 +245,8 @@ TEST(PaperScenarioComparison, WithThePenaltyTheArmRestsAtTheLimitWithoutChatter)
       const auto samples =
           RunGuard(model, PaperReference, 4.0, PaperReference(0.0).q, PaperReference(0.0).v);
       if (HasFatalFailure()) return;
-      const std::string name = "T = " + std::to_string(period) +
-                               (capacity == test::kHighCapacity ? " high" : " low");
+      const std::string name =
+          "T = " + std::to_string(period) + (capacity == test::kHighCapacity ? " high" : " low");
       double variation = 0.0, farthest = 0.0;
       const Sample* previous = nullptr;
       for (const Sample& s : samples) {
@@ -259,9 +260,10 @@ TEST(PaperScenarioComparison, WithThePenaltyTheArmRestsAtTheLimitWithoutChatter)
         }
         previous = &s;
       }
-      std::printf("%s lambda 0.5, 2.0-2.7 s: velocity variation %.4f rad/s, farthest %.2e rad "
-                  "from the margin-limit\n",
-                  name.c_str(), variation, farthest);
+      std::printf(
+          "%s lambda 0.5, 2.0-2.7 s: velocity variation %.4f rad/s, farthest %.2e rad "
+          "from the margin-limit\n",
+          name.c_str(), variation, farthest);
       EXPECT_LT(variation, 0.5) << name;
       EXPECT_LT(farthest, 0.01) << name;
     }
@@ -460,8 +462,7 @@ TEST_F(PaperGuard, OutOfRangeAndInfiniteInputsBrake) {
 
 TEST_F(PaperGuard, AStateBeyondTheLimitsIsReportedAndBroughtToRestInside) {
   GuardState state = MakeInitialGuardState(model_, {2.5, 0.0}, {1.0, 0.0}, 0.0);
-  GuardStep(model_, &search_, 0.0, PaperReference(0.0), PaperReference(0.01), &state,
-            &statistics_);
+  GuardStep(model_, &search_, 0.0, PaperReference(0.0), PaperReference(0.01), &state, &statistics_);
   EXPECT_EQ(statistics_.mode, GuardMode::kBrake);
   EXPECT_TRUE(statistics_.fault & kFaultStateOutOfLimits);
   ExpectFinite(state);
@@ -506,7 +507,8 @@ std::vector<Sample> RunThenStop(const GuardModel& model, double stop_time, doubl
                                 int periods) {
   VelocitySearch search(model);
   const double period = model.settings.period;
-  GuardState state = MakeInitialGuardState(model, PaperReference(0.0).q, PaperReference(0.0).v, 0.0);
+  GuardState state =
+      MakeInitialGuardState(model, PaperReference(0.0).q, PaperReference(0.0).v, 0.0);
   GuardStatistics statistics;
   std::vector<Sample> samples;
   const int before = static_cast<int>(std::lround(stop_time / period));

@@ -53,8 +53,8 @@ TEST(IntervalGuard, BadSettingsAreRejectedByName) {
 }
 
 TEST(IntervalGuard, StateVectorRoundTripsAndSetsTheCommittedState) {
-  const IntervalGuard guard(test::PaperArm(), test::PaperSettings(test::kHighCapacity),
-                            {0.1, 0.2}, {0.3, -0.4});
+  const IntervalGuard guard(test::PaperArm(), test::PaperSettings(test::kHighCapacity), {0.1, 0.2},
+                            {0.3, -0.4});
   auto context = guard.CreateDefaultContext();
   GuardState state;
   GuardStatistics statistics;
@@ -107,7 +107,8 @@ TEST(IntervalGuard, PaperScenarioThroughTheSimulator) {
     const GuardSettings settings = test::PaperSettings(test::kHighCapacity, period);
     systems::DiagramBuilder builder;
     auto reference = std::make_shared<systems::PiecewisePolynomial>(systems::MakePaperReference());
-    auto* source = builder.AddNamedSystem<systems::TrajectorySource>("reference", reference, period);
+    auto* source =
+        builder.AddNamedSystem<systems::TrajectorySource>("reference", reference, period);
     auto* guard = builder.AddNamedSystem<IntervalGuard>("guard", test::PaperArm(), settings,
                                                         V2{-0.5, 0.4}, V2{2.0, 1.4});
     builder.Connect(source->get_stacked_output(), guard->get_reference_input_port());
@@ -162,8 +163,7 @@ TEST(IntervalGuard, PaperScenarioThroughTheSimulator) {
     EXPECT_GT(counts[0], 0);
     EXPECT_GT(counts[1], 0);
     // Back on the reference at the end (TRACK, one-period join).
-    const systems::Context& context =
-        diagram->GetSubsystemContext(*guard, simulator.get_context());
+    const systems::Context& context = diagram->GetSubsystemContext(*guard, simulator.get_context());
     GuardState state;
     GuardStatistics statistics;
     guard->GetGuardState(context, &state, &statistics);

@@ -20,8 +20,7 @@ namespace armguard::safety::test {
 /// The desired state of a segment at time s after its start, computed here
 /// from the segment's data: power-basis cubic for Hermite segments, the
 /// closed-form stop for stop segments.
-inline void IndependentEvaluation(const CommittedSegment& segment, double s, V2* q, V2* v,
-                                  V2* a) {
+inline void IndependentEvaluation(const CommittedSegment& segment, double s, V2* q, V2* v, V2* a) {
   for (int i = 0; i < 2; ++i) {
     if (segment.kind == SegmentKind::kHermite) {
       const double T = segment.period;
@@ -52,9 +51,9 @@ inline void IndependentEvaluation(const CommittedSegment& segment, double s, V2*
 
 /// What the dense re-check of one segment saw.
 struct SegmentReport {
-  double torque_ratio = 0.0;     ///< max |tau_j| / limit_j
-  double position_excess = 0.0;  ///< max distance beyond the checked range, rad
-  double speed_ratio = 0.0;      ///< max |q_i'| / v_max_i
+  double torque_ratio = 0.0;         ///< max |tau_j| / limit_j
+  double position_excess = 0.0;      ///< max distance beyond the checked range, rad
+  double speed_ratio = 0.0;          ///< max |q_i'| / v_max_i
   double evaluation_mismatch = 0.0;  ///< max |EvaluateSegment - independent| (q, v, a)
   bool finite = true;
 };
@@ -77,16 +76,16 @@ inline SegmentReport DenseSegmentCheck(const GuardModel& model, const CommittedS
         report.finite = report.finite && std::isfinite(q[i]) && std::isfinite(v[i]) &&
                         std::isfinite(a[i]) && std::isfinite(qe[i]) && std::isfinite(ve[i]) &&
                         std::isfinite(ae[i]) && std::isfinite(tau[i]);
-        report.torque_ratio = std::max(report.torque_ratio,
-                                       std::fabs(tau[i]) / model.torque_limit[i]);
-        report.position_excess = std::max({report.position_excess, q[i] - model.check_upper[i],
-                                           model.check_lower[i] - q[i]});
-        report.speed_ratio = std::max(report.speed_ratio,
-                                      std::fabs(v[i]) / model.velocity_limit[i]);
+        report.torque_ratio =
+            std::max(report.torque_ratio, std::fabs(tau[i]) / model.torque_limit[i]);
+        report.position_excess = std::max(
+            {report.position_excess, q[i] - model.check_upper[i], model.check_lower[i] - q[i]});
+        report.speed_ratio =
+            std::max(report.speed_ratio, std::fabs(v[i]) / model.velocity_limit[i]);
         const double scale_a = 1.0 + std::fabs(a[i]);
         report.evaluation_mismatch =
-            std::max({report.evaluation_mismatch, std::fabs(q[i] - qe[i]),
-                      std::fabs(v[i] - ve[i]), std::fabs(a[i] - ae[i]) / scale_a});
+            std::max({report.evaluation_mismatch, std::fabs(q[i] - qe[i]), std::fabs(v[i] - ve[i]),
+                      std::fabs(a[i] - ae[i]) / scale_a});
       }
     }
   }
@@ -120,7 +119,8 @@ inline bool StopTrulyValid(const GuardModel& model, const V2& q, const V2& v,
     const StopTruth truth = SimulateStop(arm, q, v, target);
     for (int j = 0; j < 2; ++j) {
       if (!(truth.max_torque[j] <= model.torque_limit[j] * (1.0 + tolerance))) {
-        if (why) *why = "stop torque " + std::to_string(truth.max_torque[j] / model.torque_limit[j]);
+        if (why)
+          *why = "stop torque " + std::to_string(truth.max_torque[j] / model.torque_limit[j]);
         return false;
       }
       if (!(truth.min_position[j] >= model.check_lower[j] - tolerance &&

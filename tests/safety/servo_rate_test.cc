@@ -40,13 +40,13 @@ TEST(ServoRate, ThePaperRunsAreSafeWithTheDefaultReserve) {
   for (multibody::Capacity capacity : {multibody::Capacity::kHigh, multibody::Capacity::kLow}) {
     for (double lambda : {0.0, 0.5}) {
       const diagrams::RunMetrics m = RunAtServoRate(capacity, lambda, kDefaultFeedbackReserve);
-      std::printf("%s lambda %.1f: max torque ratio %.8f %.8f, min distance %.6f %.6f rad, "
-                  "TRACK %ld LIMIT %ld BRAKE %ld\n",
-                  capacity == multibody::Capacity::kHigh ? "high" : "low", lambda,
-                  m.max_torque_ratio[0], m.max_torque_ratio[1],
-                  std::min(m.min_distance_lower[0], m.min_distance_upper[0]),
-                  std::min(m.min_distance_lower[1], m.min_distance_upper[1]), m.mode_samples[0],
-                  m.mode_samples[1], m.mode_samples[2]);
+      std::printf(
+          "%s lambda %.1f: max torque ratio %.8f %.8f, min distance %.6f %.6f rad, "
+          "TRACK %ld LIMIT %ld BRAKE %ld\n",
+          capacity == multibody::Capacity::kHigh ? "high" : "low", lambda, m.max_torque_ratio[0],
+          m.max_torque_ratio[1], std::min(m.min_distance_lower[0], m.min_distance_upper[0]),
+          std::min(m.min_distance_lower[1], m.min_distance_upper[1]), m.mode_samples[0],
+          m.mode_samples[1], m.mode_samples[2]);
       EXPECT_FALSE(m.non_finite);
       EXPECT_EQ(m.torque_excess_steps, 0);
       for (int i = 0; i < 2; ++i) {

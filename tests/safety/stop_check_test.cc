@@ -71,8 +71,7 @@ TEST_F(PaperArmStopCheck, AtRestIsValidAnywhereInsideTheMarginLimits) {
   EXPECT_EQ(Check({0.0, 0.0}, {0.0, 0.0}), Verdict::kValid);
   EXPECT_EQ(Check({model_.stop_upper[0], model_.stop_lower[1]}, {0.0, 0.0}), Verdict::kValid);
   // Resting an ulp beyond the margin-limit is within the slack.
-  EXPECT_EQ(Check({std::nextafter(model_.stop_upper[0], 10.0), 0.0}, {0.0, 0.0}),
-            Verdict::kValid);
+  EXPECT_EQ(Check({std::nextafter(model_.stop_upper[0], 10.0), 0.0}, {0.0, 0.0}), Verdict::kValid);
   EXPECT_EQ(Check({model_.stop_upper[0] + 1e-6, 0.0}, {0.0, 0.0}), Verdict::kInvalid);
 }
 
@@ -98,10 +97,12 @@ TEST_F(PaperArmStopCheck, TheStartOfTheReferenceIsValidAndAFastApproachIsNot) {
 
 TEST_F(PaperArmStopCheck, BoxesAgreeWithTheirPoints) {
   // A box of slow states near the middle: valid, like its corners.
-  StateBox slow{{Interval(-0.1, 0.1), Interval(-0.2, 0.0)}, {Interval(-0.3, 0.4), Interval(0.0, 0.2)}};
+  StateBox slow{{Interval(-0.1, 0.1), Interval(-0.2, 0.0)},
+                {Interval(-0.3, 0.4), Interval(0.0, 0.2)}};
   EXPECT_EQ(CheckStopBox(model_, slow, CheckMethod::kPath, 64, &counters_), Verdict::kValid);
   // Fast states close to the limit: every one invalid.
-  StateBox fast{{Interval(0.0, 0.1), Interval(2.0, 2.05)}, {Interval(1.0, 2.0), Interval(2.5, 3.0)}};
+  StateBox fast{{Interval(0.0, 0.1), Interval(2.0, 2.05)},
+                {Interval(1.0, 2.0), Interval(2.5, 3.0)}};
   EXPECT_EQ(CheckStopBox(model_, fast, CheckMethod::kPath, 64, &counters_), Verdict::kInvalid);
   // A box that reaches the margin-limit while moving out of it is not valid.
   StateBox edge{{Interval(2.0, model_.stop_upper[0]), Interval(0.0)},
@@ -111,8 +112,7 @@ TEST_F(PaperArmStopCheck, BoxesAgreeWithTheirPoints) {
   // necessary condition w^2/e prunes it.
   StateBox hopeless{{Interval(2.0, model_.stop_upper[0]), Interval(0.0)},
                     {Interval(2.9, 3.0), Interval(0.0)}};
-  EXPECT_EQ(CheckStopBox(model_, hopeless, CheckMethod::kPath, 64, &counters_),
-            Verdict::kInvalid);
+  EXPECT_EQ(CheckStopBox(model_, hopeless, CheckMethod::kPath, 64, &counters_), Verdict::kInvalid);
 }
 
 // ---- soundness against the dense simulation --------------------------------
@@ -207,14 +207,14 @@ TEST(StopCheckSoundness, NoStateCalledValidNeedsMoreTorqueOrCrossesALimit) {
       for (double payload : payloads) {
         test::StopTruth truth;
         ASSERT_TRUE(TruthValid(model, c.q, c.v, payload, tolerance, tolerance, 0.02, &truth))
-            << "case " << k << ": q = (" << c.q[0] << ", " << c.q[1] << "), v = (" << c.v[0]
-            << ", " << c.v[1] << "), payload " << payload << ": max torque ("
-            << truth.max_torque[0] << ", " << truth.max_torque[1] << ") limit ("
-            << model.torque_limit[0] << ", " << model.torque_limit[1] << "), positions ["
-            << truth.min_position[0] << ", " << truth.max_position[0] << "] x ["
-            << truth.min_position[1] << ", " << truth.max_position[1] << "] within ["
-            << model.check_lower[0] << ", " << model.check_upper[0] << "] x ["
-            << model.check_lower[1] << ", " << model.check_upper[1] << "], steps " << truth.steps;
+            << "case " << k << ": q = (" << c.q[0] << ", " << c.q[1] << "), v = (" << c.v[0] << ", "
+            << c.v[1] << "), payload " << payload << ": max torque (" << truth.max_torque[0] << ", "
+            << truth.max_torque[1] << ") limit (" << model.torque_limit[0] << ", "
+            << model.torque_limit[1] << "), positions [" << truth.min_position[0] << ", "
+            << truth.max_position[0] << "] x [" << truth.min_position[1] << ", "
+            << truth.max_position[1] << "] within [" << model.check_lower[0] << ", "
+            << model.check_upper[0] << "] x [" << model.check_lower[1] << ", "
+            << model.check_upper[1] << "], steps " << truth.steps;
         for (int j = 0; j < 2; ++j) {
           integration_error =
               std::max(integration_error, truth.max_torque_error[j] / model.torque_limit[j]);
@@ -236,11 +236,12 @@ TEST(StopCheckSoundness, NoStateCalledValidNeedsMoreTorqueOrCrossesALimit) {
     }
   }
   EXPECT_LT(integration_error, tolerance / 10.0);
-  std::printf("stop check: %ld states, path accepted %ld, paper accepted %ld; "
-              "of %ld with 2%% torque room (point payload) the path accepted %ld; "
-              "largest RK4 torque error %.2e of the limit\n",
-              count, accepted_path, accepted_paper, truly_valid_point, accepted_of_truly,
-              integration_error);
+  std::printf(
+      "stop check: %ld states, path accepted %ld, paper accepted %ld; "
+      "of %ld with 2%% torque room (point payload) the path accepted %ld; "
+      "largest RK4 torque error %.2e of the limit\n",
+      count, accepted_path, accepted_paper, truly_valid_point, accepted_of_truly,
+      integration_error);
   // A check that accepts nothing is sound too: make sure this one is useful.
   EXPECT_GT(accepted_path, count / 10);
   EXPECT_GE(accepted_of_truly, 0.95 * truly_valid_point);
@@ -288,8 +289,7 @@ TEST(StopCheckSoundness, BoxVerdictsHoldForTheirPoints) {
       } else if (inside) {
         // Invalid means no payload in the interval lets it stop; the
         // sampled payload must fail.
-        ASSERT_FALSE(TruthValid(model, q, v, payload, -1e-8, -1e-8, 0.02, nullptr))
-            << "case " << k;
+        ASSERT_FALSE(TruthValid(model, q, v, payload, -1e-8, -1e-8, 0.02, nullptr)) << "case " << k;
       }
     }
   }
@@ -331,8 +331,10 @@ TEST(StopCheckPaperScenario, AcceptanceAlongTheReference) {
       EXPECT_GT(t, 1.10) << "truly invalid at " << t;
     }
   }
-  std::printf("along the reference: box check until %.4f s, path check until %.4f s, "
-              "truth until %.4f s\n", last_box, last_path, last_truth);
+  std::printf(
+      "along the reference: box check until %.4f s, path check until %.4f s, "
+      "truth until %.4f s\n",
+      last_box, last_path, last_truth);
   // docs/method.md: path check and truth at 1.167 s. Its three figures (1.132,
   // 1.167, 1.167) are all consistent with the last accepted time on a 1 ms
   // grid, i.e. a last accepted time in [figure, figure + 1 ms) on this
@@ -382,8 +384,10 @@ TEST(StopCheckPaperScenario, RandomStatesAtLowCapacity) {
       EXPECT_TRUE(by_path);
     }
   }
-  std::printf("3000 random states, low capacity: %ld truly valid; box check accepted %ld, "
-              "path check %ld of them\n", truly_valid, box_of_truly, path_of_truly);
+  std::printf(
+      "3000 random states, low capacity: %ld truly valid; box check accepted %ld, "
+      "path check %ld of them\n",
+      truly_valid, box_of_truly, path_of_truly);
   EXPECT_EQ(box, box_of_truly) << "the box check accepted a truly invalid state";
   EXPECT_EQ(path, path_of_truly) << "the path check accepted a truly invalid state";
   EXPECT_LT(box_of_truly, path_of_truly);
@@ -409,10 +413,9 @@ Verdict ExpandedBoxCheck(const GuardModel& model, const V2& q, const V2& v) {
   }
   const auto& arm = model.arm;
   const Interval bc = arm.beta * cos(qb[1]), h = arm.beta * sin(qb[1]);
-  const Vec2<Interval> tau{
-      arm.alpha * ab[0] + arm.delta * ab[1] + bc * (2.0 * ab[0] + ab[1]) -
-          h * (2.0 * vb[0] * vb[1] + Square(vb[1])),
-      arm.delta * (ab[0] + ab[1]) + bc * ab[0] + h * Square(vb[0])};
+  const Vec2<Interval> tau{arm.alpha * ab[0] + arm.delta * ab[1] + bc * (2.0 * ab[0] + ab[1]) -
+                               h * (2.0 * vb[0] * vb[1] + Square(vb[1])),
+                           arm.delta * (ab[0] + ab[1]) + bc * ab[0] + h * Square(vb[0])};
   return TorqueVerdict(tau, model.torque_limit);
 }
 

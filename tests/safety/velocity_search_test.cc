@@ -98,8 +98,8 @@ TEST(VelocitySearch, ReturnsOnlyVerifiedValidNextStates) {
     ASSERT_TRUE(test::StopTrulyValid(model, q1, result.velocity, payloads, 2, 1e-8, &why))
         << k << ": " << why;
   }
-  std::printf("search: %ld problems, %ld found, %ld optimal within the tolerance\n", tried,
-              found, optimal);
+  std::printf("search: %ld problems, %ld found, %ld optimal within the tolerance\n", tried, found,
+              optimal);
   EXPECT_GT(found, tried / 2);
 }
 
@@ -150,8 +150,7 @@ TEST(VelocitySearch, TheLowerBoundHoldsOverAGridOfValidVelocities) {
                                   << optimum[1] << ")";
         const double objective = (v[0] - optimum[0]) * (v[0] - optimum[0]) +
                                  (v[1] - optimum[1]) * (v[1] - optimum[1]) + constant;
-        ASSERT_GE(objective, result.lower_bound - model.search_tolerance - 1e-12)
-            << "case " << k;
+        ASSERT_GE(objective, result.lower_bound - model.search_tolerance - 1e-12) << "case " << k;
       }
     }
   }

@@ -76,26 +76,27 @@ int main(int argc, char** argv) {
   double watchdog_ms = 100.0;
   po::options_description description(
       "armguard-galil-loop: the Galil driver's loop statistics over a run\nOptions");
-  description.add_options()
-      ("help,h", "this text")
-      ("address", po::value(&address), "HOST:PORT of a controller (default: an in-process emulator)")
-      ("plant", po::value(&plant)->default_value(plant), "emulator's plant: simbody or analytic")
-      ("seconds", po::value(&seconds)->default_value(seconds), "run length, s")
-      ("period", po::value(&driver.period)->default_value(driver.period), "driver period, s")
-      ("q0", po::value(&q0_text)->default_value(q0_text), "the arm's pose at start-up 'q1,q2', rad")
-      ("amplitude", po::value(&amplitude)->default_value(amplitude), "joint-1 oscillation, rad")
-      ("frequency", po::value(&frequency)->default_value(frequency), "its frequency, Hz")
-      ("heartbeat-every", po::value(&driver.heartbeat_every)->default_value(driver.heartbeat_every),
-       "cycles between heartbeats")
-      ("cycle-timeout-ms", po::value(&cycle_timeout_ms)->default_value(cycle_timeout_ms),
-       "timeout of each command of a cycle, ms")
-      ("max-misses", po::value(&driver.max_consecutive_deadline_misses)
-                         ->default_value(driver.max_consecutive_deadline_misses),
-       "consecutive deadline misses before a fault")
-      ("watchdog-ms", po::value(&watchdog_ms)->default_value(watchdog_ms),
-       "the emulator's heartbeat watchdog timeout, ms")
-      ("rt-priority", po::value(&priority)->default_value(0),
-       "SCHED_FIFO priority of the driver's (and the emulator's) threads, 0: normal");
+  description.add_options()("help,h", "this text")(
+      "address", po::value(&address),
+      "HOST:PORT of a controller (default: an in-process emulator)")(
+      "plant", po::value(&plant)->default_value(plant), "emulator's plant: simbody or analytic")(
+      "seconds", po::value(&seconds)->default_value(seconds), "run length, s")(
+      "period", po::value(&driver.period)->default_value(driver.period), "driver period, s")(
+      "q0", po::value(&q0_text)->default_value(q0_text), "the arm's pose at start-up 'q1,q2', rad")(
+      "amplitude", po::value(&amplitude)->default_value(amplitude), "joint-1 oscillation, rad")(
+      "frequency", po::value(&frequency)->default_value(frequency), "its frequency, Hz")(
+      "heartbeat-every", po::value(&driver.heartbeat_every)->default_value(driver.heartbeat_every),
+      "cycles between heartbeats")("cycle-timeout-ms",
+                                   po::value(&cycle_timeout_ms)->default_value(cycle_timeout_ms),
+                                   "timeout of each command of a cycle, ms")(
+      "max-misses",
+      po::value(&driver.max_consecutive_deadline_misses)
+          ->default_value(driver.max_consecutive_deadline_misses),
+      "consecutive deadline misses before a fault")(
+      "watchdog-ms", po::value(&watchdog_ms)->default_value(watchdog_ms),
+      "the emulator's heartbeat watchdog timeout, ms")(
+      "rt-priority", po::value(&priority)->default_value(0),
+      "SCHED_FIFO priority of the driver's (and the emulator's) threads, 0: normal");
   std::unique_ptr<drivers::GalilEmulator> emulator;
   try {
     po::variables_map vm;

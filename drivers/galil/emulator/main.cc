@@ -81,60 +81,60 @@ int main(int argc, char** argv) {
   po::options_description description(
       "armguard-galil-sim: an emulated Galil DMC-4020 (Ethernet command port) with a "
       "simulated two-link arm behind it\nOptions");
-  description.add_options()
-      ("help,h", "this text")
-      ("scenario", po::value(&scenario_path),
-       "scenario file: arm, payload, gravity, hard stops at its joint limits, start pose and "
-       "the axes of its hardware section; the flags below override it")
-      ("address", po::value(&options.address)->default_value(options.address),
-       "address to listen on")
-      ("port", po::value(&port)->default_value(0), "TCP port (0: pick a free one and print it)")
-      ("handles", po::value(&options.handle_limit)->default_value(options.handle_limit),
-       "Ethernet handles (clients) before new ones are reset; the DMC-40x0 has 8")
-      ("plant", po::value(&plant)->default_value(plant), "simbody or analytic")
-      ("q0", po::value(&q0)->default_value(q0), "initial joint angles 'q1,q2' (rad)")
-      ("v0", po::value(&v0)->default_value(v0), "initial joint speeds 'v1,v2' (rad/s)")
-      ("payload", po::value(&options.arm.payload)->default_value(0.0), "payload at the tip, kg")
-      ("gravity", po::value(&options.arm.gravity)->default_value(0.0),
-       "in-plane gravity, m/s^2 (the paper's arm is horizontal: 0)")
-      ("stops", po::value(&stops)->default_value(stops),
-       "hard stops: 's' for +-s on both joints, or 'lo1,hi1,lo2,hi2' (rad)")
-      ("amplifier-bias", po::value(&bias)->default_value(bias), "volts each amplifier adds 'a,b'")
-      ("axes", po::value(&axis_letters)->default_value(axis_letters),
-       "the controller axis letters of joints 1 and 2, e.g. 'AB' or 'CD'")
-      ("counts-per-radian", po::value(&counts)->default_value(counts),
-       "true encoder counts per joint radian 'a,b'")
-      ("amplifier-gain", po::value(&gains)->default_value(gains),
-       "true amplifier gains 'a,b', A/V")
-      ("torque-constant", po::value(&torque_constants)->default_value(torque_constants),
-       "true torque constants at the joints 'a,b', Nm/A")
-      ("direction", po::value(&directions)->default_value(directions),
-       "joint sign against counts and volts 'a,b', each 1 or -1")
-      ("position-offset", po::value(&offsets)->default_value(offsets),
-       "joint angle at encoder count 0 'a,b', rad")
-      ("watchdog-ms", po::value(&options.controller.watchdog_timeout_ms)
-                          ->default_value(options.controller.watchdog_timeout_ms),
-       "heartbeat watchdog timeout (WDT), ms")
-      ("watchdog-near-limit-ms", po::value(&options.controller.near_limit_timeout_ms)
-                                     ->default_value(options.controller.near_limit_timeout_ms),
-       "heartbeat timeout while a joint is near its limit (WDTS), ms (0: 0.3 x --watchdog-ms, "
-       "within [30 ms, --watchdog-ms])")
-      ("no-watchdog", "no heartbeat watchdog program on the controller")
-      ("latency-us", po::value(&latency_us)->default_value(0),
-       "fault: added latency before every reply, us")
-      ("latency-after", po::value(&options.latency_after_commands)->default_value(0),
-       "fault: ... from this many commands of a connection on")
-      ("drop-after", po::value(&options.drop_after_commands)->default_value(-1),
-       "fault: close a connection after this many commands")
-      ("garbage-after", po::value(&options.garbage_after_commands)->default_value(-1),
-       "fault: garbage replies after this many commands")
-      ("garbage-count", po::value(&options.garbage_replies)->default_value(-1),
-       "fault: how many garbage replies (-1: every one from then on)")
-      ("refuse", "fault: refuse every connection (nothing listens on the port)")
-      ("rt-priority", po::value(&options.realtime_priority)->default_value(0),
-       "SCHED_FIFO priority of the emulator's threads (0: normal scheduling)")
-      ("duration", po::value(&duration)->default_value(0.0),
-       "stop after this many seconds (0: run until SIGINT/SIGTERM)");
+  description.add_options()("help,h", "this text")(
+      "scenario", po::value(&scenario_path),
+      "scenario file: arm, payload, gravity, hard stops at its joint limits, start pose and "
+      "the axes of its hardware section; the flags below override it")(
+      "address", po::value(&options.address)->default_value(options.address),
+      "address to listen on")("port", po::value(&port)->default_value(0),
+                              "TCP port (0: pick a free one and print it)")(
+      "handles", po::value(&options.handle_limit)->default_value(options.handle_limit),
+      "Ethernet handles (clients) before new ones are reset; the DMC-40x0 has 8")(
+      "plant", po::value(&plant)->default_value(plant), "simbody or analytic")(
+      "q0", po::value(&q0)->default_value(q0), "initial joint angles 'q1,q2' (rad)")(
+      "v0", po::value(&v0)->default_value(v0), "initial joint speeds 'v1,v2' (rad/s)")(
+      "payload", po::value(&options.arm.payload)->default_value(0.0), "payload at the tip, kg")(
+      "gravity", po::value(&options.arm.gravity)->default_value(0.0),
+      "in-plane gravity, m/s^2 (the paper's arm is horizontal: 0)")(
+      "stops", po::value(&stops)->default_value(stops),
+      "hard stops: 's' for +-s on both joints, or 'lo1,hi1,lo2,hi2' (rad)")(
+      "amplifier-bias", po::value(&bias)->default_value(bias), "volts each amplifier adds 'a,b'")(
+      "axes", po::value(&axis_letters)->default_value(axis_letters),
+      "the controller axis letters of joints 1 and 2, e.g. 'AB' or 'CD'")(
+      "counts-per-radian", po::value(&counts)->default_value(counts),
+      "true encoder counts per joint radian 'a,b'")(
+      "amplifier-gain", po::value(&gains)->default_value(gains), "true amplifier gains 'a,b', A/V")(
+      "torque-constant", po::value(&torque_constants)->default_value(torque_constants),
+      "true torque constants at the joints 'a,b', Nm/A")(
+      "direction", po::value(&directions)->default_value(directions),
+      "joint sign against counts and volts 'a,b', each 1 or -1")(
+      "position-offset", po::value(&offsets)->default_value(offsets),
+      "joint angle at encoder count 0 'a,b', rad")(
+      "watchdog-ms",
+      po::value(&options.controller.watchdog_timeout_ms)
+          ->default_value(options.controller.watchdog_timeout_ms),
+      "heartbeat watchdog timeout (WDT), ms")(
+      "watchdog-near-limit-ms",
+      po::value(&options.controller.near_limit_timeout_ms)
+          ->default_value(options.controller.near_limit_timeout_ms),
+      "heartbeat timeout while a joint is near its limit (WDTS), ms (0: 0.3 x --watchdog-ms, "
+      "within [30 ms, --watchdog-ms])")("no-watchdog",
+                                        "no heartbeat watchdog program on the controller")(
+      "latency-us", po::value(&latency_us)->default_value(0),
+      "fault: added latency before every reply, us")(
+      "latency-after", po::value(&options.latency_after_commands)->default_value(0),
+      "fault: ... from this many commands of a connection on")(
+      "drop-after", po::value(&options.drop_after_commands)->default_value(-1),
+      "fault: close a connection after this many commands")(
+      "garbage-after", po::value(&options.garbage_after_commands)->default_value(-1),
+      "fault: garbage replies after this many commands")(
+      "garbage-count", po::value(&options.garbage_replies)->default_value(-1),
+      "fault: how many garbage replies (-1: every one from then on)")(
+      "refuse", "fault: refuse every connection (nothing listens on the port)")(
+      "rt-priority", po::value(&options.realtime_priority)->default_value(0),
+      "SCHED_FIFO priority of the emulator's threads (0: normal scheduling)")(
+      "duration", po::value(&duration)->default_value(0.0),
+      "stop after this many seconds (0: run until SIGINT/SIGTERM)");
   try {
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, description), vm);
@@ -161,9 +161,8 @@ int main(int argc, char** argv) {
       const armguard::cli::JointState start = armguard::cli::InitialState(scenario);
       options.initial_position = start.q;
       // A hardware run starts at rest at the start pose; a given state as written.
-      options.initial_velocity = scenario.initial_state.on_reference
-                                     ? std::array<double, 2>{0.0, 0.0}
-                                     : start.v;
+      options.initial_velocity =
+          scenario.initial_state.on_reference ? std::array<double, 2>{0.0, 0.0} : start.v;
       options.axes = scenario.hardware.axes;
       // The brake program as the scenario's guard assumes it
       // (hardware.controller_brake): its targets' margin, its heartbeat
@@ -186,7 +185,8 @@ int main(int argc, char** argv) {
       }
     }
     if (port < 0 || port > 65535) {
-      throw std::invalid_argument("--port " + std::to_string(port) + " is not accepted: 0 to 65535");
+      throw std::invalid_argument("--port " + std::to_string(port) +
+                                  " is not accepted: 0 to 65535");
     }
     options.port = static_cast<std::uint16_t>(port);
     if (!from_scenario || given("q0")) options.initial_position = ParsePair(q0, "q0");
@@ -273,8 +273,9 @@ int main(int argc, char** argv) {
               << emulator.commands_executed() << " commands, " << emulator.accepted_clients()
               << " clients (" << emulator.reset_clients() << " reset), "
               << emulator.watchdog_trips() << " watchdog trips, " << emulator.collisions().size()
-              << " hard-stop contacts, " << emulator.StopReport() << ", realtime rate " << emulator.achieved_realtime_rate()
-              << ", realtime lag max " << emulator.max_realtime_lag() * 1e3 << " ms"
+              << " hard-stop contacts, " << emulator.StopReport() << ", realtime rate "
+              << emulator.achieved_realtime_rate() << ", realtime lag max "
+              << emulator.max_realtime_lag() * 1e3 << " ms"
               << (emulator.failed() ? ", the simulation FAILED" : "") << std::endl;
     return emulator.failed() ? 1 : 0;
   } catch (const std::exception& e) {
