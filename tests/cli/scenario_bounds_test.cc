@@ -12,6 +12,7 @@
 #include "armguard/cli/printable_text.h"
 #include "armguard/cli/run_bounds.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/tests/cli/scenario_error_of.h"
 
 namespace armguard::cli {
 namespace {
@@ -19,15 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // The error `text` raises (file "bad.yaml").
-ScenarioError ErrorOf(const std::string& text, const std::string& file = "bad.yaml") {
-  try {
-    ParseScenarioText(text, file);
-  } catch (const ScenarioError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no error for:\n" << text;
-  return ScenarioError("", 0, 0, "", "", "", "");
-}
+ScenarioError ErrorOf(const std::string& text) { return testing::ErrorOf(text, "bad.yaml"); }
 
 void ExpectRejected(const std::string& text, const std::string& key, const std::string& problem,
                     const std::string& accepted) {

@@ -17,6 +17,7 @@
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_controller_model.h"
 #include "armguard/multibody/arm_presets.h"
+#include "armguard/tests/cli/scenario_error_of.h"
 
 namespace armguard::cli {
 namespace {
@@ -24,15 +25,7 @@ namespace {
 const char* const kFile = "bad.yaml";
 
 // The error `text` raises, with the checks every message must pass.
-ScenarioError ErrorOf(const std::string& text) {
-  try {
-    ParseScenarioText(text, kFile);
-  } catch (const ScenarioError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no error for:\n" << text;
-  return ScenarioError("", 0, 0, "", "", "", "");
-}
+ScenarioError ErrorOf(const std::string& text) { return testing::ErrorOf(text, kFile); }
 
 // Parses `text`, expects one error at `line` about `key`, whose value text
 // contains `value` and whose accepted text contains `accepted`; the message

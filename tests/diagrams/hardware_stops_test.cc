@@ -195,6 +195,21 @@ HardwareResult RunWithLateReplies(double watchdog_ms,
   return result;
 }
 
+// The emulator's record after a deadline fault: no hard-stop contact, no
+// logged limit crossing, the arm at rest (its own speed; see
+// ExpectStoppedSafely for the 0.02 rad/s).
+void ExpectNoContactAndAtRest(const HardwareResult& result,
+                              const std::vector<multibody::CollisionEvent>& contacts,
+                              const std::array<double, 4>& arm) {
+  EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
+                                << contacts.front().joint + 1
+                                << " at t = " << contacts.front().time;
+  EXPECT_TRUE(result.limit_crossings.empty());
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
+  }
+}
+
 // A host that cannot keep its period cannot keep its own controlled stop:
 // with the brake program on the controller, the deadline fault hands the
 // stop to it (BRK=1), which brakes on the controller's clock.
@@ -218,13 +233,7 @@ TEST(HardwareStops, ADeadlineFaultHandsTheStopToTheControllersBrake) {
   EXPECT_FALSE(brakes[0].timed_out);
   // Injected at about 0.5 s: the fault came well before the end of the run.
   EXPECT_LT(result.simulated_s, 1.5);
-  EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
-                                << contacts.front().joint + 1
-                                << " at t = " << contacts.front().time;
-  EXPECT_TRUE(result.limit_crossings.empty());
-  for (int j = 0; j < 2; ++j) {
-    EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
-  }
+  ExpectNoContactAndAtRest(result, contacts, arm);
   std::cout << "[ deadline ] fault at t = " << result.simulated_s << " s; the controller's brake "
             << "from " << brakes[0].start_speed[0] << ", " << brakes[0].start_speed[1]
             << " rad/s to rest in " << brakes[0].rest_time - brakes[0].start_time << " s\n";
@@ -246,13 +255,7 @@ TEST(HardwareStops, WithoutTheBrakeProgramADeadlineFaultIsTheHostsStopAtTheRateT
   EXPECT_TRUE(brakes.empty());
   EXPECT_TRUE(result.stopped_at_rest);
   EXPECT_TRUE(result.shutdown_confirmed);
-  EXPECT_TRUE(contacts.empty()) << contacts.size() << " hard-stop contacts, the first of joint "
-                                << contacts.front().joint + 1
-                                << " at t = " << contacts.front().time;
-  EXPECT_TRUE(result.limit_crossings.empty());
-  for (int j = 0; j < 2; ++j) {
-    EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
-  }
+  ExpectNoContactAndAtRest(result, contacts, arm);
   EXPECT_TRUE(Contains(result.driver_log, "shutdown: at rest after"));
   std::cout << "[ deadline ] ended at t = " << result.end_time << " s (" << result.end_cause
             << "); stop " << result.stop_seconds << " s simulated in " << result.stop_wall_seconds
