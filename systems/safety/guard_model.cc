@@ -15,6 +15,17 @@ GuardModel MakeGuardModel(const multibody::ArmParameters& parameters,
   model.parameters = multibody::WithSlenderRodDefaults(parameters);
   model.arm = multibody::MakeArmModel<Interval>(
       model.parameters, Interval(settings.payload_lower, settings.payload_upper));
+  // Not with a controller-brake condition: its check (controller_brake.cc)
+  // encloses the payload folded, and planning tighter than it certifies
+  // traded LIMIT steps for BRAKE samples (guard_model.h).
+  if (settings.split_payload && settings.payload_upper > settings.payload_lower &&
+      !settings.controller_brake) {
+    model.payload_split = multibody::MakePayloadSplitModel<Interval>(
+        model.parameters, Interval(settings.payload_lower, settings.payload_upper));
+  }
+  model.payload_end_arms = {
+      multibody::MakeArmModel<double>(model.parameters, settings.payload_lower),
+      multibody::MakeArmModel<double>(model.parameters, settings.payload_upper)};
   model.has_gravity = parameters.gravity != 0.0;
   const multibody::ArmLimits& limits = settings.limits;
   // The user's reserve, or at least the one for the feedback on the

@@ -6,6 +6,7 @@
 /// limits in the form the checks use.
 
 #include <array>
+#include <optional>
 
 #include "armguard/multibody/arm_model.h"
 #include "armguard/multibody/arm_parameters.h"
@@ -32,6 +33,23 @@ struct GuardModel {
   /// Closed-form model whose constants enclose every payload in
   /// [payload_lower, payload_upper].
   multibody::ArmModel<Interval> arm;
+  /// The same arm split by payload, tau = tau_base + P tau_per_kg
+  /// (multibody::PayloadSplitModel): set only when the payload interval has
+  /// a nonzero width, where it makes the torque enclosures far tighter
+  /// (EncloseTorque()); for a point payload the folded constants are as
+  /// tight and the split would only cost time. Not set with a
+  /// controller-brake condition: the condition's own check encloses the
+  /// payload folded (brake_arms), the search does not model the condition,
+  /// and on the hard scenario with the condition the split made the search
+  /// pick steps at the torque limit that the condition then rejected: 33
+  /// BRAKE samples instead of 10 and an RMS distance to the reference of
+  /// 0.382 rad instead of 0.361 (tests/safety/controller_brake_condition_test.cc).
+  std::optional<multibody::PayloadSplitModel<Interval>> payload_split;
+  /// The arm in doubles at the two ends of the payload interval
+  /// (payload_lower, payload_upper): the candidate screen's models
+  /// (candidate_screen.h); the torque is affine in the payload, so its
+  /// extremes over the interval are at these two.
+  std::array<multibody::ArmModel<double>, 2> payload_end_arms;
   /// False when the arm moves in a horizontal plane (gravity 0).
   bool has_gravity = false;
   /// Margin-limits: where every stop ends (limit pulled in by the margin).

@@ -76,14 +76,14 @@ struct GuardSettings {
   /// else BRAKE.
   int max_boxes = 400;
   /// Budget of box evaluations for the branch-and-bound refinement that
-  /// follows the fast path, per sample (part of max_boxes). On the paper's
-  /// scenario the fast path is close to the best point a dense grid of
-  /// verified candidates finds (at T = 0.01 s at most about 0.4 mrad
-  /// farther from the target in the landing position), and 16,
-  /// 64 or 200 boxes leave the choice unchanged or nearly so: the
-  /// refinement mostly tightens the reported lower bound. A few boxes keep
-  /// LIMIT samples cheap.
-  int refinement_boxes = 4;
+  /// follows the fast path, per sample (part of max_boxes). 0 by default:
+  /// on the paper's runs, the campaign sample and the hard scenario of
+  /// benchmarks/guard_sets_benchmark.cc, 4 refinement boxes per sample
+  /// verified no box valid (0 of about 30000) and left every plan and the
+  /// RMS tracking unchanged, at half of a LIMIT sample's median work. A
+  /// box of next velocities a few epsilon wide is too wide for its end
+  /// states' stop to be verified at once; the search's point checks decide.
+  int refinement_boxes = 0;
   /// Hard bound on the work of one sample, in torque enclosures (interval
   /// evaluations of the dynamics, the unit of nearly all of a sample's
   /// time): TRACK's checks, the search and its final check together never
@@ -96,8 +96,10 @@ struct GuardSettings {
   /// Stop check used everywhere (TRACK targets and search candidates).
   CheckMethod check_method = CheckMethod::kPath;
   /// Budget of torque enclosures of one stop check of a point state (path
-  /// method; the paper method always uses exactly one).
-  int max_stop_pieces = 32;
+  /// method; the paper method always uses exactly one). At 32 a fast stop
+  /// that the centred forms verify with 36 ended undecided, and the search
+  /// spent its points on such stops.
+  int max_stop_pieces = 64;
   /// Budget of torque enclosures of each of the two checks (the end
   /// states' stop, the step) of a box of candidate velocities in the search:
   /// smaller, because an undecided box is bisected instead.
@@ -106,17 +108,23 @@ struct GuardSettings {
   int max_step_pieces = 16;
   /// Stop-check budget of the search's bisection points (velocity_search.h,
   /// step 3): a point near the boundary of the valid set that needs more is
-  /// read as not valid and the bisection moves on. Smaller is cheaper and
-  /// moves the returned point inside by what the finer check could still
-  /// decide: at 8, the p99 of a sample's work halves and the campaign
-  /// sample BRAKEs less, but the paper's runs track 0.6 % worse (RMS), so
-  /// the default keeps max_stop_pieces' 32 (docs/safety.md, "Work bound").
-  int bisection_stop_pieces = 32;
+  /// read as not valid and the bisection moves on. The budgets count
+  /// enclosures, and a piece the centred forms decide costs three to five
+  /// (stop_check.h), so 64 is about the 32 pieces of the natural form alone
+  /// (docs/safety.md, "Work bound").
+  int bisection_stop_pieces = 64;
   /// The payload interval [payload_lower, payload_upper] (kg) the guard is
   /// safe for: every check holds for every payload in it. Lower end, kg.
   double payload_lower = 0.0;
   /// Upper end of the payload interval, kg (>= payload_lower).
   double payload_upper = 0.0;
+  /// Enclose the torque with the payload split, tau = tau_base + P
+  /// tau_per_kg, when the payload interval has a nonzero width (far tighter
+  /// than the payload folded into every constant, interval_tools.h). Off,
+  /// the folded form alone: as the guard does with a controller-brake
+  /// condition whatever this says (guard_model.h), and what a comparison of
+  /// runs with and without the condition needs on both sides.
+  bool split_payload = true;
   /// Fraction of each torque limit kept free for feedback, in [0, 1): the
   /// guard plans with (1 - torque_reserve) * tau_max.
   double torque_reserve = 0.0;

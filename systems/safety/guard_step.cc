@@ -182,8 +182,9 @@ bool TryTrack(const GuardModel& model, double time, const ReferenceSample& now,
     Verdict verdict;
     if (n == 1) {
       // The end is the reference's next state, already checked.
+      const HermiteEnds ends{state->q, state->v, q1, v1, settings.period};
       verdict = CheckSegment(model, EncloseHermite(state->q, state->v, q1, v1, settings.period),
-                             settings.max_step_pieces, counters);
+                             settings.max_step_pieces, counters, &ends);
     } else {
       for (int i = 0; i < 2; ++i) {
         double e, e_dot;

@@ -107,41 +107,164 @@ inline Interval Multiply(const Interval& x, const Interval& y) {
                   multibody::NextUp(std::max(std::max(a, b), std::max(c, d))));
 }
 
-/// The torque (1) over boxes of positions, velocities and accelerations,
-/// for every payload of the model; counts the enclosure. The same closed
-/// form and the same arrangement as multibody::InverseDynamics (docs/method.md
-/// section 1): the entries of M(q) first (narrow: they depend on cos q2
-/// only), then M a with each acceleration once per row. Only faster: sin q2
-/// and cos q2 from one SinCos, and gravity skipped for an arm in a
-/// horizontal plane (its constants are exactly 0 there). The arrangement
-/// The interval products go through Multiply() (the same bounds, faster).
-/// matters: expanding M a as alpha a0 + delta a1 + beta cos q2 (2 a0 + a1)
-/// uses a0 twice and is wider (with it the paper's box check stops
-/// accepting the reference at 1.132 s instead of 1.160 s, see
-/// stop_check_test.cc). interval_tools_test.cc checks this function
-/// against InverseDynamics, interval and double.
-inline Vec2<Interval> EncloseTorque(const GuardModel& model, const Vec2<Interval>& q,
-                                    const Vec2<Interval>& v, const Vec2<Interval>& a,
-                                    CheckCounters* counters) {
-  ++counters->torque_enclosures;
-  const multibody::ArmModel<Interval>& arm = model.arm;
-  Interval sin_q2, cos_q2;
-  multibody::SinCos(q[1], &sin_q2, &cos_q2);
-  const Interval bc = Multiply(arm.beta, cos_q2);  // beta cos q2
-  const Interval h = Multiply(arm.beta, sin_q2);   // beta sin q2
+namespace internal {
+
+/// sin q2, cos q2, cos q1 and cos(q1 + q2) over the boxes: what the torque
+/// (1) needs of the positions, computed once for every set of constants.
+struct TorqueTrigonometry {
+  Interval sin_q2, cos_q2, cos_q1, cos_q12;
+};
+
+inline TorqueTrigonometry EncloseTrigonometry(const Vec2<Interval>& q, bool has_gravity) {
+  TorqueTrigonometry trig;
+  multibody::SinCos(q[1], &trig.sin_q2, &trig.cos_q2);
+  if (has_gravity) {
+    using std::cos;
+    trig.cos_q1 = cos(q[0]);
+    trig.cos_q12 = cos(q[0] + q[1]);
+  }
+  return trig;
+}
+
+/// The torque (1) of one set of constants, in the arrangement
+/// EncloseTorque() describes.
+inline Vec2<Interval> TorqueOfConstants(const multibody::ArmModel<Interval>& arm,
+                                        const TorqueTrigonometry& trig, const Vec2<Interval>& v,
+                                        const Vec2<Interval>& a, bool has_gravity) {
+  const Interval bc = Multiply(arm.beta, trig.cos_q2);  // beta cos q2
+  const Interval h = Multiply(arm.beta, trig.sin_q2);   // beta sin q2
   const Interval m11 = arm.alpha + 2.0 * bc;
   const Interval m12 = arm.delta + bc;
   // C q' = [-h (2 q0' q1' + q1'^2), h q0'^2]
   Vec2<Interval> tau{Multiply(m11, a[0]) + Multiply(m12, a[1]) -
                          Multiply(h, Multiply(2.0 * v[0], v[1]) + Square(v[1])),
                      Multiply(m12, a[0]) + Multiply(arm.delta, a[1]) + Multiply(h, Square(v[0]))};
-  if (model.has_gravity) {
-    using std::cos;
-    const Interval c12 = cos(q[0] + q[1]);
-    tau[0] += arm.gravity1 * cos(q[0]) + arm.gravity2 * c12;
-    tau[1] += arm.gravity2 * c12;
+  if (has_gravity) {
+    tau[0] += arm.gravity1 * trig.cos_q1 + arm.gravity2 * trig.cos_q12;
+    tau[1] += arm.gravity2 * trig.cos_q12;
   }
   return tau;
+}
+
+/// The intersection of two enclosures of the same torques (NaN, an empty
+/// enclosure, stays NaN: never verified).
+inline Vec2<Interval> Intersect(const Vec2<Interval>& x, const Vec2<Interval>& y) {
+  Vec2<Interval> both;
+  for (int j = 0; j < 2; ++j) {
+    both[j] = Interval(std::max(x[j].lower(), y[j].lower()), std::min(x[j].upper(), y[j].upper()));
+  }
+  return both;
+}
+
+}  // namespace internal
+
+/// The torque (1) over boxes of positions, velocities and accelerations,
+/// for every payload of the model; counts the enclosure. The same closed
+/// form and the same arrangement as multibody::InverseDynamics (docs/method.md
+/// section 1): the entries of M(q) first (narrow: they depend on cos q2
+/// only), then M a with each acceleration once per row. Only faster: sin q2
+/// and cos q2 from one SinCos, and gravity skipped for an arm in a
+/// horizontal plane (its constants are exactly 0 there). The interval
+/// products go through Multiply() (the same bounds, faster). The
+/// arrangement matters: expanding M a as alpha a0 + delta a1 + beta cos q2 (2 a0 + a1)
+/// uses a0 twice and is wider (with it the paper's box check stops
+/// accepting the reference at 1.132 s instead of 1.160 s, see
+/// stop_check_test.cc).
+///
+/// A payload interval P of nonzero width is also split
+/// (GuardModel::payload_split, multibody::PayloadSplitModel):
+/// tau = tau_base + P tau_per_kg uses P once per torque instead of once per
+/// constant. At a point state that is exact up to rounding, where the folded
+/// constants of GuardModel::arm can be far too wide: for the paper's arm with
+/// P = [0.8, 1.3] kg, at the start of one stop, [-2.363, -1.731] N m
+/// against the exact [-2.219, -1.875], with the limit 2.25 inside, so that
+/// no number of pieces could verify the stop. The split form alone is used:
+/// intersecting it with the folded form (each encloses the torque) left every
+/// plan of the sets of guard_sets_benchmark.cc unchanged and cost a third
+/// more. interval_tools_test.cc checks this function against
+/// InverseDynamics, interval and double, and the split's exactness at point
+/// states.
+inline Vec2<Interval> EncloseTorque(const GuardModel& model, const Vec2<Interval>& q,
+                                    const Vec2<Interval>& v, const Vec2<Interval>& a,
+                                    CheckCounters* counters) {
+  ++counters->torque_enclosures;
+  const internal::TorqueTrigonometry trig = internal::EncloseTrigonometry(q, model.has_gravity);
+  if (!model.payload_split) {
+    return internal::TorqueOfConstants(model.arm, trig, v, a, model.has_gravity);
+  }
+  const multibody::PayloadSplitModel<Interval>& split = *model.payload_split;
+  const Vec2<Interval> base =
+      internal::TorqueOfConstants(split.base, trig, v, a, model.has_gravity);
+  const Vec2<Interval> per_kg =
+      internal::TorqueOfConstants(split.per_kg, trig, v, a, model.has_gravity);
+  return {base[0] + Multiply(split.payload, per_kg[0]),
+          base[1] + Multiply(split.payload, per_kg[1])};
+}
+
+/// The derivative of the torque (1) along a path, over one piece of it:
+/// q, v, a enclose the path's positions, velocities and accelerations over
+/// the piece and dq, dv, da their derivatives with respect to the path's
+/// parameter over the same piece. By the chain rule,
+///   dtau = (dM/dq2 dq2) a + M da + d(C q')/dq dq + d(C q')/dq' dv + dG/dq dq,
+/// with dM11/dq2 = -2 h, dM12/dq2 = -h, dh/dq2 = beta cos q2 = bc. It
+/// encloses the derivative of every member of the family at every point of
+/// the piece, which is what the mean-value form needs (docs/method.md
+/// section 3, "Centred forms"): tau(p) in tau(m) + dtau ([p] - m) for
+/// every p of the piece and its midpoint m. On the folded constants even
+/// where the payload is split: any enclosure of the derivative will do, and
+/// the mean-value form multiplies it by the piece's half-width. Counts one
+/// enclosure.
+/// interval_tools_test.cc checks it against finite differences of the
+/// double model.
+inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Interval>& q,
+                                         const Vec2<Interval>& dq, const Vec2<Interval>& v,
+                                         const Vec2<Interval>& dv, const Vec2<Interval>& a,
+                                         const Vec2<Interval>& da, CheckCounters* counters) {
+  ++counters->torque_enclosures;
+  const multibody::ArmModel<Interval>& arm = model.arm;
+  Interval sin_q2, cos_q2;
+  multibody::SinCos(q[1], &sin_q2, &cos_q2);
+  const Interval bc = Multiply(arm.beta, cos_q2);
+  const Interval h = Multiply(arm.beta, sin_q2);
+  const Interval m11 = arm.alpha + 2.0 * bc;
+  const Interval m12 = arm.delta + bc;
+  const Interval h_dq2 = Multiply(h, dq[1]);    // -dM12 = -dM11 / 2
+  const Interval bc_dq2 = Multiply(bc, dq[1]);  // dh
+  const Interval coriolis0 = Multiply(2.0 * v[0], v[1]) + Square(v[1]);
+  const Interval coriolis1 = Square(v[0]);
+  // d(2 q0' q1' + q1'^2) = 2 (dq0' q1' + (q0' + q1') dq1'), d(q0'^2) = 2 q0' dq0'.
+  const Interval dcoriolis0 = 2.0 * (Multiply(dv[0], v[1]) + Multiply(v[0] + v[1], dv[1]));
+  const Interval dcoriolis1 = 2.0 * Multiply(v[0], dv[0]);
+  Vec2<Interval> slope{-2.0 * Multiply(h_dq2, a[0]) + Multiply(m11, da[0]) - Multiply(h_dq2, a[1]) +
+                           Multiply(m12, da[1]) - Multiply(bc_dq2, coriolis0) -
+                           Multiply(h, dcoriolis0),
+                       -Multiply(h_dq2, a[0]) + Multiply(m12, da[0]) + Multiply(arm.delta, da[1]) +
+                           Multiply(bc_dq2, coriolis1) + Multiply(h, dcoriolis1)};
+  if (model.has_gravity) {
+    Interval sin_q1, cos_q1, sin_q12, cos_q12;
+    multibody::SinCos(q[0], &sin_q1, &cos_q1);
+    multibody::SinCos(q[0] + q[1], &sin_q12, &cos_q12);
+    const Interval dq12 = dq[0] + dq[1];
+    slope[0] -= Multiply(Multiply(arm.gravity1, sin_q1), dq[0]) +
+                Multiply(Multiply(arm.gravity2, sin_q12), dq12);
+    slope[1] -= Multiply(Multiply(arm.gravity2, sin_q12), dq12);
+  }
+  return slope;
+}
+
+/// The mean-value form of a torque over a piece [lower, upper] of a path's
+/// parameter, intersected with its natural enclosure: `natural` encloses
+/// the torque over the piece, `at_middle` at its midpoint `middle`, `slope`
+/// its derivative over the piece (EncloseTorqueSlope()). Each of the two
+/// encloses the torque, so their intersection does; the mean-value form's
+/// overestimation shrinks with the square of the piece's width, the
+/// natural form's only with the width.
+inline Vec2<Interval> CentredTorque(const Vec2<Interval>& natural, const Vec2<Interval>& at_middle,
+                                    const Vec2<Interval>& slope, double lower, double middle,
+                                    double upper) {
+  const Interval offset = Interval(lower, upper) - middle;
+  return internal::Intersect(natural, {at_middle[0] + Multiply(slope[0], offset),
+                                       at_middle[1] + Multiply(slope[1], offset)});
 }
 
 }  // namespace armguard::safety

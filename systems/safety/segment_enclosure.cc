@@ -1,5 +1,7 @@
 #include "armguard/systems/safety/segment_enclosure.h"
 
+#include "armguard/systems/safety/candidate_screen.h"
+
 namespace armguard::safety {
 namespace {
 
@@ -124,25 +126,30 @@ namespace {
 // Depth first, the start of the step first; `budget` counts the
 // enclosures left. Returns invalid as soon as one piece is.
 Verdict CheckPieces(const GuardModel& model, const SegmentEnclosure& piece, int depth, int* budget,
-                    CheckCounters* counters) {
+                    CheckCounters* counters, const HermiteEnds* screen) {
   if (*budget <= 0) return Verdict::kUndecided;
   --*budget;
   const Verdict verdict = CheckSegmentPiece(model, piece, counters);
   if (verdict != Verdict::kUndecided) return verdict;
+  // The whole segment left open: the screen before the bisection.
+  if (depth == 0 && screen != nullptr &&
+      !StepPasses(model, screen->q0, screen->v0, screen->q1, screen->v1, screen->period)) {
+    return Verdict::kUndecided;
+  }
   if (depth >= kMaxDepth || counters->Spent()) return Verdict::kUndecided;
   SegmentEnclosure first, second;
   BisectSegment(piece, &first, &second);
-  const Verdict early = CheckPieces(model, first, depth + 1, budget, counters);
+  const Verdict early = CheckPieces(model, first, depth + 1, budget, counters, nullptr);
   if (early != Verdict::kValid) return early;
-  return CheckPieces(model, second, depth + 1, budget, counters);
+  return CheckPieces(model, second, depth + 1, budget, counters, nullptr);
 }
 
 }  // namespace
 
 Verdict CheckSegment(const GuardModel& model, const SegmentEnclosure& segment, int max_pieces,
-                     CheckCounters* counters) {
+                     CheckCounters* counters, const HermiteEnds* screen) {
   int budget = max_pieces;
-  return CheckPieces(model, segment, 0, &budget, counters);
+  return CheckPieces(model, segment, 0, &budget, counters, screen);
 }
 
 }  // namespace armguard::safety

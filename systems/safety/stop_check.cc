@@ -1,5 +1,7 @@
 #include "armguard/systems/safety/stop_check.h"
 
+#include "armguard/systems/safety/candidate_screen.h"
+
 #include <array>
 #include <cmath>
 #include <limits>
@@ -17,35 +19,111 @@ struct UPiece {
   int depth;
 };
 
-// The torque along the stops for rho in the given boxes (31), and its
-// verdict.
-Verdict EvaluateStopPiece(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
-                          const Vec2<Interval>& rho, CheckCounters* counters) {
-  if (counters->OutOfWork()) return Verdict::kUndecided;
-  Vec2<Interval> q, v, a;
+// The stop's states for rho in the given boxes: q_i = qo_i - d_i e_i rho_i,
+// q_i' = d_i w_i rho_i, q_i'' = -d_i (w_i^2 / e_i) rho_i. With drho, the
+// derivatives of rho with respect to the path's parameter, the same
+// formulas give the states' derivatives (a joint at rest has none).
+void StopStates(const Vec2<JointStopEnclosure>& joints, const Vec2<Interval>& rho,
+                Vec2<Interval>* q, Vec2<Interval>* v, Vec2<Interval>* a, bool derivative) {
   for (int i = 0; i < 2; ++i) {
     const JointStopEnclosure& joint = joints[i];
     if (joint.direction == 0) {
-      q[i] = joint.position;
-      v[i] = Interval(0.0);
-      a[i] = Interval(0.0);
+      (*q)[i] = derivative ? Interval(0.0) : joint.position;
+      (*v)[i] = Interval(0.0);
+      (*a)[i] = Interval(0.0);
       continue;
     }
     // Multiply(): the same bounds as operator*, faster (interval_tools.h).
     const Interval travel = Multiply(joint.distance, rho[i]);  // e rho, from qo back to q
     const Interval speed = Multiply(joint.speed, rho[i]);
     const Interval deceleration = Multiply(joint.deceleration, rho[i]);
+    const Interval origin = derivative ? Interval(0.0) : Interval(joint.target);
     if (joint.direction > 0) {
-      q[i] = joint.target - travel;
-      v[i] = speed;
-      a[i] = -deceleration;
+      (*q)[i] = origin - travel;
+      (*v)[i] = speed;
+      (*a)[i] = -deceleration;
     } else {
-      q[i] = joint.target + travel;
-      v[i] = -speed;
-      a[i] = deceleration;
+      (*q)[i] = origin + travel;
+      (*v)[i] = -speed;
+      (*a)[i] = deceleration;
     }
   }
-  return TorqueVerdict(EncloseTorque(model, q, v, a, counters), model.torque_limit);
+}
+
+// The torque along the stops for rho in the given boxes (31).
+Vec2<Interval> StopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
+                          const Vec2<Interval>& rho, CheckCounters* counters) {
+  Vec2<Interval> q, v, a;
+  StopStates(joints, rho, &q, &v, &a, false);
+  return EncloseTorque(model, q, v, a, counters);
+}
+
+// The torque along the stops for rho in the given boxes (31), and its
+// verdict.
+Verdict EvaluateStopPiece(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
+                          const Vec2<Interval>& rho, CheckCounters* counters) {
+  if (counters->OutOfWork()) return Verdict::kUndecided;
+  return TorqueVerdict(StopTorque(model, joints, rho, counters), model.torque_limit);
+}
+
+// A piece [lower, upper] of the path, lower > 0, whose natural enclosure
+// `natural` was undecided: the torque's derivative in r over the piece
+// (rho_i = r^x_i has the derivative x_i rho_i / r, finite for r >= lower >
+// 0), then for each torque (docs/method.md section 3, "Centred forms"):
+// where the derivative has one sign the torque is monotone on the piece and
+// lies between its values at the ends (evaluated at points of the path, so
+// tight); elsewhere the mean-value form about the midpoint. Each is
+// intersected with the natural enclosure. Costs the slope and one to three
+// point evaluations.
+Verdict CentredStopPiece(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
+                         const Vec2<Interval>& exponent, double lower, double upper,
+                         const Vec2<Interval>& rho, const Vec2<Interval>& natural,
+                         CheckCounters* counters) {
+  if (counters->OutOfWork()) return Verdict::kUndecided;
+  const Interval r(lower, upper);
+  Vec2<Interval> drho;
+  for (int i = 0; i < 2; ++i) {
+    drho[i] = joints[i].direction != 0 ? Multiply(exponent[i], rho[i]) / r : Interval(0.0);
+  }
+  Vec2<Interval> q, v, a, dq, dv, da;
+  StopStates(joints, rho, &q, &v, &a, false);
+  StopStates(joints, drho, &dq, &dv, &da, true);
+  const Vec2<Interval> slope = EncloseTorqueSlope(model, q, dq, v, dv, a, da, counters);
+  const auto rho_at = [&](double x) {
+    Vec2<Interval> at;
+    for (int i = 0; i < 2; ++i) {
+      at[i] = joints[i].direction != 0 ? PowerOnUnit(x, x, exponent[i]) : Interval(1.0);
+    }
+    return at;
+  };
+  Vec2<bool> monotone;
+  bool any_monotone = false, all_monotone = true;
+  for (int j = 0; j < 2; ++j) {
+    monotone[j] = slope[j].lower() > 0.0 || slope[j].upper() < 0.0;  // NaN: false
+    any_monotone = any_monotone || monotone[j];
+    all_monotone = all_monotone && monotone[j];
+  }
+  Vec2<Interval> tau = natural;
+  if (any_monotone) {
+    if (counters->OutOfWork()) return Verdict::kUndecided;
+    const Vec2<Interval> at_lower = StopTorque(model, joints, rho_at(lower), counters);
+    if (counters->OutOfWork()) return Verdict::kUndecided;
+    const Vec2<Interval> at_upper = StopTorque(model, joints, rho_at(upper), counters);
+    for (int j = 0; j < 2; ++j) {
+      if (monotone[j]) tau[j] = Hull(at_lower[j], at_upper[j]);
+    }
+    tau = internal::Intersect(natural, tau);
+  }
+  if (!all_monotone) {
+    if (counters->OutOfWork()) return Verdict::kUndecided;
+    const double middle = 0.5 * (lower + upper);
+    const Vec2<Interval> at_middle = StopTorque(model, joints, rho_at(middle), counters);
+    const Vec2<Interval> centred = CentredTorque(natural, at_middle, slope, lower, middle, upper);
+    for (int j = 0; j < 2; ++j) {
+      if (!monotone[j]) tau[j] = centred[j];
+    }
+  }
+  return TorqueVerdict(tau, model.torque_limit);
 }
 
 Verdict LimitsVerdict(const GuardModel& model, const StateBox& box) {
@@ -169,7 +247,7 @@ Verdict CheckStopPoint(const GuardModel& model, const Vec2<double>& q, const Vec
     joint.gain = Hull(2.0 * joint.speed / joint.distance, Point(plan.gain[i]));
     joint.deceleration = Square(joint.speed) / joint.distance;
   }
-  return CheckStopTorque(model, joints, method, max_pieces, counters);
+  return CheckStopTorque(model, joints, method, max_pieces, counters, &plan);
 }
 
 Verdict CheckStopBox(const GuardModel& model, const StateBox& box, CheckMethod method,
@@ -204,7 +282,8 @@ Verdict CheckStopBox(const GuardModel& model, const StateBox& box, CheckMethod m
 }
 
 Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
-                        CheckMethod method, int max_pieces, CheckCounters* counters) {
+                        CheckMethod method, int max_pieces, CheckCounters* counters,
+                        const StopPlan* screen) {
   if (joints[0].direction == 0 && joints[1].direction == 0) {
     // At rest: the stop is the state itself; rho plays no part.
     return EvaluateStopPiece(model, joints, {Interval(1.0), Interval(1.0)}, counters);
@@ -226,6 +305,10 @@ Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>&
   if (at_start == Verdict::kInvalid || max_pieces <= 2) {
     return at_start == Verdict::kInvalid ? Verdict::kInvalid : Verdict::kUndecided;
   }
+  // A point state the two evaluations left open: the screen first
+  // (candidate_screen.h). A stop that exceeds a limit somewhere cannot be
+  // verified, and proving it invalid by bisection is what costs most.
+  if (screen != nullptr && !StopPasses(model, *screen)) return Verdict::kUndecided;
   // Depth-first bisection of the path; the start of the stop is examined
   // first. The path is parametrised by r = u^c with c the largest gain
   // (upper bound), so that the fastest joint's rho = r^(kv / c) is about r:
@@ -256,8 +339,18 @@ Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>&
       rho[i] = joints[i].direction == 0 ? Interval(1.0)
                                         : PowerOnUnit(piece.lower, piece.upper, exponent[i]);
     }
-    const Verdict verdict = EvaluateStopPiece(model, joints, rho, counters);
-    ++evaluations;
+    if (counters->OutOfWork()) return Verdict::kUndecided;
+    const long before = counters->torque_enclosures;
+    const Vec2<Interval> natural = StopTorque(model, joints, rho, counters);
+    Verdict verdict = TorqueVerdict(natural, model.torque_limit);
+    // The centred forms for a point state's stop: over a box of states its
+    // spread, not the path's curvature, dominates, and the box is split by
+    // the search instead.
+    if (verdict == Verdict::kUndecided && screen != nullptr && piece.lower > 0.0) {
+      verdict = CentredStopPiece(model, joints, exponent, piece.lower, piece.upper, rho, natural,
+                                 counters);
+    }
+    evaluations += static_cast<int>(counters->torque_enclosures - before);
     if (verdict == Verdict::kInvalid) return Verdict::kInvalid;
     if (verdict == Verdict::kValid) continue;
     if (counters->Spent()) return Verdict::kUndecided;

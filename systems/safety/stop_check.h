@@ -90,8 +90,14 @@ Verdict CheckStopBox(const GuardModel& model, const StateBox& box, CheckMethod m
 /// r = u^c, c the largest gain, so that rho_i = r^(kv_i / c) and the fastest
 /// joint's rho is r itself (with u, a joint with kv = 100 would do most of
 /// its stop within u in [0.98, 1]). Positions and speeds are not checked
-/// here.
+/// here. For a point state a piece the natural enclosure leaves undecided
+/// gets the centred forms of docs/method.md section 3 (monotone on the
+/// piece: between its ends' values; else the mean-value form), which cost
+/// three or four more enclosures; max_pieces counts enclosures. For a point state, `screen` is its
+/// stop in doubles: when the box and the start leave it open, the candidate screen
+/// (candidate_screen.h) runs before the bisection, and a stop it rules out is undecided at once.
 Verdict CheckStopTorque(const GuardModel& model, const Vec2<JointStopEnclosure>& joints,
-                        CheckMethod method, int max_pieces, CheckCounters* counters);
+                        CheckMethod method, int max_pieces, CheckCounters* counters,
+                        const StopPlan* screen = nullptr);
 
 }  // namespace armguard::safety

@@ -169,7 +169,8 @@ Verdict CheckJoin(const GuardModel& model, const Vec2<double>& q0, const Vec2<do
       CheckStopPoint(model, q1, v1, model.settings.check_method, stop_pieces, counters);
   if (end != Verdict::kValid) return end;
   const SegmentEnclosure join = EncloseHermite(q0, v0, q1, v1, model.settings.period);
-  return CheckSegment(model, join, model.settings.max_step_pieces, counters);
+  const HermiteEnds ends{q0, v0, q1, v1, model.settings.period};
+  return CheckSegment(model, join, model.settings.max_step_pieces, counters, &ends);
 }
 
 }  // namespace armguard::safety

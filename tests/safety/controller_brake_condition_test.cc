@@ -75,6 +75,9 @@ Counts RunAndLoseTheLink(bool condition, const Case& c) {
       diagrams::MakeGalilBrakeCondition(c.arm, axes, limits.position_lower, limits.position_upper,
                                         0.02, c.watchdog_ms, kLoopMs, 0.0, 0.0);
   GuardSettings settings = c.settings;
+  // Like for like: with the condition the guard encloses the payload folded
+  // (guard_model.h), so the run without it does too.
+  settings.split_payload = false;
   if (condition) {
     settings.controller_brake = brake.condition;
     // The oracle's arm commands the segments' torque on the plant's model.

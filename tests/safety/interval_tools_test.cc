@@ -21,17 +21,27 @@ Interval RandomInterval(std::mt19937_64& rng, double centre_range, double width_
   return Interval(centre - width / 2, centre + width / 2);
 }
 
+// The guard model of a random arm with a payload interval [lower, lower +
+// width] (lower uniform in [0, 1]), gravity off with probability
+// no_gravity.
+GuardModel RandomModel(std::mt19937_64& rng, double width, double no_gravity = 0.0) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  GuardSettings settings;
+  multibody::ArmParameters arm = test::RandomArm(rng);
+  if (unit(rng) < no_gravity) arm.gravity = 0.0;
+  settings.payload_lower = unit(rng);
+  settings.payload_upper = settings.payload_lower + width;
+  settings.limits = test::RandomLimits(rng, arm, settings.payload_upper);
+  return MakeGuardModel(arm, settings);
+}
+
 TEST(EncloseTorque, ContainsTheDoubleModelAndIsNoWiderThanInverseDynamics) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const long count = test::RandomCount(20000);
   for (long k = 0; k < count; ++k) {
-    GuardSettings settings;
-    multibody::ArmParameters arm = test::RandomArm(rng);
-    settings.payload_lower = unit(rng);
-    settings.payload_upper = settings.payload_lower + (unit(rng) < 0.3 ? 0.0 : unit(rng));
-    settings.limits = test::RandomLimits(rng, arm, settings.payload_upper);
-    const GuardModel model = MakeGuardModel(arm, settings);
+    const GuardModel model = RandomModel(rng, unit(rng) < 0.3 ? 0.0 : unit(rng));
+    const GuardSettings& settings = model.settings;
     Vec2<Interval> q, v, a;
     for (int i = 0; i < 2; ++i) {
       q[i] = RandomInterval(rng, 3.5, 0.5);
@@ -42,10 +52,15 @@ TEST(EncloseTorque, ContainsTheDoubleModelAndIsNoWiderThanInverseDynamics) {
     const Vec2<Interval> tau = EncloseTorque(model, q, v, a, &counters);
     ASSERT_EQ(counters.torque_enclosures, 1);
     const Vec2<Interval> reference = multibody::InverseDynamics(model.arm, q, v, a);
-    for (int j = 0; j < 2; ++j) {
-      // Same arrangement; SinCos may differ from sin/cos by an ulp or so.
-      const double slack = 1e-12 * (1.0 + Magnitude(reference[j]));
-      EXPECT_LE(Width(tau[j]), Width(reference[j]) + slack) << k;
+    // With a point payload the same arrangement as InverseDynamics; with a
+    // payload interval the split form, which over wide boxes may be the
+    // wider of the two (each encloses the torque: see the samples below).
+    if (!model.payload_split) {
+      for (int j = 0; j < 2; ++j) {
+        // SinCos may differ from sin/cos by an ulp or so.
+        const double slack = 1e-12 * (1.0 + Magnitude(reference[j]));
+        EXPECT_LE(Width(tau[j]), Width(reference[j]) + slack) << k;
+      }
     }
     for (int sample = 0; sample < 4; ++sample) {
       test::V2 qp, vp, ap;
@@ -64,6 +79,96 @@ TEST(EncloseTorque, ContainsTheDoubleModelAndIsNoWiderThanInverseDynamics) {
         const double slack = 1e-13 * (1.0 + Magnitude(tau[j]));
         ASSERT_GE(exact[j], tau[j].lower() - slack) << k;
         ASSERT_LE(exact[j], tau[j].upper() + slack) << k;
+      }
+    }
+  }
+}
+
+TEST(EncloseTorque, AtAPointStateTheSplitPayloadIsTheExactSpread) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const long count = test::RandomCount(20000);
+  for (long k = 0; k < count; ++k) {
+    const GuardModel model = RandomModel(rng, 0.01 + unit(rng));
+    const GuardSettings& settings = model.settings;
+    ASSERT_TRUE(model.payload_split.has_value());
+    test::V2 qp, vp, ap;
+    for (int i = 0; i < 2; ++i) {
+      qp[i] = 3.5 * (2.0 * unit(rng) - 1.0);
+      vp[i] = 4.0 * (2.0 * unit(rng) - 1.0);
+      ap[i] = 50.0 * (2.0 * unit(rng) - 1.0);
+    }
+    CheckCounters counters;
+    const Vec2<Interval> tau =
+        EncloseTorque(model, {Point(qp[0]), Point(qp[1])}, {Point(vp[0]), Point(vp[1])},
+                      {Point(ap[0]), Point(ap[1])}, &counters);
+    // The torque is affine in the payload: its range is between the ends'.
+    const test::V2 low = multibody::InverseDynamics(
+        multibody::MakeArmModel<double>(model.parameters, settings.payload_lower), qp, vp, ap);
+    const test::V2 high = multibody::InverseDynamics(
+        multibody::MakeArmModel<double>(model.parameters, settings.payload_upper), qp, vp, ap);
+    for (int j = 0; j < 2; ++j) {
+      const double spread = std::fabs(high[j] - low[j]);
+      const double slack = 1e-12 * (1.0 + std::fabs(low[j]) + std::fabs(high[j]));
+      ASSERT_LE(Width(tau[j]), spread + slack) << k;
+      ASSERT_LE(tau[j].lower(), std::min(low[j], high[j]) + slack) << k;
+      ASSERT_GE(tau[j].upper(), std::max(low[j], high[j]) - slack) << k;
+    }
+  }
+}
+
+// The derivative of the torque along a path through a point state, by
+// central differences of the double model, against EncloseTorqueSlope() at
+// that point; and over boxes, the differences at points of the box lie in
+// the slope's enclosure.
+TEST(EncloseTorqueSlope, ContainsTheDerivativeAlongThePath) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const long count = test::RandomCount(20000);
+  for (long k = 0; k < count; ++k) {
+    const GuardModel model = RandomModel(rng, unit(rng) < 0.3 ? 0.0 : unit(rng), 0.3);
+    const GuardSettings& settings = model.settings;
+    Vec2<Interval> q, v, a, dq, dv, da;
+    for (int i = 0; i < 2; ++i) {
+      q[i] = RandomInterval(rng, 3.5, 0.3);
+      v[i] = RandomInterval(rng, 4.0, 0.5);
+      a[i] = RandomInterval(rng, 50.0, 10.0);
+      dq[i] = RandomInterval(rng, 4.0, 0.5);
+      dv[i] = RandomInterval(rng, 50.0, 10.0);
+      da[i] = RandomInterval(rng, 500.0, 100.0);
+    }
+    CheckCounters counters;
+    const Vec2<Interval> slope = EncloseTorqueSlope(model, q, dq, v, dv, a, da, &counters);
+    ASSERT_EQ(counters.torque_enclosures, 1);
+    const auto pick = [&](const Interval& x) {
+      return x.lower() + unit(rng) * (x.upper() - x.lower());
+    };
+    for (int sample = 0; sample < 4; ++sample) {
+      test::V2 qp, vp, ap, dqp, dvp, dap;
+      for (int i = 0; i < 2; ++i) {
+        qp[i] = pick(q[i]), vp[i] = pick(v[i]), ap[i] = pick(a[i]);
+        dqp[i] = pick(dq[i]), dvp[i] = pick(dv[i]), dap[i] = pick(da[i]);
+      }
+      const double payload = pick(Interval(settings.payload_lower, settings.payload_upper));
+      const auto point_model = multibody::MakeArmModel<double>(model.parameters, payload);
+      const double h = 1e-6;
+      const auto at = [&](double t) {
+        test::V2 qt, vt, at_;
+        for (int i = 0; i < 2; ++i) {
+          qt[i] = qp[i] + t * dqp[i];
+          vt[i] = vp[i] + t * dvp[i];
+          at_[i] = ap[i] + t * dap[i];
+        }
+        return multibody::InverseDynamics(point_model, qt, vt, at_);
+      };
+      const test::V2 plus = at(h), minus = at(-h);
+      for (int j = 0; j < 2; ++j) {
+        const double derivative = (plus[j] - minus[j]) / (2.0 * h);
+        // Central differences: truncation O(h^2) times the third derivative,
+        // round-off about eps |tau| / h.
+        const double slack = 1e-6 * (1.0 + std::fabs(derivative) + Magnitude(slope[j]));
+        ASSERT_GE(derivative, slope[j].lower() - slack) << k << " joint " << j;
+        ASSERT_LE(derivative, slope[j].upper() + slack) << k << " joint " << j;
       }
     }
   }
