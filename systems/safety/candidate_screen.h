@@ -21,6 +21,7 @@
 /// proven invalid by bisection within any piece budget), and before the
 /// screen it was most of a LIMIT sample's work.
 
+#include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/guard_model.h"
 #include "armguard/systems/safety/stop_check.h"
 
@@ -41,15 +42,9 @@ inline constexpr int kScreenStepSamples = 5;
 /// speeds fall, so its start state carries the position and speed test).
 bool StopPasses(const GuardModel& model, const StopPlan& plan);
 
-/// True unless a sample of the cubic Hermite segment (q0, v0) -> (q1, v1)
-/// over T exceeds a torque limit or leaves the checked positions or the
-/// speed limits.
-bool StepPasses(const GuardModel& model, const Vec2<double>& q0, const Vec2<double>& v0,
-                const Vec2<double>& q1, const Vec2<double>& v1, double period);
-
-/// StepPasses() and StopPasses() of the stop from (q1, v1): the screen of a
-/// committed segment as CheckJoin() checks it.
-bool JoinPasses(const GuardModel& model, const Vec2<double>& q0, const Vec2<double>& v0,
-                const Vec2<double>& q1, const Vec2<double>& v1, double period);
+/// True unless a sample of the Hermite segment `step` (EvaluateSegment(),
+/// the committed form) exceeds a torque limit or leaves the checked
+/// positions or the speed limits.
+bool StepPasses(const GuardModel& model, const CommittedSegment& step);
 
 }  // namespace armguard::safety

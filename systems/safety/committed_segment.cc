@@ -33,17 +33,24 @@ void EvaluateSegment(const CommittedSegment& segment, double time, Vec2<double>*
   }
 }
 
-CommittedSegment HoldingSegment(const Vec2<double>& q, const Vec2<double>& v, double time,
+CommittedSegment HermiteSegment(const Vec2<double>& q0, const Vec2<double>& v0,
+                                const Vec2<double>& q1, const Vec2<double>& v1, double start_time,
                                 double period) {
   CommittedSegment segment;
   segment.kind = SegmentKind::kHermite;
-  segment.start_time = time - period;
+  segment.start_time = start_time;
   segment.period = period;
-  segment.q0 = {q[0] - v[0] * period, q[1] - v[1] * period};
-  segment.v0 = v;
-  segment.q1 = q;
-  segment.v1 = v;
+  segment.q0 = q0;
+  segment.v0 = v0;
+  segment.q1 = q1;
+  segment.v1 = v1;
   return segment;
+}
+
+CommittedSegment HoldingSegment(const Vec2<double>& q, const Vec2<double>& v, double time,
+                                double period) {
+  return HermiteSegment({q[0] - v[0] * period, q[1] - v[1] * period}, v, q, v, time - period,
+                        period);
 }
 
 }  // namespace armguard::safety

@@ -40,6 +40,12 @@ struct CommittedSegment {
 void EvaluateSegment(const CommittedSegment& segment, double time, Vec2<double>* q, Vec2<double>* v,
                      Vec2<double>* a);
 
+/// The Hermite segment (q0, v0) -> (q1, v1) over [start_time, start_time +
+/// period].
+CommittedSegment HermiteSegment(const Vec2<double>& q0, const Vec2<double>& v0,
+                                const Vec2<double>& q1, const Vec2<double>& v1, double start_time,
+                                double period);
+
 /// A segment that holds (q, v) reached at `time` (the state before the
 /// guard's first sample): the Hermite that ends there, coming from
 /// q - v T with velocity v (zero acceleration).

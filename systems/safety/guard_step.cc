@@ -35,14 +35,7 @@ int CheckReference(const ReferenceSample& sample) {
 
 void CommitHermite(const GuardModel& model, double time, const Vec2<double>& q1,
                    const Vec2<double>& v1, GuardMode mode, GuardState* state) {
-  CommittedSegment& segment = state->segment;
-  segment.kind = SegmentKind::kHermite;
-  segment.start_time = time;
-  segment.period = model.settings.period;
-  segment.q0 = state->q;
-  segment.v0 = state->v;
-  segment.q1 = q1;
-  segment.v1 = v1;
+  state->segment = HermiteSegment(state->q, state->v, q1, v1, time, model.settings.period);
   state->has_previous_acceleration = true;
   for (int i = 0; i < 2; ++i) {
     state->previous_acceleration[i] = (v1[i] - state->v[i]) / model.settings.period;
@@ -182,9 +175,10 @@ bool TryTrack(const GuardModel& model, double time, const ReferenceSample& now,
     Verdict verdict;
     if (n == 1) {
       // The end is the reference's next state, already checked.
-      const HermiteEnds ends{state->q, state->v, q1, v1, settings.period};
+      const CommittedSegment join =
+          HermiteSegment(state->q, state->v, q1, v1, 0.0, settings.period);
       verdict = CheckSegment(model, EncloseHermite(state->q, state->v, q1, v1, settings.period),
-                             settings.max_step_pieces, counters, &ends);
+                             settings.max_step_pieces, counters, &join);
     } else {
       for (int i = 0; i < 2; ++i) {
         double e, e_dot;

@@ -126,14 +126,13 @@ namespace {
 // Depth first, the start of the step first; `budget` counts the
 // enclosures left. Returns invalid as soon as one piece is.
 Verdict CheckPieces(const GuardModel& model, const SegmentEnclosure& piece, int depth, int* budget,
-                    CheckCounters* counters, const HermiteEnds* screen) {
+                    CheckCounters* counters, const CommittedSegment* screen) {
   if (*budget <= 0) return Verdict::kUndecided;
   --*budget;
   const Verdict verdict = CheckSegmentPiece(model, piece, counters);
   if (verdict != Verdict::kUndecided) return verdict;
   // The whole segment left open: the screen before the bisection.
-  if (depth == 0 && screen != nullptr &&
-      !StepPasses(model, screen->q0, screen->v0, screen->q1, screen->v1, screen->period)) {
+  if (depth == 0 && screen != nullptr && !StepPasses(model, *screen)) {
     return Verdict::kUndecided;
   }
   if (depth >= kMaxDepth || counters->Spent()) return Verdict::kUndecided;
@@ -147,7 +146,7 @@ Verdict CheckPieces(const GuardModel& model, const SegmentEnclosure& piece, int 
 }  // namespace
 
 Verdict CheckSegment(const GuardModel& model, const SegmentEnclosure& segment, int max_pieces,
-                     CheckCounters* counters, const HermiteEnds* screen) {
+                     CheckCounters* counters, const CommittedSegment* screen) {
   int budget = max_pieces;
   return CheckPieces(model, segment, 0, &budget, counters, screen);
 }

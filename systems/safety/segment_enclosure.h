@@ -18,6 +18,7 @@
 
 #include <array>
 
+#include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/guard_model.h"
 #include "armguard/systems/safety/interval_tools.h"
 #include "armguard/systems/safety/verdict.h"
@@ -55,22 +56,13 @@ void BisectSegment(const SegmentEnclosure& piece, SegmentEnclosure* first,
 Verdict CheckSegmentPiece(const GuardModel& model, const SegmentEnclosure& piece,
                           CheckCounters* counters);
 
-/// The ends of one cubic Hermite segment in doubles: what the candidate
-/// screen (candidate_screen.h) samples.
-struct HermiteEnds {
-  Vec2<double> q0{};    ///< start position, rad
-  Vec2<double> v0{};    ///< start velocity, rad/s
-  Vec2<double> q1{};    ///< end position, rad
-  Vec2<double> v1{};    ///< end velocity, rad/s
-  double period = 0.0;  ///< duration, s
-};
-
 /// The whole segment: depth-first bisection (start of the step first) until
 /// every piece is decided, one is invalid, or max_pieces enclosures are
-/// spent (undecided). For a single segment, `screen` gives its ends: when
+/// spent (undecided). For a single segment, `screen` is that segment in
+/// doubles (committed_segment.h): when
 /// the whole segment's enclosure is undecided, the candidate screen runs
 /// before the bisection, and a segment it rules out is undecided at once.
 Verdict CheckSegment(const GuardModel& model, const SegmentEnclosure& segment, int max_pieces,
-                     CheckCounters* counters, const HermiteEnds* screen = nullptr);
+                     CheckCounters* counters, const CommittedSegment* screen = nullptr);
 
 }  // namespace armguard::safety

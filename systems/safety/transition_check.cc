@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/segment_enclosure.h"
 #include "armguard/systems/safety/stop_check.h"
 
@@ -169,8 +170,8 @@ Verdict CheckJoin(const GuardModel& model, const Vec2<double>& q0, const Vec2<do
       CheckStopPoint(model, q1, v1, model.settings.check_method, stop_pieces, counters);
   if (end != Verdict::kValid) return end;
   const SegmentEnclosure join = EncloseHermite(q0, v0, q1, v1, model.settings.period);
-  const HermiteEnds ends{q0, v0, q1, v1, model.settings.period};
-  return CheckSegment(model, join, model.settings.max_step_pieces, counters, &ends);
+  const CommittedSegment screen = HermiteSegment(q0, v0, q1, v1, 0.0, model.settings.period);
+  return CheckSegment(model, join, model.settings.max_step_pieces, counters, &screen);
 }
 
 }  // namespace armguard::safety

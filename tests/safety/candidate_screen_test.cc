@@ -25,23 +25,49 @@ RandomCase MakeCase(std::mt19937_64& rng) {
   return c;
 }
 
-TEST(CandidateScreen, NeverRulesOutAStopTheIntervalCheckVerifies) {
+// The largest torque over the limit, |tau_j| / limit_j, of the stop from
+// the case's state in the dense simulation (RK4 of the closed loop, the
+// existing oracle) at both ends of the payload interval; -1 for a state
+// the stop check rejects before any stop (outside the limits, or on a
+// margin-limit moving out).
+double DenseStopTorqueRatio(const GuardModel& model, const RandomCase& c, double step_fraction) {
+  if (!WithinCheckLimits(model, c.q, c.v)) return -1.0;
+  const StopPlan plan = MakeStopPlan(model, c.q, c.v);
+  V2 target;
+  for (int i = 0; i < 2; ++i) {
+    if (plan.direction[i] != 0 && !(plan.distance[i] > 0.0)) return -1.0;
+    target[i] = c.v[i] > 0 ? model.stop_upper[i] : model.stop_lower[i];
+  }
+  double worst = 0.0;
+  for (double payload : {c.settings.payload_lower, c.settings.payload_upper}) {
+    const auto arm = multibody::MakeArmModel<double>(model.parameters, payload);
+    const test::StopTruth truth = test::SimulateStop(arm, c.q, c.v, target, step_fraction);
+    for (int j = 0; j < 2; ++j)
+      worst = std::max(worst, truth.max_torque[j] / model.torque_limit[j]);
+  }
+  return worst;
+}
+
+// The oracle is the dense simulation, not the interval check (which runs
+// the screen itself): a stop that keeps 0.5 % inside its torque limits at
+// every simulated step, for both ends of the payload interval, passes (the
+// steps let rho fall by 0.25 %, so a peak between two of them is within
+// that of a simulated one).
+TEST(CandidateScreen, NeverRulesOutAStopTheDenseSimulationKeepsWithinTheLimits) {
   std::mt19937_64 rng(31);
-  const long count = test::RandomCount(20000);
-  long verified = 0;
+  const long count = test::RandomCount(1000);
+  long within = 0;
   for (long k = 0; k < count; ++k) {
     const RandomCase c = MakeCase(rng);
     const GuardModel model = MakeGuardModel(c.arm, c.settings);
-    CheckCounters counters;
-    if (CheckStopPoint(model, c.q, c.v, CheckMethod::kPath, 4096, &counters) != Verdict::kValid) {
-      continue;
-    }
-    ++verified;
+    const double ratio = DenseStopTorqueRatio(model, c, 0.005);
+    if (ratio < 0.0 || ratio > 1.0 - 5e-3) continue;
+    ++within;
     ASSERT_TRUE(StopPasses(model, MakeStopPlan(model, c.q, c.v)))
         << k << ": q = (" << c.q[0] << ", " << c.q[1] << "), v = (" << c.v[0] << ", " << c.v[1]
-        << ")";
+        << "), dense torque ratio " << ratio;
   }
-  EXPECT_GT(verified, count / 10);
+  EXPECT_GT(within, count / 10);
 }
 
 TEST(CandidateScreen, NeverRulesOutAStepTheIntervalCheckVerifies) {
@@ -65,7 +91,7 @@ TEST(CandidateScreen, NeverRulesOutAStepTheIntervalCheckVerifies) {
         CheckSegment(model, EncloseHermite(c.q, c.v, q1, v1, period), 4096, &counters);
     if (verdict != Verdict::kValid) continue;
     ++verified;
-    ASSERT_TRUE(StepPasses(model, c.q, c.v, q1, v1, period)) << k;
+    ASSERT_TRUE(StepPasses(model, HermiteSegment(c.q, c.v, q1, v1, 0.0, period))) << k;
   }
   EXPECT_GT(verified, count / 10);
 }
@@ -77,31 +103,12 @@ TEST(CandidateScreen, WhatItRulesOutExceedsALimitInTheDenseSimulation) {
   for (long k = 0; k < count; ++k) {
     const RandomCase c = MakeCase(rng);
     const GuardModel model = MakeGuardModel(c.arm, c.settings);
-    // A state the stop check rejects before any stop (outside the limits,
-    // or on a margin-limit moving out) has no stop to simulate.
-    if (!WithinCheckLimits(model, c.q, c.v)) continue;
-    const StopPlan plan = MakeStopPlan(model, c.q, c.v);
-    if (!(plan.distance[0] > 0.0 || plan.direction[0] == 0) ||
-        !(plan.distance[1] > 0.0 || plan.direction[1] == 0)) {
-      continue;
-    }
-    if (StopPasses(model, plan)) continue;
+    // The same steps: a screen sample over the limit is within 0.25 % of a
+    // simulated one.
+    if (StopPasses(model, MakeStopPlan(model, c.q, c.v))) continue;
+    const double worst = DenseStopTorqueRatio(model, c, 0.005);
+    if (worst < 0.0) continue;
     ++ruled_out;
-    // The oracle: the stop simulated densely (RK4 of the closed loop) with
-    // the exact model at each end of the payload interval, in steps over
-    // which rho falls by 0.25 %: a screen sample over the limit is within
-    // that of a simulated one.
-    V2 target;
-    for (int i = 0; i < 2; ++i) {
-      target[i] = c.v[i] > 0 ? model.stop_upper[i] : model.stop_lower[i];
-    }
-    double worst = 0.0;
-    for (double payload : {c.settings.payload_lower, c.settings.payload_upper}) {
-      const auto arm = multibody::MakeArmModel<double>(model.parameters, payload);
-      const test::StopTruth truth = test::SimulateStop(arm, c.q, c.v, target, 0.005);
-      for (int j = 0; j < 2; ++j)
-        worst = std::max(worst, truth.max_torque[j] / model.torque_limit[j]);
-    }
     ASSERT_GT(worst, 1.0 - 5e-3) << k << ": the screen ruled out a stop that needs at most "
                                  << worst << " of the torque limit";
   }
