@@ -51,7 +51,7 @@
 #include <string>
 #include <vector>
 
-#include "armguard/cli/campaign.h"
+#include "armguard/cli/campaign_scenario.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/diagrams/paper_scenario.h"

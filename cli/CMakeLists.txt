@@ -14,6 +14,8 @@ armguard_add_library(armguard_cli SOURCES ${cli_sources}
   DEPS armguard_diagrams armguard_safety armguard_multibody armguard_systems
        nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS yaml-cpp Boost::program_options)
+set_source_files_properties(version.cc PROPERTIES
+  COMPILE_DEFINITIONS ARMGUARD_VERSION="${PROJECT_VERSION}")
 # Tests link every layer library (tests/CMakeLists.txt).
 set_property(GLOBAL APPEND PROPERTY ARMGUARD_LAYERS armguard_cli)
 
@@ -29,10 +31,11 @@ set_target_properties(armguard PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INST
 set_target_properties(armguard_cli PROPERTIES INSTALL_RPATH "$ORIGIN")
 install(TARGETS armguard)
 
-# tests/cli/armguard_{command,runs,run_folder}_test run the built executable: it gets its path
+# tests/cli/armguard_{command,runs,run_folder}_test and campaign_{shards,scripts}_test run the built executable: it gets its path
 # and a build dependency on it once the tests folder has defined the target.
 function(armguard_cli_wire_tests)
-  foreach(test armguard_command_test armguard_runs_test armguard_run_folder_test)
+  foreach(test armguard_command_test armguard_runs_test armguard_run_folder_test
+               campaign_shards_test campaign_scripts_test)
     if(TARGET ${test})
       target_compile_definitions(${test} PRIVATE ARMGUARD_EXECUTABLE="$<TARGET_FILE:armguard>")
       add_dependencies(${test} armguard)

@@ -1,111 +1,58 @@
 #pragma once
 /// @file
-/// `armguard campaign`: N randomised scenarios, each derived only from the
-/// campaign seed and its index (so any run can be replayed), run on K
-/// threads, summarised in DIR/campaign.csv and DIR/campaign.json, with the
-/// scenario of every unsafe or failed run in DIR/failing/run_<i>.yaml.
-///
-/// What a run randomises (the rest comes from the base scenario: simulation
-/// settings and the guard's margin, lambda, epsilon, max_boxes, check and
-/// torque reserve):
-///   - the plane: horizontal (g = 0) or vertical (g = 9.81 m/s^2);
-///   - the arm: link masses, lengths, centres of mass and inertias;
-///   - the limits: position ranges, speed limits, torque limits scaled to the
-///     arm (in a vertical plane every limit holds the arm against gravity
-///     anywhere, with a factor of at least 1.3);
-///   - the reference: a sinusoid, a ramp, a step or random knots, always
-///     starting at rest inside the limits and leaving the allowed region;
-///   - the guard's period (log-uniform in [0.005, 0.2] s);
-///   - the payload: exact, or the true payload anywhere in the guard's
-///     interval with the controller's nominal value elsewhere in it; then
-///     the gains are the robust ones of controllers/robust_gains.h, and the
-///     guard keeps at least kMismatchTorqueReserve of each torque limit and
-///     1-4 kMismatchMargin to each joint limit for the tracking error (as the
-///     paper's payload runs), the interval shrunk about the true payload
-///     until the tracking error it can cause fits in the margin
-///     and its feedback torque in the reserve (EstimateMismatch).
+/// `armguard campaign`: N randomised scenarios (campaign_scenario.h), run on
+/// K threads, summarised in DIR/campaign.csv and DIR/campaign.json, with the
+/// scenario of every unsafe or failed run in DIR/failing/run_<i>.yaml. A
+/// campaign can be split into shards (`--shard I/K`), each run anywhere, and
+/// merged back (campaign_merge.h) into what the whole campaign writes.
 
 #include <cstdint>
-#include <optional>
 #include <ostream>
 #include <string>
 
-#include "armguard/cli/run_scenario.h"
+#include "armguard/cli/campaign_record.h"
+#include "armguard/cli/campaign_scenario.h"
 #include "armguard/cli/scenario.h"
 
 namespace armguard::cli {
 
-/// Least torque reserve of a run with payload mismatch (a fraction of
-/// tau_max, as the paper's payload runs).
-inline constexpr double kMismatchTorqueReserve = 0.10;
-/// Least margin of a run with payload mismatch, rad: the margin is drawn in
-/// [1, 4] times this (and is kept if the base's is larger).
-inline constexpr double kMismatchMargin = 0.02;
-
-/// Crude sizes of what a payload mismatch can cause, from the torque the
-/// controller's model leaves out, D |J_i| (g + a_tip) (D the largest
-/// distance of a payload in the guard's interval to the controller's
-/// nominal one, |J_1| = l1 + l2 and |J_2| = l2 the arm's lever arms, a_tip
-/// from the torque limits about the stretched arm and the speed limits).
-/// They ignore the filtering of the closed loop and that an arm rarely uses
-/// its whole capacity, so they are pessimistic; kMismatchErrorFraction and
-/// kMismatchTorqueFraction say how much of them a campaign assumes real.
-struct MismatchEstimate {
-  /// |q - q_r|: that torque through M^-1 (its smallest eigenvalue over q2)
-  /// and the stiffness kp, rad. Over 200 mismatch runs of a campaign the
-  /// largest measured plan error was 0.032 of it.
-  double tracking_error = 0.0;
-  /// Per joint, that torque over the joint's torque limit. Over 487 joints
-  /// of mismatch runs whose command exceeded the planned (1 - reserve)
-  /// share, the excess was at most 0.33 of it.
-  JointPair torque_fraction{};
-};
-
-/// The estimate for `scenario`'s arm, limits, payload interval and gains.
-MismatchEstimate EstimateMismatch(const Scenario& scenario);
-
-/// The fractions of EstimateMismatch() a campaign assumes real (twice the
-/// largest measured): the guard's payload interval is shrunk about the true
-/// payload until the error fits in half the margin and the torque in half
-/// the torque reserve. This one applies to MismatchEstimate::tracking_error.
-inline constexpr double kMismatchErrorFraction = 0.064;
-/// The fraction of MismatchEstimate::torque_fraction a campaign assumes real.
-inline constexpr double kMismatchTorqueFraction = 0.66;
+/// The most runs a campaign may have (--count): ShardRuns() multiplies a
+/// shard's number by the count in 64 bits.
+inline constexpr long long kMaxCampaignRuns = 1000000000;
 
 /// The command's options.
 struct CampaignOptions {
-  long long count = 0;        ///< runs, indices 0 .. count - 1 (--count: 1 to 10^6)
-  std::uint64_t seed = 0;     ///< with the index, determines every run's scenario
+  long long count = 0;     ///< runs of the whole campaign, 0 .. count - 1 (1 to kMaxCampaignRuns)
+  std::uint64_t seed = 0;  ///< with the index, determines every run's scenario
+  /// The runs this process runs (ShardRuns); shard 0 of 1 is the whole campaign.
+  CampaignShard shard;
   std::string out_dir;        ///< DIR: campaign.csv, campaign.json, failing/
-  int threads = 1;            ///< worker threads (RunCampaign uses 1 to count)
+  int threads = 1;            ///< worker threads (RunCampaign uses 1 to the shard's runs)
   Scenario base;              ///< settings every run keeps
   std::string base_path;      ///< where `base` came from ("" = the default base)
   bool progress_bar = false;  ///< redraw a bar (a terminal) instead of printing lines
-  /// Continue the interrupted campaign in out_dir (same count, seed and
-  /// base): its finished runs are kept, the others run.
+  /// Continue the interrupted campaign (or shard) in out_dir (same count,
+  /// seed, shard and base): its finished runs are kept, the others run.
   bool resume = false;
 };
 
-/// The base used without --base: the default scenario on the analytic plant
-/// for 3 s, with a 1 % torque reserve for the feedback.
-Scenario DefaultCampaignBase();
-
-/// Run `index` of the campaign with seed `seed`: a valid scenario
-/// (ValidateScenario) that depends on (base, seed, index) only. `kind`, if
-/// given, receives a short description ("vertical sinusoid, mismatch").
-Scenario CampaignScenario(const Scenario& base, std::uint64_t seed, long long index,
-                          std::string* kind = nullptr);
-
-/// Runs the campaign into a RunFolder (run_folder.h); returns the exit
-/// status (0 all safe, 1 any unsafe, 3 a run failed and none was unsafe, 4
-/// interrupted with none unsafe or failed). campaign.csv is streamed in
-/// index order. A SIGINT or SIGTERM takes no new run: the runs in progress
-/// finish, and campaign.csv and campaign.json of the finished runs
-/// ("interrupted": true) are moved into place for `resume`. Progress goes
-/// to `err`: a bar when it is a terminal, a line every few percent
-/// otherwise. Throws std::invalid_argument for a count < 1, and
-/// OutputFolderError when out_dir cannot be used or holds no campaign to
-/// resume.
+/// Runs the campaign's shard into a RunFolder (run_folder.h); returns the
+/// exit status (0 all safe, 1 any unsafe, 3 a run failed and none was
+/// unsafe, 4 interrupted with none unsafe or failed). campaign.csv is
+/// streamed in index order. A SIGINT or SIGTERM takes no new run: the runs
+/// in progress finish, and campaign.csv and campaign.json of the finished
+/// runs ("interrupted": true) are moved into place for `resume`. Progress
+/// goes to `err`: a bar when it is a terminal, a line every few percent
+/// otherwise. Throws std::invalid_argument for a count or shard out of
+/// range, and OutputFolderError when out_dir cannot be used or holds no
+/// campaign to resume.
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err);
+
+/// The end of a campaign, a shard or a merge: prints the counts, the worst
+/// cases and where the files are (`folder`) on `out`, and returns the exit
+/// status (0 all safe, 1 any unsafe, 3 a run failed and none was unsafe, 4
+/// `interrupted` with none unsafe or failed).
+int ReportCampaign(const std::string& what, const CampaignTotals& totals, double wall_s,
+                   const std::string& folder, bool interrupted, std::ostream& out);
 
 }  // namespace armguard::cli

@@ -1,14 +1,18 @@
 #include "armguard/cli/campaign_record.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/version.h"
 
 namespace armguard::cli {
 
@@ -102,6 +106,39 @@ bool ReadFields(std::istream& in, std::vector<std::string>* fields) {
 }
 
 }  // namespace
+
+std::string ShardName(const CampaignShard& shard) {
+  return std::to_string(shard.index) + "/" + std::to_string(shard.of);
+}
+
+CampaignShard ParseShard(const std::string& text, long long count) {
+  const auto whole_number = [](std::string_view digits, long long* value) {
+    const auto end = digits.data() + digits.size();
+    const auto result = std::from_chars(digits.data(), end, *value);
+    return !digits.empty() && result.ec == std::errc() && result.ptr == end;
+  };
+  const std::size_t slash = text.find('/');
+  CampaignShard shard;
+  if (slash == std::string::npos ||
+      !whole_number(std::string_view(text).substr(0, slash), &shard.index) ||
+      !whole_number(std::string_view(text).substr(slash + 1), &shard.of) || shard.index < 0 ||
+      shard.of < 1 || shard.index >= shard.of || shard.of > count) {
+    throw std::invalid_argument("--shard = '" + text + "' is not accepted; accepted: I/K, " +
+                                "integers with 0 <= I < K <= the count (" + std::to_string(count) +
+                                "), e.g. 0/" + std::to_string(std::min(count, 8LL)));
+  }
+  return shard;
+}
+
+RunRange ShardRuns(long long count, const CampaignShard& shard) {
+  if (!(shard.of >= 1 && shard.of <= count && shard.index >= 0 && shard.index < shard.of &&
+        count <= 1000000000)) {
+    throw std::invalid_argument("shard " + std::to_string(shard.index) + "/" +
+                                std::to_string(shard.of) + " of " + std::to_string(count) +
+                                " runs; accepted: I/K with 0 <= I < K <= the count <= 10^9");
+  }
+  return {shard.index * count / shard.of, (shard.index + 1) * count / shard.of};
+}
 
 std::string CampaignCsvHeader() {
   std::string header;
@@ -215,15 +252,40 @@ bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
   return true;
 }
 
+void ReadCampaignCsv(const std::string& path, long long first,
+                     const std::function<void(CampaignRow&&)>& each) {
+  std::ifstream csv(path);
+  if (!csv) throw std::invalid_argument(path + " cannot be read");
+  std::string header;
+  std::getline(csv, header);
+  if (header + "\n" != CampaignCsvHeader()) {
+    throw std::invalid_argument(path + " does not start with campaign.csv's header; accepted: " +
+                                "a campaign.csv this version wrote");
+  }
+  CampaignRow row;
+  long long expected = first;
+  try {
+    while (ReadCampaignCsvRecord(csv, &row)) {
+      if (row.index != expected) {
+        throw std::invalid_argument("record " + std::to_string(row.index) + " where record " +
+                                    std::to_string(expected) + " belongs");
+      }
+      ++expected;
+      each(std::move(row));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+}
+
 std::string FailingName(long long index) {
   std::ostringstream name;
   name << "run_" << std::setw(6) << std::setfill('0') << index << ".yaml";
   return name.str();
 }
 
-CampaignTotals::CampaignTotals(std::uint64_t seed, std::string failing_dir)
+CampaignTotals::CampaignTotals(std::uint64_t seed)
     : seed_(seed),
-      failing_dir_(std::move(failing_dir)),
       worst_distance_(std::numeric_limits<double>::infinity()),
       worst_guard_us_(std::numeric_limits<double>::quiet_NaN()) {}
 
@@ -246,7 +308,7 @@ void CampaignTotals::Add(const CampaignRow& row) {
   }
   if (r.status != RunStatus::kSafe) {
     // A scenario that could not be drawn has no file to replay.
-    const std::string file = failing_dir_ + "/" + FailingName(row.index);
+    const std::string file = "failing/" + FailingName(row.index);
     const auto or_null = [&](const std::string& text) {
       return row.drawn ? nlohmann::ordered_json(text) : nlohmann::ordered_json(nullptr);
     };
@@ -294,6 +356,88 @@ std::string CampaignTotals::WorstCases() const {
   };
   return "worst min limit distance " + n(worst_distance_, " rad") + ", worst torque ratio " +
          FormatNumber(worst_ratio_) + ", worst guard time " + n(worst_guard_us_, " us");
+}
+
+std::string BaseScenarioDifference(const nlohmann::ordered_json& mine,
+                                   const nlohmann::ordered_json& theirs) {
+  const auto at = [](const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  };
+  const std::function<std::string(const nlohmann::ordered_json&, const nlohmann::ordered_json&,
+                                  const std::string&)>
+      differ = [&](const nlohmann::ordered_json& a, const nlohmann::ordered_json& b,
+                   const std::string& path) -> std::string {
+    if (a.is_object() && b.is_object()) {
+      for (const auto& [key, value] : a.items()) {
+        if (!b.contains(key)) return at(path, key) + " = " + value.dump() + " against none";
+        if (std::string d = differ(value, b.at(key), at(path, key)); !d.empty()) return d;
+      }
+      for (const auto& [key, value] : b.items()) {
+        if (!a.contains(key)) return at(path, key) + " = none against " + value.dump();
+      }
+      return "";
+    }
+    if (a == b) return "";
+    return (path.empty() ? std::string("the scenario") : path) + " = " + a.dump() + " against " +
+           b.dump();
+  };
+  return differ(mine, theirs, "");
+}
+
+nlohmann::ordered_json CampaignJson(const CampaignState& state, const CampaignTotals& totals,
+                                    const nlohmann::ordered_json& shards) {
+  nlohmann::ordered_json json = {{"seed", state.seed}, {"count", state.count}};
+  if (!state.shard.whole()) json["shard"] = {{"index", state.shard.index}, {"of", state.shard.of}};
+  json["finished"] = state.finished;
+  json["interrupted"] = state.interrupted;
+  json["armguard_version"] = state.version;
+  json["threads"] = state.threads;
+  if (!shards.is_null()) json["shards"] = shards;
+  json["base"] = state.base;
+  json["wall_s"] = state.wall_s;
+  json["runs_per_second"] =
+      state.wall_s > 0 ? static_cast<double>(state.finished) / state.wall_s : 0.0;
+  json["totals"] = totals.TotalsJson();
+  json["failing"] = totals.failing();
+  json["base_scenario"] = state.base_scenario;
+  return json;
+}
+
+CampaignState ReadCampaignState(const std::string& dir) {
+  const std::string path = dir + "/campaign.json";
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + " cannot be read");
+  nlohmann::ordered_json json;
+  try {
+    json = nlohmann::ordered_json::parse(file);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(path + " is not JSON: " + e.what());
+  }
+  std::string field;
+  try {
+    CampaignState state;
+    const auto get = [&](const char* key) -> const nlohmann::ordered_json& {
+      field = key;
+      return json.at(key);
+    };
+    state.seed = get("seed").get<std::uint64_t>();
+    state.count = get("count").get<long long>();
+    if (json.contains("shard")) {
+      state.shard.index = get("shard").at("index").get<long long>();
+      state.shard.of = get("shard").at("of").get<long long>();
+    }
+    state.finished = get("finished").get<long long>();
+    state.interrupted = get("interrupted").get<bool>();
+    state.version = get("armguard_version").get<std::string>();
+    state.threads = get("threads").get<int>();
+    state.base = get("base").get<std::string>();
+    state.wall_s = get("wall_s").get<double>();
+    state.base_scenario = get("base_scenario");
+    return state;
+  } catch (const nlohmann::ordered_json::exception& e) {
+    throw std::invalid_argument(path + ": \"" + field + "\" is missing or not what campaign " +
+                                "writes (" + e.what() + ")");
+  }
 }
 
 }  // namespace armguard::cli

@@ -2,12 +2,14 @@
 /// @file
 /// What a campaign records of each run, and the totals over the runs: the
 /// rows of campaign.csv (written one at a time in index order, and read
-/// back by `campaign --resume`), the totals and the list of failing runs in
-/// campaign.json. One place for the format, so that a resumed campaign
-/// writes what an uninterrupted one does.
+/// back by `campaign --resume` and `campaign merge`), the totals and the
+/// list of failing runs in campaign.json, and which runs a shard holds. One
+/// place for the format, so that a resumed campaign and a merge of shards
+/// write what an uninterrupted whole campaign does.
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,6 +19,33 @@
 #include "armguard/cli/run_scenario.h"
 
 namespace armguard::cli {
+
+/// Which of a campaign's runs one process runs: shard `index` of `of`.
+/// Shard 0 of 1 is the whole campaign.
+struct CampaignShard {
+  long long index = 0;
+  long long of = 1;
+  bool whole() const { return of == 1; }
+};
+
+/// "I/K", as --shard takes it.
+std::string ShardName(const CampaignShard& shard);
+/// Parses --shard's "I/K" (integers, 0 <= I < K <= count). Throws
+/// std::invalid_argument naming the value and what is accepted.
+CampaignShard ParseShard(const std::string& text, long long count);
+
+/// Runs first .. end - 1.
+struct RunRange {
+  long long first = 0;
+  long long end = 0;
+  long long size() const { return end - first; }
+};
+
+/// The runs of `shard` in a campaign of `count` runs: floor(I N / K) ..
+/// floor((I + 1) N / K) - 1, so the shards are contiguous, adjacent in
+/// order, cover every run once, and differ in size by at most one run.
+/// Requires 0 <= I < K <= count <= 10^9 (the product fits in 64 bits).
+RunRange ShardRuns(long long count, const CampaignShard& shard);
 
 /// What campaign.csv says of a run's scenario, kept from the draw.
 struct DrawnFigures {
@@ -52,6 +81,13 @@ std::string CampaignCsvRecord(const CampaignRow& row);
 /// CampaignCsvRecord() writes.
 bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row);
 
+/// Reads campaign.csv at `path` (its header, then records in index order
+/// from `first`), calling `each` for every record. Throws
+/// std::invalid_argument naming the file and the record that is not what
+/// CampaignCsvRecord() writes or breaks the order.
+void ReadCampaignCsv(const std::string& path, long long first,
+                     const std::function<void(CampaignRow&&)>& each);
+
 /// The name of run `index`'s scenario file in failing/: run_000042.yaml.
 std::string FailingName(long long index);
 
@@ -59,8 +95,10 @@ std::string FailingName(long long index);
 /// order (Add() them in that order).
 class CampaignTotals {
  public:
-  /// `failing_dir` is what campaign.json names the failing scenarios in.
-  CampaignTotals(std::uint64_t seed, std::string failing_dir);
+  /// campaign.json names the failing scenarios failing/run_<i>.yaml,
+  /// relative to the campaign's folder (so that a folder can be moved, and
+  /// a merge of shards names them as the whole campaign does).
+  explicit CampaignTotals(std::uint64_t seed);
   void Add(const CampaignRow& row);
 
   long long runs() const { return runs_; }
@@ -78,7 +116,6 @@ class CampaignTotals {
 
  private:
   std::uint64_t seed_;
-  std::string failing_dir_;
   long long runs_ = 0, safe_ = 0, collision_ = 0, torque_ = 0, failing_files_ = 0;
   double worst_distance_;  // +inf until a run measured one
   double worst_ratio_ = 0.0;
@@ -86,5 +123,36 @@ class CampaignTotals {
   long long guard_samples_ = 0, brake_samples_ = 0, limit_samples_ = 0;
   nlohmann::ordered_json failing_ = nlohmann::ordered_json::array();
 };
+
+/// What campaign.json says a campaign (or a shard of one) is and how far it
+/// got, besides the totals.
+struct CampaignState {
+  std::uint64_t seed = 0;
+  long long count = 0;                   ///< runs of the whole campaign
+  CampaignShard shard;                   ///< "shard" in campaign.json; absent for the whole
+  std::string version;                   ///< the armguard that wrote it (ArmguardVersion())
+  std::string base;                      ///< the base scenario's path, or "(default campaign base)"
+  nlohmann::ordered_json base_scenario;  ///< ScenarioJson(base)
+  long long finished = 0;                ///< runs finished (from the shard's first)
+  bool interrupted = false;
+  int threads = 1;
+  double wall_s = 0.0;  ///< for a merge, the shards' sum
+};
+
+/// Where two base scenarios (ScenarioJson) differ: "" when they are the
+/// same (objects compared key by key, in any order), else the first
+/// difference, e.g. "guard.torque_reserve = 0.05 against 0.06".
+std::string BaseScenarioDifference(const nlohmann::ordered_json& mine,
+                                   const nlohmann::ordered_json& theirs);
+
+/// campaign.json. `shards`, when not null, is what a merge adds: which
+/// folders it merged.
+nlohmann::ordered_json CampaignJson(const CampaignState& state, const CampaignTotals& totals,
+                                    const nlohmann::ordered_json& shards = nullptr);
+
+/// Reads DIR/campaign.json's CampaignState. Throws std::invalid_argument
+/// naming the file and the field that is missing or not what CampaignJson()
+/// writes.
+CampaignState ReadCampaignState(const std::string& dir);
 
 }  // namespace armguard::cli

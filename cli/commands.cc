@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "armguard/cli/campaign.h"
+#include "armguard/cli/campaign_merge.h"
 #include "armguard/cli/hardware.h"
 #include "armguard/cli/paper_runs.h"
 #include "armguard/cli/printable_text.h"
@@ -21,6 +22,7 @@
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/simulate.h"
+#include "armguard/cli/version.h"
 
 namespace armguard::cli {
 namespace {
@@ -42,14 +44,17 @@ const char* const kTopUsage =
     "subcommands:\n"
     "  simulate SCENARIO.yaml --out DIR   run one scenario: log.csv, summary.json, plots\n"
     "  paper --out DIR                    the paper's runs (section 5): table and plots\n"
-    "  campaign --count N --seed S --out DIR [--threads K] [--base SCENARIO.yaml]\n"
+    "  campaign --count N --seed S --out DIR [--shard I/K] [--threads J] [--base SCENARIO.yaml]\n"
     "                                     N randomised scenarios, replayable by seed\n"
+    "  campaign merge SHARD_DIR... --out DIR\n"
+    "                                     a campaign's shards put back together\n"
     "  check SCENARIO.yaml                validate a file, print it with every default\n"
     "  hardware SCENARIO.yaml --address HOST:PORT --out DIR\n"
     "                                     run it on a Galil controller (or its emulator)\n"
     "\n"
-    "'armguard <subcommand> --help' describes each. Exit status: 0 safe, 1 collision or\n"
-    "torque excess, 2 bad input or usage, 3 internal or driver failure.\n";
+    "'armguard <subcommand> --help' describes each; 'armguard --version' prints the\n"
+    "version. Exit status: 0 safe, 1 collision or torque excess, 2 bad input or usage,\n"
+    "3 internal or driver failure, 4 interrupted.\n";
 
 // Parses `args` against `options` (+ positionals); --help prints `usage`.
 // Returns false when --help was given.
@@ -188,41 +193,90 @@ int Paper(const std::vector<std::string>& args, std::ostream& out, std::ostream&
   return RunPaperSet(dir, plant, out, err);
 }
 
+int CampaignMerge(const std::vector<std::string>& args, std::ostream& out) {
+  po::options_description options("options");
+  options.add_options()("help,h", "print this help")("out,o", po::value<std::string>()->required(),
+                                                     "output directory (created if missing)")(
+      "shard-dir", po::value<std::vector<std::string>>(), "a shard's folder");
+  po::positional_options_description positional;
+  positional.add("shard-dir", -1);
+  po::variables_map values;
+  if (!ParseArguments(
+          "campaign merge", args, options, positional,
+          "usage: armguard campaign merge SHARD_DIR... --out DIR\n\n"
+          "Puts the shards of one campaign (the --out folders of 'armguard campaign\n"
+          "--shard I/K' for every I from 0 to K - 1) back together: DIR/campaign.csv,\n"
+          "DIR/campaign.json and DIR/failing/ are what the whole campaign writes, row for\n"
+          "row (the runs' timings aside; wall_s is the shards' sum). Refuses, with exit 2\n"
+          "and the folder's name, a shard that is missing, given twice, unfinished or of\n"
+          "another campaign (count, seed, K, base scenario or armguard version).\n"
+          "Exit 0 when every run is safe, 1 when any is unsafe, 3 when a run failed.",
+          &values, out)) {
+    return kExitSafe;
+  }
+  const std::string out_dir = values["out"].as<std::string>();
+  CheckOutputDirectory("campaign merge", out_dir);
+  const std::vector<std::string> dirs = values.count("shard-dir")
+                                            ? values["shard-dir"].as<std::vector<std::string>>()
+                                            : std::vector<std::string>{};
+  try {
+    return MergeCampaignShards(dirs, out_dir, out);
+  } catch (const ShardMergeError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (!args.empty() && args.front() == "merge") {
+    return CampaignMerge({args.begin() + 1, args.end()}, out);
+  }
   po::options_description options("options");
   options.add_options()("help,h", "print this help")(
-      "count,n", po::value<std::string>()->required(), "number of runs N (1 to 10^6)")(
+      "count,n", po::value<std::string>()->required(), "number of runs N (1 to 10^9)")(
       "seed,s", po::value<std::string>()->required(), "campaign seed S (unsigned 64-bit)")(
       "out,o", po::value<std::string>()->required(), "output directory (created if missing)")(
+      "shard", po::value<std::string>(),
+      "run only shard I of K (I/K, 0 <= I < K <= N): runs floor(I N/K) to floor((I+1) N/K) - 1")(
       "threads,j", po::value<std::string>(),
-      "worker threads K (default: the number of hardware threads)")(
+      "worker threads J (default: the number of hardware threads)")(
       "base,b", po::value<std::string>(),
       "scenario whose simulation settings and guard options every run keeps")(
-      "resume", "continue the interrupted campaign in DIR (same --count, --seed, --base)");
+      "resume", "continue the interrupted campaign in DIR (same --count, --seed, --shard, --base)");
   po::positional_options_description positional;
   po::variables_map values;
   if (!ParseArguments(
           "campaign", args, options, positional,
-          "usage: armguard campaign --count N --seed S --out DIR [--threads K] "
-          "[--base SCENARIO.yaml]\n\n"
+          "usage: armguard campaign --count N --seed S --out DIR [--shard I/K] [--threads J]\n"
+          "                         [--base SCENARIO.yaml] [--resume]\n"
+          "       armguard campaign merge SHARD_DIR... --out DIR   (see 'campaign merge "
+          "--help')\n\n"
           "Runs N randomised scenarios: random references leaving the allowed region\n"
           "(sinusoids, steps, ramps, knots), arm parameters, torque and joint limits, guard\n"
           "periods, payload mismatch within the guard's interval, horizontal and vertical\n"
           "planes. Run i's scenario depends only on (S, i). Writes DIR/campaign.csv (one\n"
           "row per run), DIR/campaign.json (totals, wall time, failing runs) and\n"
           "DIR/failing/run_<i>.yaml for every unsafe or failed run (replay it with\n"
-          "'armguard simulate'). campaign.csv is written row by row; Ctrl-C (SIGINT,\n"
-          "SIGTERM) lets the runs in progress finish, keeps the finished ones and\n"
-          "exits 4; --resume continues it to the result of an uninterrupted campaign.\n"
-          "Exit 0 when every run is safe, 1 when any is unsafe, 3 when a run failed,\n"
-          "4 when interrupted.",
+          "'armguard simulate'). With --shard I/K it runs only that shard's runs and\n"
+          "writes the same files for them; 'armguard campaign merge' puts the K shards\n"
+          "back together (docs/campaigns.md: Slurm, GNU parallel). campaign.csv is\n"
+          "written row by row; Ctrl-C (SIGINT, SIGTERM) lets the runs in progress finish,\n"
+          "keeps the finished ones and exits 4; --resume continues it to the result of an\n"
+          "uninterrupted campaign. Exit 0 when every run is safe, 1 when any is unsafe,\n"
+          "3 when a run failed, 4 when interrupted.",
           &values, out)) {
     return kExitSafe;
   }
   CampaignOptions campaign;
   campaign.count =
-      IntegerOption("campaign", "count", values["count"].as<std::string>(), 1, 1000000);
+      IntegerOption("campaign", "count", values["count"].as<std::string>(), 1, kMaxCampaignRuns);
   campaign.seed = SeedOption("campaign", values["seed"].as<std::string>());
+  if (values.count("shard")) {
+    try {
+      campaign.shard = ParseShard(values["shard"].as<std::string>(), campaign.count);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("armguard campaign: ") + e.what());
+    }
+  }
   campaign.out_dir = values["out"].as<std::string>();
   campaign.resume = values.count("resume") > 0;
   CheckOutputDirectory("campaign", campaign.out_dir);
@@ -281,6 +335,10 @@ int RunCommandLine(int argc, const char* const* argv, std::ostream& out, std::os
     const std::vector<std::string> args(argv + 2, argv + argc);
     if (command == "--help" || command == "-h" || command == "help") {
       out << kTopUsage;
+      return kExitSafe;
+    }
+    if (command == "--version") {
+      out << "armguard " << ArmguardVersion() << "\n";
       return kExitSafe;
     }
     if (command == "check") return Check(args, out);

@@ -18,6 +18,7 @@
 
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/tests/cli/campaign_comparison.h"
 #include "armguard/tests/cli/command_runner.h"
 
 namespace armguard::cli {
@@ -27,6 +28,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 using ArmguardRuns = testing::CommandTest;
+using testing::CampaignCsvWithoutTimings;
+using testing::CampaignJsonWithoutTimings;
 using testing::Outcome;
 using testing::ReadFile;
 
@@ -105,23 +108,6 @@ TEST_F(ArmguardRuns, CampaignOfShortRunsIsSafeAndReplayable) {
   }
 }
 
-// campaign.csv without the columns that time the run (guard_time_us_median,
-// guard_time_us_max, wall_s): what two runs of one campaign agree on.
-std::string WithoutTimings(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string kept;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::stringstream split(line);
-    for (std::string field; std::getline(split, field, ',');) fields.push_back(field);
-    for (std::size_t k = 0; k < fields.size(); ++k) {
-      if (k != 22 && k != 23 && k != 26) kept += fields[k] + ",";
-    }
-    kept += "\n";
-  }
-  return kept;
-}
-
 // Ctrl-C: the runs in progress finish, the finished ones are kept (the
 // CSV streamed row by row, a summary of them, exit 4), and --resume
 // continues to what the uninterrupted campaign gives.
@@ -175,17 +161,13 @@ TEST_F(ArmguardRuns, AnInterruptedCampaignKeepsItsRunsAndResumesToTheSameResult)
   std::vector<std::string> whole = campaign;
   whole.push_back(Path("whole"));
   ASSERT_EQ(Run(whole).status, 0);
-  EXPECT_EQ(WithoutTimings(ReadFile(dir_ / "c/campaign.csv")),
-            WithoutTimings(ReadFile(dir_ / "whole/campaign.csv")));
-  json a = json::parse(ReadFile(dir_ / "c/campaign.json"));
-  json b = json::parse(ReadFile(dir_ / "whole/campaign.json"));
+  EXPECT_EQ(CampaignCsvWithoutTimings(dir_ / "c/campaign.csv"),
+            CampaignCsvWithoutTimings(dir_ / "whole/campaign.csv"));
+  const json a = json::parse(ReadFile(dir_ / "c/campaign.json"));
   EXPECT_FALSE(a["interrupted"].get<bool>());
   EXPECT_EQ(a["finished"], 150);
-  for (json* j : {&a, &b}) {
-    (*j)["totals"].erase("worst_guard_time_us");
-    for (const char* timing : {"wall_s", "runs_per_second"}) j->erase(timing);
-  }
-  EXPECT_EQ(a, b);
+  EXPECT_EQ(CampaignJsonWithoutTimings(dir_ / "c/campaign.json"),
+            CampaignJsonWithoutTimings(dir_ / "whole/campaign.json"));
 }
 
 // A campaign whose base turns the guard off finds unsafe runs, writes their
@@ -202,7 +184,8 @@ TEST_F(ArmguardRuns, CampaignReportsUnsafeRuns) {
                                            summary["totals"]["failed"].get<std::size_t>());
   const json& first = summary["failing"][0];
   EXPECT_EQ(first["seed"], 3);
-  const std::string file = first["scenario"];
+  // Named relative to the campaign's folder.
+  const std::string file = (dir_ / "c" / first["scenario"].get<std::string>()).string();
   ASSERT_TRUE(fs::exists(file)) << file;
   const Outcome replay = Run({"simulate", file, "--out", Path("replay")});
   EXPECT_EQ(replay.status, 1) << replay.out << replay.err;

@@ -2,12 +2,17 @@
 // back to the same record, text for text (quoted kinds and errors with
 // commas, quotes and newlines; undefined figures as empty fields, never nan
 // or inf), a malformed record names its column, and the totals of
-// campaign.json leave undefined worst cases null.
+// campaign.json leave undefined worst cases null. Shards cover a campaign's
+// runs once; campaign.json's state reads back.
 #include "armguard/cli/campaign_record.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -95,7 +100,7 @@ TEST(CampaignRecord, AMalformedRecordNamesItsColumn) {
 }
 
 TEST(CampaignRecord, TotalsLeaveUndefinedWorstCasesNull) {
-  CampaignTotals none(1, "c/failing");
+  CampaignTotals none(1);
   CampaignRow failed;
   failed.result.status = RunStatus::kFailed;
   none.Add(failed);
@@ -109,10 +114,125 @@ TEST(CampaignRecord, TotalsLeaveUndefinedWorstCasesNull) {
   // A failed run that could not be drawn has no scenario to replay.
   EXPECT_TRUE(none.failing()[0]["scenario"].is_null());
 
-  CampaignTotals some(1, "c/failing");
+  CampaignTotals some(1);
   some.Add(SafeRow(0));
   EXPECT_EQ(some.TotalsJson()["worst_min_limit_distance"].get<double>(), 0.1);
   EXPECT_EQ(some.TotalsJson()["worst_guard_time_us"].get<double>(), 281.197);
+}
+
+// Shards cover every run once, in order, adjacent, with sizes differing by
+// at most one run, up to the largest campaign.
+TEST(CampaignRecord, ShardsCoverEveryRunOnceInOrder) {
+  for (long long count : {1LL, 2LL, 7LL, 100LL, 1001LL, 1000000000LL}) {
+    for (long long of : {1LL, 2LL, 3LL, 7LL, 64LL, 1000LL, count}) {
+      if (of > count) continue;
+      long long next = 0, smallest = count, largest = 0;
+      for (long long index = 0; index < of; ++index) {
+        const RunRange runs = ShardRuns(count, {index, of});
+        EXPECT_EQ(runs.first, next) << count << " runs, shard " << index << "/" << of;
+        smallest = std::min(smallest, runs.size());
+        largest = std::max(largest, runs.size());
+        next = runs.end;
+        if (of > 1000 && index == 2) {  // a billion shards: the first and last three
+          index = of - 3;
+          next = ShardRuns(count, {of - 2, of}).first;
+        }
+      }
+      EXPECT_EQ(next, count) << count << " runs in " << of << " shards";
+      EXPECT_LE(largest - smallest, 1) << count << " runs in " << of << " shards";
+    }
+  }
+  EXPECT_EQ(ShardRuns(1000000000, {999999999, 1000000000}).end, 1000000000);
+  EXPECT_THROW(ShardRuns(5, {0, 6}), std::invalid_argument);
+  EXPECT_THROW(ShardRuns(5, {5, 5}), std::invalid_argument);
+  EXPECT_THROW(ShardRuns(2000000000, {0, 2}), std::invalid_argument);
+}
+
+TEST(CampaignRecord, ShardOptionIsParsedOrRefusedWithWhatIsAccepted) {
+  const CampaignShard shard = ParseShard("3/8", 100);
+  EXPECT_EQ(shard.index, 3);
+  EXPECT_EQ(shard.of, 8);
+  EXPECT_EQ(ShardName(shard), "3/8");
+  EXPECT_TRUE(ParseShard("0/1", 1).whole());
+  for (const char* bad : {"8/8", "-1/8", "1/0", "3", "3/", "/8", "a/8", "3/8x", "3 /8", "1/101"}) {
+    try {
+      ParseShard(bad, 100);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--shard = '" + std::string(bad) + "'"),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("0 <= I < K <= the count (100)"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// What CampaignJson() writes, ReadCampaignState() reads back; a shard says
+// which it is, the whole campaign has no "shard".
+TEST(CampaignRecord, CampaignJsonReadsBack) {
+  CampaignState state;
+  state.seed = 18446744073709551615ULL;
+  state.count = 1000;
+  state.shard = {3, 7};
+  state.version = "9.8.7";
+  state.base = "base.yaml";
+  state.base_scenario = {{"guard", {{"margin", 0.01}}}};
+  state.finished = 42;
+  state.interrupted = true;
+  state.threads = 3;
+  state.wall_s = 1.5;
+  CampaignTotals totals(state.seed);
+  totals.Add(SafeRow(428));
+  const auto json = CampaignJson(state, totals);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("campaign_json_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "campaign.json") << json.dump(2);
+  const CampaignState read = ReadCampaignState(dir.string());
+  EXPECT_EQ(read.seed, state.seed);
+  EXPECT_EQ(read.count, 1000);
+  EXPECT_EQ(ShardName(read.shard), "3/7");
+  EXPECT_EQ(read.version, "9.8.7");
+  EXPECT_EQ(read.base, "base.yaml");
+  EXPECT_EQ(read.base_scenario, state.base_scenario);
+  EXPECT_EQ(read.finished, 42);
+  EXPECT_TRUE(read.interrupted);
+  EXPECT_EQ(read.threads, 3);
+  EXPECT_EQ(read.wall_s, 1.5);
+  EXPECT_EQ(json["runs_per_second"].get<double>(), 28.0);
+  EXPECT_EQ(json["totals"]["runs"], 1);
+
+  state.shard = {};
+  EXPECT_FALSE(CampaignJson(state, totals).contains("shard"));
+  auto broken = json;
+  broken.erase("armguard_version");
+  std::ofstream(dir / "campaign.json") << broken.dump(2);
+  try {
+    ReadCampaignState(dir.string());
+    ADD_FAILURE() << "a campaign.json without armguard_version was read";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("\"armguard_version\" is missing"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CampaignRecord, BaseScenarioDifferenceNamesTheFirstDifferingField) {
+  const auto a = nlohmann::ordered_json::parse(
+      R"({"guard": {"margin": 0.01, "period": 0.1}, "simulation": {"plant": "analytic"}})");
+  const auto reordered = nlohmann::ordered_json::parse(
+      R"({"simulation": {"plant": "analytic"}, "guard": {"period": 0.1, "margin": 0.01}})");
+  EXPECT_EQ(BaseScenarioDifference(a, reordered), "");
+  auto b = reordered;
+  b["guard"]["period"] = 0.2;
+  EXPECT_EQ(BaseScenarioDifference(a, b), "guard.period = 0.1 against 0.2");
+  b = reordered;
+  b["guard"].erase("margin");
+  EXPECT_EQ(BaseScenarioDifference(a, b), "guard.margin = 0.01 against none");
+  b = reordered;
+  b["arm"] = {{"gravity", 9.81}};
+  EXPECT_EQ(BaseScenarioDifference(a, b), "arm = none against {\"gravity\":9.81}");
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "armguard/cli/campaign.h"
+#include "armguard/cli/campaign_scenario.h"
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
 

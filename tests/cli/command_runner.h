@@ -68,19 +68,25 @@ class CommandTest : public ::testing::Test {
   // Starts armguard with `args`; stdout and stderr go to files (named
   // after `tag`, so that runs at the same time keep theirs apart).
   pid_t Start(const std::vector<std::string>& args, const std::string& tag = "") {
+    return StartProgram(ARMGUARD_EXECUTABLE, args, tag);
+  }
+
+  // Starts `program` (a path) with `args`, as Start().
+  pid_t StartProgram(const std::string& program, const std::vector<std::string>& args,
+                     const std::string& tag = "") {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     const std::string out = (dir_ / (tag + "stdout.txt")).string();
     const std::string err = (dir_ / (tag + "stderr.txt")).string();
     posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> storage = {ARMGUARD_EXECUTABLE};
+    std::vector<std::string> storage = {program};
     storage.insert(storage.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& arg : storage) argv.push_back(arg.data());
     argv.push_back(nullptr);
     pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, ARMGUARD_EXECUTABLE, &actions, nullptr, argv.data(), environ), 0);
+    EXPECT_EQ(posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ), 0);
     posix_spawn_file_actions_destroy(&actions);
     return pid;
   }
@@ -96,6 +102,9 @@ class CommandTest : public ::testing::Test {
   }
 
   Outcome Run(const std::vector<std::string>& args) { return Wait(Start(args)); }
+  Outcome RunProgram(const std::string& program, const std::vector<std::string>& args) {
+    return Wait(StartProgram(program, args));
+  }
 
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
