@@ -145,10 +145,12 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
           "simulate", args, options, positional,
           "usage: armguard simulate SCENARIO.yaml --out DIR\n\n"
           "Runs one scenario and writes into DIR: log.csv (one row per log period,\n"
-          "flushed as it goes), summary.json (status, collisions, limit distances, torque\n"
-          "ratios, guard and simulator statistics, the resolved scenario) and PNG plots.\n"
-          "Nothing is written when the scenario does not validate. Exit 0 safe, 1\n"
-          "collision or torque excess, 2 bad input, 3 failure.",
+          "flushed every 0.1 s as it goes), summary.json (status, collisions, limit\n"
+          "distances, torque ratios, guard and simulator statistics, the resolved\n"
+          "scenario) and PNG plots. Nothing is written when the scenario does not\n"
+          "validate. Ctrl-C (SIGINT, SIGTERM) ends the run at the next step and writes\n"
+          "all of it up to there (status interrupted). Exit 0 safe, 1 collision or\n"
+          "torque excess, 2 bad input, 3 failure, 4 interrupted.",
           &values, out)) {
     return kExitSafe;
   }

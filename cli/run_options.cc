@@ -123,11 +123,16 @@ Scenario ScenarioOf(const diagrams::SimulationOptions& o) {
 }
 
 RunResult RunSimulationOptions(const diagrams::SimulationOptions& options,
-                               diagrams::SimulationResult* detail) {
+                               diagrams::SimulationResult* detail,
+                               const std::function<bool()>& stop_requested) {
   RunResult result;
   try {
     const diagrams::SimulationDiagram diagram = diagrams::MakeSimulationDiagram(options);
     auto simulator = diagrams::MakeSimulator(diagram, options);
+    if (stop_requested) {
+      simulator->set_monitor(
+          [&stop_requested](const systems::Context&) { return !stop_requested(); });
+    }
     // Whatever happens in the run, the metrics up to that point are kept.
     std::string failure;
     try {
@@ -142,6 +147,7 @@ RunResult RunSimulationOptions(const diagrams::SimulationOptions& options,
         diagram.diagram->GetSubsystemContext(*diagram.monitor, context));
     const auto collisions = diagram.plant->GetCollisions(plant_context);
     CollectRunResult(metrics, collisions, simulator->get_statistics(), &result);
+    result.interrupted = simulator->stopped_by_monitor();
     if (detail) {
       detail->metrics = metrics;
       detail->collisions = collisions;
@@ -186,6 +192,7 @@ void CollectRunResult(const diagrams::RunMetrics& m,
   r->guard.time_us_median = m.guard_time.median_us;
   r->guard.time_us_p99 = m.guard_time.p99_us;
   r->guard.time_us_max = m.guard_time.max_us;
+  r->guard.time_us_total = m.guard_time.total_us;
   r->simulation.steps = simulator.steps;
   r->simulation.derivative_evaluations = simulator.derivative_evaluations;
   r->simulation.wall_s = simulator.wall_seconds;
@@ -204,7 +211,8 @@ void ValidateForRun(const Scenario& scenario) {
 }
 
 RunResult RunScenario(const Scenario& scenario, const RunOutputs& outputs) {
-  return RunSimulationOptions(SimulationOptionsOf(scenario, outputs));
+  return RunSimulationOptions(SimulationOptionsOf(scenario, outputs), nullptr,
+                              outputs.stop_requested);
 }
 
 diagrams::PlotSettings PlotSettingsOf(const Scenario& scenario, const std::string& title) {

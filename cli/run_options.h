@@ -6,6 +6,7 @@
 /// the diagrams' defaults (e.g. the integrator's 1 ms step bound, the guard's
 /// piece budgets).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,11 @@ void CollectRunResult(const diagrams::RunMetrics& metrics,
 /// Runs `options` (as RunScenario does: never throws, keeps what was
 /// measured up to a failure); when `detail` is not null it receives the
 /// diagrams' own result (metrics, collisions, simulator statistics; no log).
+/// `stop_requested`, when not empty, is asked after every step and ends the
+/// run there (RunOutputs::stop_requested).
 RunResult RunSimulationOptions(const diagrams::SimulationOptions& options,
-                               diagrams::SimulationResult* detail = nullptr);
+                               diagrams::SimulationResult* detail = nullptr,
+                               const std::function<bool()>& stop_requested = {});
 
 /// The figures' settings for `scenario`: its limits and link lengths, and
 /// `title`.

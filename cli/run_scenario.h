@@ -4,6 +4,7 @@
 /// mapping of a Scenario onto the diagrams' run options lives in one file
 /// (run_options.cc); everything else in the command works on these structs.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,9 @@ enum class RunStatus {
   kCollision,       ///< the plant crossed a joint limit
   kTorqueExceeded,  ///< |tau_i| > tau_max_i was commanded
   kFailed,          ///< the run did not complete (integrator, guard, I/O)
-  /// A hardware run ended early on request (SIGINT, SIGTERM) with the arm
-  /// brought to rest: safe as far as it went.
+  /// A run ended early on request (SIGINT, SIGTERM): a simulation at the
+  /// step the request came in, a hardware run with the arm brought to
+  /// rest. Safe as far as it went.
   kInterrupted,
 };
 
@@ -42,6 +44,7 @@ struct GuardRunStatistics {
   double time_us_median = 0.0;  ///< median time per sample, us (NaN: none timed)
   double time_us_p99 = 0.0;     ///< 99th percentile, us (NaN: none timed)
   double time_us_max = 0.0;     ///< longest sample, us (NaN: none timed)
+  double time_us_total = 0.0;   ///< sum over the samples, us (0: none timed)
   long boxes_max = -1;          ///< most boxes evaluated in a sample; -1: not measured
   /// BRAKE samples not verified to keep the controller-brake condition
   /// (hardware runs with hardware.controller_brake.guard_keeps); -1: not measured
@@ -87,8 +90,13 @@ RunStatus Classify(const RunResult& result);
 
 /// What a run writes besides its result.
 struct RunOutputs {
-  /// log.csv, streamed and flushed row by row; empty: no log.
+  /// log.csv, streamed (flushed every 0.1 s of wall time and when the run
+  /// ends, systems::RecorderSettings::flush_interval); empty: no log.
   std::string log_csv;
+  /// Asked after every integrator step; true ends the run at that step
+  /// (a SIGINT during `armguard simulate`): RunResult::interrupted, status
+  /// kInterrupted unless worse, log.csv complete up to there. Empty: never.
+  std::function<bool()> stop_requested;
 };
 
 /// Throws std::invalid_argument (the library's message) when the libraries

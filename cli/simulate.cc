@@ -10,6 +10,7 @@
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
 
 namespace armguard::cli {
@@ -48,7 +49,15 @@ SimulateFiles SimulateInto(const Scenario& scenario, const std::string& dir,
                               SimulateFilesIn(final_dir).scenario_yaml + " --out DIR");
     if (!out) throw std::runtime_error("cannot write " + files.scenario_yaml);
   }
-  *result = RunScenario(scenario, RunOutputs{files.log_csv});
+  {
+    // From here a SIGINT or SIGTERM ends the run at the next step, with its
+    // log, summary and plots, instead of killing the process.
+    const StopSignals signals;
+    RunOutputs outputs;
+    outputs.log_csv = files.log_csv;
+    outputs.stop_requested = [] { return StopSignals::count() > 0; };
+    *result = RunScenario(scenario, outputs);
+  }
   WriteJsonFile(files.summary_json, SummaryJson(scenario, *result));
   if (plots && fs::exists(files.log_csv)) {
     std::ostringstream title;
@@ -131,6 +140,10 @@ int SimulateToDirectory(const Scenario& scenario, const std::string& source, con
   std::vector<std::string> written = {files.log_csv, files.summary_json, files.scenario_yaml};
   written.insert(written.end(), files.plots.begin(), files.plots.end());
   out << DescribeWritten(written, folder.final()) << "\n";
+  if (result.interrupted) {
+    out << "interrupted at t = " << FormatNumber(result.simulated_s) << " s of "
+        << FormatNumber(scenario.simulation.duration) << " s: the files hold the run up to there\n";
+  }
   return ExitStatusOf(result, "simulate", err);
 }
 

@@ -30,6 +30,9 @@ struct GuardTiming {
   double p99_us = std::numeric_limits<double>::quiet_NaN();
   /// Largest, us; NaN without samples.
   double max_us = std::numeric_limits<double>::quiet_NaN();
+  /// Sum over the samples, us (0 without samples): the guard's share of a
+  /// run's wall time.
+  double total_us = 0.0;
 };
 
 /// Metrics of one run. Per-joint arrays are indexed by joint (0: q1, 1: q2).

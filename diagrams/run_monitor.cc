@@ -188,6 +188,7 @@ RunMetrics RunMonitor::GetMetrics(const systems::Context& context) const {
     metrics.guard_time.median_us = Quantile(sorted, 0.5);
     metrics.guard_time.p99_us = Quantile(sorted, 0.99);
     metrics.guard_time.max_us = sorted.back();
+    for (double microseconds : sorted) metrics.guard_time.total_us += microseconds;
   }
   return metrics;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace armguard::systems {
 
@@ -264,6 +265,7 @@ void Simulator::AdvanceTo(double time) {
             << "): the simulation is already at t = " << sim_start << "; time only moves forward";
     throw std::invalid_argument(message.str());
   }
+  stopped_by_monitor_ = false;
   const auto wall_start = std::chrono::steady_clock::now();
   if (!pace_anchored_) {
     pace_anchored_ = true;
@@ -296,7 +298,15 @@ void Simulator::AdvanceTo(double time) {
     HandlePerStepPublishes();
     if (context_->get_time() >= stop) HandlePublishesAt(context_->get_time());
     PaceToWallClock();
+    if (monitor_ && !monitor_(*context_)) {
+      stopped_by_monitor_ = true;
+      break;
+    }
   }
+}
+
+void Simulator::set_monitor(std::function<bool(const Context&)> keep_going) {
+  monitor_ = std::move(keep_going);
 }
 
 void Simulator::CountAdvance(double sim_start, std::chrono::steady_clock::time_point wall_start) {

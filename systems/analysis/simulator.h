@@ -23,6 +23,7 @@
 /// integrator's interpolant (accurate to the integration tolerance).
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -82,8 +83,18 @@ class Simulator {
   /// periodic publishes due at the start time. Called by AdvanceTo() if
   /// needed.
   void Initialize();
-  /// Advances to `time` (>= current time).
+  /// Advances to `time` (>= current time), or less far when the monitor
+  /// asks to stop (set_monitor()).
   void AdvanceTo(double time);
+  /// `keep_going` is called after every step (after its per-step and
+  /// periodic publishes, so what the step logs is logged); when it returns
+  /// false, AdvanceTo() returns at that step's time, with the Context as the
+  /// step left it, and stopped_by_monitor() is true until the next
+  /// AdvanceTo(). As Drake's Simulator::set_monitor: a run cut short on
+  /// request (a Ctrl-C) ends at a step like any other. Empty: no monitor.
+  void set_monitor(std::function<bool(const Context&)> keep_going);
+  /// The last AdvanceTo() returned early because the monitor said so.
+  bool stopped_by_monitor() const { return stopped_by_monitor_; }
 
   /// The Context being simulated (the root of the system's tree).
   const Context& get_context() const { return *context_; }
@@ -125,6 +136,8 @@ class Simulator {
   double pace_sim_origin_ = 0.0;
   bool initialized_ = false;
   bool needs_reinitialization_ = false;
+  std::function<bool(const Context&)> monitor_;
+  bool stopped_by_monitor_ = false;
 
   EventCollection events_;
   std::vector<long> periodic_counts_;  ///< k of each periodic event's next firing

@@ -1,7 +1,7 @@
 #include "armguard/systems/primitives/recorder.h"
 
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,11 +9,13 @@ namespace armguard::systems {
 
 namespace {
 
-/// Shortest text that reads back as the same double.
+/// Shortest text that reads back as the same double (std::to_chars: a
+/// fifth of the time of printf's %.17g, and 0.4 reads 0.4, not
+/// 0.40000000000000002).
 void AppendNumber(std::string* row, double value) {
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  row->append(buffer);
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  row->append(buffer, result.ptr);
 }
 
 }  // namespace
@@ -23,6 +25,12 @@ Recorder::Recorder(int size, RecorderSettings settings) : settings_(std::move(se
     std::ostringstream message;
     message << "Recorder: period " << settings_.period
             << " must be finite and >= 0 (0 = every step)";
+    throw std::invalid_argument(message.str());
+  }
+  if (!(std::isfinite(settings_.flush_interval) && settings_.flush_interval >= 0.0)) {
+    std::ostringstream message;
+    message << "Recorder: flush_interval " << settings_.flush_interval
+            << " must be finite and >= 0 (0 = after every row)";
     throw std::invalid_argument(message.str());
   }
   columns_ = settings_.column_names;
@@ -86,7 +94,11 @@ void Recorder::Log(const Context& context) const {
   row.clear();
   AppendRow(&row, context.get_time(), u.data());
   log.csv->write(row.data(), static_cast<std::streamsize>(row.size()));
-  log.csv->flush();
+  const auto now = std::chrono::steady_clock::now();
+  if (now - log.flushed >= std::chrono::duration<double>(settings_.flush_interval)) {
+    log.csv->flush();
+    log.flushed = now;
+  }
 }
 
 void Recorder::AppendRow(std::string* row, double time, const double* values) const {

@@ -2,12 +2,15 @@
 /// @file
 /// Recorder: a log sink that keeps (time, input vector) samples, per step
 /// or per period, in its Context, and optionally streams them to a CSV file
-/// as they are taken (flushed row by row, so an interrupted run keeps every
-/// row up to the interruption).
+/// as they are taken (flushed at least every flush_interval of wall time and
+/// when the log closes, so that an interrupted run keeps its rows up to the
+/// interruption, or up to flush_interval before it when the process is
+/// killed).
 ///
 ///   "input" (n) -> Recorder
 ///   record: the VectorLog; publish event per step or periodic.
 
+#include <chrono>
 #include <cstddef>
 #include <fstream>
 #include <memory>
@@ -25,6 +28,9 @@ struct VectorLog {
   std::vector<double> data;            ///< row major, width values per sample
   std::shared_ptr<std::ofstream> csv;  ///< open while streaming
   std::string row;  ///< the CSV row being written (reused: no allocation per row)
+  /// When the CSV file was last flushed (the epoch: never, so the first row
+  /// is flushed at once).
+  std::chrono::steady_clock::time_point flushed{};
 
   /// Number of samples taken.
   int num_samples() const { return static_cast<int>(times.size()); }
@@ -47,6 +53,12 @@ struct RecorderSettings {
   std::vector<std::string> column_names;
   /// When not empty, rows are appended to this CSV file as they are logged.
   std::string csv_path;
+  /// Wall seconds between flushes of csv_path (0: after every row). The
+  /// file is also flushed when the log closes (the Context is destroyed,
+  /// on every exit path that unwinds). Flushing row by row cost a third of
+  /// the paper's run on the analytic plant (run_benchmark.cc); every 0.1 s
+  /// costs nothing and loses at most 0.1 s of rows to a SIGKILL.
+  double flush_interval = 0.1;
   /// Per column, optional names of integer codes: when value_names[i] is not
   /// empty, a value k in [0, value_names[i].size()) of column i is written to
   /// the CSV as value_names[i][k] (e.g. a mode). The log in the Context keeps

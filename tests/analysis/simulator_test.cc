@@ -342,5 +342,41 @@ TEST(SimulatorSettingsTest, BadRealtimeRateIsNamed) {
   EXPECT_THROW(simulator.set_target_realtime_rate(-1.0), std::invalid_argument);
 }
 
+// The monitor ends AdvanceTo() at the first step where it says stop, with
+// that step's state; the next AdvanceTo() goes on. A monitor that never
+// stops changes nothing: the same steps, the same state, bit for bit.
+TEST(SimulatorMonitorTest, EndsTheAdvanceAtTheStepItStopsAt) {
+  ExponentialDecay decay(2.0);
+  Simulator plain(decay);
+  plain.AdvanceTo(1.0);
+
+  Simulator watched(decay);
+  long checks = 0;
+  watched.set_monitor([&checks](const Context&) {
+    ++checks;
+    return true;
+  });
+  watched.AdvanceTo(1.0);
+  EXPECT_FALSE(watched.stopped_by_monitor());
+  EXPECT_EQ(checks, watched.get_statistics().steps);
+  EXPECT_EQ(watched.get_statistics().steps, plain.get_statistics().steps);
+  EXPECT_EQ(watched.get_context().get_continuous_state()[0],
+            plain.get_context().get_continuous_state()[0]);
+
+  Simulator stopped(decay);
+  stopped.set_monitor([](const Context& c) { return c.get_time() < 0.3; });
+  stopped.AdvanceTo(1.0);
+  EXPECT_TRUE(stopped.stopped_by_monitor());
+  const double t = stopped.get_context().get_time();
+  EXPECT_GE(t, 0.3);
+  EXPECT_LT(t, 1.0);
+  EXPECT_NEAR(stopped.get_context().get_continuous_state()[0], std::exp(-2.0 * t), 1e-6);
+  EXPECT_NEAR(stopped.get_statistics().simulated_seconds, t, 1e-15);
+  stopped.set_monitor({});
+  stopped.AdvanceTo(1.0);
+  EXPECT_FALSE(stopped.stopped_by_monitor());
+  EXPECT_EQ(stopped.get_context().get_time(), 1.0);
+}
+
 }  // namespace
 }  // namespace armguard::systems

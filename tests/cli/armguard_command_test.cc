@@ -382,6 +382,39 @@ TEST_F(ArmguardCommand, ACsvReferenceRuns) {
   EXPECT_LT(summary["rms_tracking_error"].get<double>(), 0.01);
 }
 
+// Ctrl-C ends a simulation at the next step and writes all of it up to
+// there: the folder in place, summary.json "interrupted" at the time
+// reached, every log row up to that time (the buffered ones flushed), exit 4.
+TEST_F(ArmguardCommand, CtrlCEndsTheRunAndWritesItUpToThere) {
+  const std::string file =
+      Scenario("long.yaml",
+               "simulation: {plant: simbody, duration: 600, rtol: 1e-10, atol: 1e-12}\n"
+               "reference: {type: sinusoid, amplitude: [0.5, 0.5], frequency: [0.2, 0.3]}\n");
+  const pid_t pid = Start({"simulate", file, "--out", Path("out")});
+  const fs::path log = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (!fs::exists(log) || fs::file_size(log) < 20000)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGINT);
+  const Outcome o = Wait(pid);
+  EXPECT_EQ(o.status, 4) << o.out << o.err;
+  EXPECT_NE(o.out.find("interrupted at t = "), std::string::npos) << o.out;
+  const json summary = json::parse(ReadFile(dir_ / "out/summary.json"));
+  EXPECT_EQ(summary["status"], "interrupted");
+  const double reached = summary["simulation"]["simulated_s"].get<double>();
+  EXPECT_GT(reached, 0.0);
+  EXPECT_LT(reached, 600.0);
+  const std::vector<LogRow> rows = ReadLogCsv(Path("out/log.csv"));
+  ASSERT_GT(rows.size(), 50u);
+  // Every row up to the step the run ended at (one per 0.01 s log period).
+  EXPECT_LE(rows.back().t, reached);
+  EXPECT_GT(rows.back().t, reached - 0.01 - 1e-9);
+  EXPECT_EQ(static_cast<double>(rows.size()), std::floor(reached / 0.01 + 1e-9) + 1);
+  EXPECT_TRUE(fs::exists(dir_ / "out/run_angles.png")) << "the plots of the run up to there";
+}
+
 // log.csv is flushed as it goes: a run killed half-way keeps its rows.
 TEST_F(ArmguardCommand, InterruptedRunKeepsItsLog) {
   const std::string file =

@@ -1,8 +1,10 @@
 // The small blocks, each against its definition.
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -145,6 +147,7 @@ TEST(RecorderTest, StreamsCsvWithHeaderAsItGoes) {
   settings.period = 0.5;
   settings.column_names = {"a", "b"};
   settings.csv_path = path.string();
+  settings.flush_interval = 0.0;  // row by row
   auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
   builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
   auto diagram = builder.Build();
@@ -182,17 +185,62 @@ TEST(RecorderTest, StreamedOnlyKeepsNothingInMemory) {
   auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
   builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
   auto diagram = builder.Build();
-  Simulator simulator(*diagram);
-  simulator.AdvanceTo(1.0);
-  const VectorLog& log =
-      recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
-  EXPECT_EQ(log.num_samples(), 0);
-  EXPECT_EQ(log.data.capacity(), 0u);
+  {
+    Simulator simulator(*diagram);
+    simulator.AdvanceTo(1.0);
+    const VectorLog& log =
+        recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
+    EXPECT_EQ(log.num_samples(), 0);
+    EXPECT_EQ(log.data.capacity(), 0u);
+  }  // the log closes with the simulator's context: every row is on disk
   std::ifstream in(path);
   int lines = 0;
   for (std::string line; std::getline(in, line);) ++lines;
   EXPECT_EQ(lines, 102);  // the header and t = 0, 0.01, ..., 1
   std::filesystem::remove(path);
+}
+
+// Lines of `path` now.
+int LinesOf(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
+// Buffered: the first row is flushed at once, later ones once
+// flush_interval of wall time has passed (the delay injected by sleeping
+// between two stretches of the run), and every row when the log closes.
+TEST(RecorderTest, FlushesAtLeastEveryFlushIntervalAndWhenTheLogCloses) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "armguard_recorder_flush_test.csv";
+  DiagramBuilder builder;
+  auto* ramp = builder.AddNamedSystem<TrajectorySource>(
+      "ramp", std::make_shared<PiecewisePolynomial>(PiecewisePolynomial::FirstOrderHold(
+                  {0.0, 1.0}, Eigen::MatrixXd::Identity(2, 2))));
+  RecorderSettings settings;
+  settings.period = 0.01;
+  settings.csv_path = path.string();
+  settings.flush_interval = 1.0;
+  auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
+  builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
+  auto diagram = builder.Build();
+  {
+    Simulator simulator(*diagram);
+    simulator.AdvanceTo(0.5);  // 51 rows, in far less than 1 s of wall time
+    const int early = LinesOf(path);
+    EXPECT_GE(early, 2);   // the header and the first row, at once
+    EXPECT_LT(early, 52);  // not every row: buffered
+    std::this_thread::sleep_for(std::chrono::milliseconds(1050));
+    simulator.AdvanceTo(0.51);  // the first row after the interval flushes all
+    EXPECT_EQ(LinesOf(path), 53);
+    simulator.AdvanceTo(1.0);
+  }
+  EXPECT_EQ(LinesOf(path), 102);
+  std::filesystem::remove(path);
+  RecorderSettings bad;
+  bad.flush_interval = -1.0;
+  EXPECT_THROW(Recorder(2, bad), std::invalid_argument);
 }
 
 }  // namespace
