@@ -15,6 +15,11 @@ function(armguard_add_library name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   armguard_set_warnings(${name})
+  # No one replaces a library's functions at load time (LD_PRELOAD), so GCC
+  # may call and inline them directly inside the library instead of through
+  # the PLT (clang assumes so already): the framework's small functions
+  # (EvalInput, EvalOutput, the port accessors) run once per derivative.
+  target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
   install(TARGETS ${name} EXPORT armguardTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

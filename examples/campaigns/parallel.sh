@@ -18,33 +18,16 @@
 # usage, 5 when shards failed to finish (their jobs are in the log).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+script=parallel.sh own="jobs sshlogin"
 usage="usage: parallel.sh --count N --seed S --shards K --out DIR [--jobs J] [--sshlogin LOGINS] [-- campaign options]"
-count="" seed="" shards="" out="" jobs="" sshlogin=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --count) count="$2"; shift 2 ;;
-    --seed) seed="$2"; shift 2 ;;
-    --shards) shards="$2"; shift 2 ;;
-    --out) out="$2"; shift 2 ;;
-    --jobs) jobs="$2"; shift 2 ;;
-    --sshlogin) sshlogin="$2"; shift 2 ;;
-    --) shift; break ;;
-    *) echo "parallel.sh: unknown option '$1'; $usage" >&2; exit 2 ;;
-  esac
-done
-if [ -z "$count" ] || [ -z "$seed" ] || [ -z "$out" ] || ! [[ "$shards" =~ ^[1-9][0-9]*$ ]]; then
-  echo "parallel.sh: --count, --seed, --out and --shards K (an integer >= 1) are required; $usage" >&2
-  exit 2
-fi
+source "$here/campaign-options.sh" "$@"
 command -v parallel > /dev/null || { echo "parallel.sh: GNU parallel is not installed (Debian: apt-get install parallel)" >&2; exit 2; }
-mkdir -p "$out/shards"
-out="$(cd "$out" && pwd)"
 options=(--joblog "$out/parallel.log" --halt never --line-buffer --tag)
 [ -n "$jobs" ] && options+=(--jobs "$jobs")
 [ -n "$sshlogin" ] && options+=(--sshlogin "$sshlogin" --env ARMGUARD)
 # One job per shard.
 if ! seq 0 $((shards - 1)) | parallel "${options[@]}" \
-    "$here/run-shard.sh" "$out/shards" {} "$shards" --count "$count" --seed "$seed" "$@"; then
+    "$here/run-shard.sh" "$out/shards" {} "$shards" --count "$count" --seed "$seed" "${campaign_options[@]}"; then
   echo "parallel.sh: some shards did not finish (see $out/parallel.log); run the same command again to continue them" >&2
   exit 5
 fi

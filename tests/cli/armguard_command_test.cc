@@ -382,21 +382,32 @@ TEST_F(ArmguardCommand, ACsvReferenceRuns) {
   EXPECT_LT(summary["rms_tracking_error"].get<double>(), 0.01);
 }
 
+// A 600 s simulation into DIR/out, started and watched until its log.csv
+// (beside out until the run is done, cli/run_folder.h) holds 20000 bytes.
+class ArmguardLongRun : public testing::CommandTest {
+ protected:
+  pid_t StartAndWaitForRows() {
+    const std::string file =
+        Scenario("long.yaml",
+                 "simulation: {plant: simbody, duration: 600, rtol: 1e-10, atol: 1e-12}\n"
+                 "reference: {type: sinusoid, amplitude: [0.5, 0.5], frequency: [0.2, 0.3]}\n");
+    const pid_t pid = Start({"simulate", file, "--out", Path("out")});
+    log_ = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline &&
+           (!fs::exists(log_) || fs::file_size(log_) < 20000)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return pid;
+  }
+  fs::path log_;
+};
+
 // Ctrl-C ends a simulation at the next step and writes all of it up to
 // there: the folder in place, summary.json "interrupted" at the time
 // reached, every log row up to that time (the buffered ones flushed), exit 4.
-TEST_F(ArmguardCommand, CtrlCEndsTheRunAndWritesItUpToThere) {
-  const std::string file =
-      Scenario("long.yaml",
-               "simulation: {plant: simbody, duration: 600, rtol: 1e-10, atol: 1e-12}\n"
-               "reference: {type: sinusoid, amplitude: [0.5, 0.5], frequency: [0.2, 0.3]}\n");
-  const pid_t pid = Start({"simulate", file, "--out", Path("out")});
-  const fs::path log = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(log) || fs::file_size(log) < 20000)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+TEST_F(ArmguardLongRun, CtrlCEndsTheRunAndWritesItUpToThere) {
+  const pid_t pid = StartAndWaitForRows();
   kill(pid, SIGINT);
   const Outcome o = Wait(pid);
   EXPECT_EQ(o.status, 4) << o.out << o.err;
@@ -415,24 +426,14 @@ TEST_F(ArmguardCommand, CtrlCEndsTheRunAndWritesItUpToThere) {
   EXPECT_TRUE(fs::exists(dir_ / "out/run_angles.png")) << "the plots of the run up to there";
 }
 
-// log.csv is flushed as it goes: a run killed half-way keeps its rows.
-TEST_F(ArmguardCommand, InterruptedRunKeepsItsLog) {
-  const std::string file =
-      Scenario("long.yaml",
-               "simulation: {plant: simbody, duration: 600, rtol: 1e-10, atol: 1e-12}\n"
-               "reference: {type: sinusoid, amplitude: [0.5, 0.5], frequency: [0.2, 0.3]}\n");
-  const pid_t pid = Start({"simulate", file, "--out", Path("out")});
-  // Until the run is done its files are beside --out (cli/run_folder.h).
-  const fs::path log = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(log) || fs::file_size(log) < 20000)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+// log.csv is flushed as it goes: a run killed half-way keeps its rows (but
+// the last flush interval's).
+TEST_F(ArmguardLongRun, AKilledRunKeepsItsLog) {
+  const pid_t pid = StartAndWaitForRows();
   kill(pid, SIGKILL);
   const Outcome o = Wait(pid);
   EXPECT_EQ(o.status, 128 + SIGKILL);
-  const std::string text = ReadFile(log);
+  const std::string text = ReadFile(log_);
   ASSERT_GE(text.size(), 20000u);
   // Every complete row parses; the last line may be cut.
   const std::string complete = text.substr(0, text.rfind('\n') + 1);

@@ -147,7 +147,7 @@ echo "$id"
 
 TEST_F(CampaignScripts, SlurmJobArrayRunsEveryShardThenTheMerge) {
   for (const char* script : {"slurm-submit.sh", "slurm-shard.sbatch", "slurm-merge.sbatch",
-                             "run-shard.sh", "parallel.sh"}) {
+                             "run-shard.sh", "parallel.sh", "campaign-options.sh"}) {
     const Outcome syntax = RunProgram("/bin/bash", {"-n", kScripts + script});
     EXPECT_EQ(syntax.status, 0) << script << ": " << syntax.err;
   }

@@ -170,36 +170,6 @@ TEST(RecorderTest, StreamsCsvWithHeaderAsItGoes) {
 
 // Not kept in memory: the same rows on disk, none in the Context, so that
 // a run's memory does not grow with its length.
-TEST(RecorderTest, StreamedOnlyKeepsNothingInMemory) {
-  const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / "armguard_recorder_streamed_only_test.csv";
-  DiagramBuilder builder;
-  auto* ramp = builder.AddNamedSystem<TrajectorySource>(
-      "ramp", std::make_shared<PiecewisePolynomial>(PiecewisePolynomial::FirstOrderHold(
-                  {0.0, 1.0}, Eigen::MatrixXd::Identity(2, 2))));
-  RecorderSettings settings;
-  settings.period = 0.01;
-  settings.csv_path = path.string();
-  settings.reserve = 0;
-  settings.keep_in_memory = false;
-  auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
-  builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
-  auto diagram = builder.Build();
-  {
-    Simulator simulator(*diagram);
-    simulator.AdvanceTo(1.0);
-    const VectorLog& log =
-        recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
-    EXPECT_EQ(log.num_samples(), 0);
-    EXPECT_EQ(log.data.capacity(), 0u);
-  }  // the log closes with the simulator's context: every row is on disk
-  std::ifstream in(path);
-  int lines = 0;
-  for (std::string line; std::getline(in, line);) ++lines;
-  EXPECT_EQ(lines, 102);  // the header and t = 0, 0.01, ..., 1
-  std::filesystem::remove(path);
-}
-
 // Lines of `path` now.
 int LinesOf(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -208,23 +178,52 @@ int LinesOf(const std::filesystem::path& path) {
   return lines;
 }
 
+// A ramp over 1 s (u0 from 1 to 0, u1 from 0 to 1) into a Recorder
+// logging every 0.01 s to `path` with `settings`; sets *recorder.
+std::unique_ptr<Diagram> RampIntoRecorder(const std::filesystem::path& path,
+                                          RecorderSettings settings, const Recorder** recorder) {
+  DiagramBuilder builder;
+  auto* ramp = builder.AddNamedSystem<TrajectorySource>(
+      "ramp", std::make_shared<PiecewisePolynomial>(PiecewisePolynomial::FirstOrderHold(
+                  {0.0, 1.0}, Eigen::MatrixXd::Identity(2, 2))));
+  settings.period = 0.01;
+  settings.csv_path = path.string();
+  auto* sink = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
+  builder.Connect(ramp->get_value_output(), sink->get_input_port(0));
+  *recorder = sink;
+  return builder.Build();
+}
+
+TEST(RecorderTest, StreamedOnlyKeepsNothingInMemory) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "armguard_recorder_streamed_only_test.csv";
+  RecorderSettings settings;
+  settings.reserve = 0;
+  settings.keep_in_memory = false;
+  const Recorder* recorder = nullptr;
+  const auto diagram = RampIntoRecorder(path, settings, &recorder);
+  {
+    Simulator simulator(*diagram);
+    simulator.AdvanceTo(1.0);
+    const VectorLog& log =
+        recorder->GetLog(diagram->GetSubsystemContext(*recorder, simulator.get_context()));
+    EXPECT_EQ(log.num_samples(), 0);
+    EXPECT_EQ(log.data.capacity(), 0u);
+  }  // the log closes with the simulator's context: every row is on disk
+  EXPECT_EQ(LinesOf(path), 102);  // the header and t = 0, 0.01, ..., 1
+  std::filesystem::remove(path);
+}
+
 // Buffered: the first row is flushed at once, later ones once
 // flush_interval of wall time has passed (the delay injected by sleeping
 // between two stretches of the run), and every row when the log closes.
 TEST(RecorderTest, FlushesAtLeastEveryFlushIntervalAndWhenTheLogCloses) {
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / "armguard_recorder_flush_test.csv";
-  DiagramBuilder builder;
-  auto* ramp = builder.AddNamedSystem<TrajectorySource>(
-      "ramp", std::make_shared<PiecewisePolynomial>(PiecewisePolynomial::FirstOrderHold(
-                  {0.0, 1.0}, Eigen::MatrixXd::Identity(2, 2))));
   RecorderSettings settings;
-  settings.period = 0.01;
-  settings.csv_path = path.string();
   settings.flush_interval = 1.0;
-  auto* recorder = builder.AddNamedSystem<Recorder>("recorder", 2, settings);
-  builder.Connect(ramp->get_value_output(), recorder->get_input_port(0));
-  auto diagram = builder.Build();
+  const Recorder* recorder = nullptr;
+  const auto diagram = RampIntoRecorder(path, settings, &recorder);
   {
     Simulator simulator(*diagram);
     simulator.AdvanceTo(0.5);  // 51 rows, in far less than 1 s of wall time
