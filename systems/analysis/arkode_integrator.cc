@@ -26,7 +26,13 @@ struct ArkodeIntegrator::Impl final : internal::SundialsCore {
     Check(ERKStepSetErrHandlerFn(arkode_mem, &ErrorHandler, this), "ERKStepSetErrHandlerFn");
     Check(ERKStepSetUserData(arkode_mem, this), "ERKStepSetUserData");
     Check(ERKStepSetTableNum(arkode_mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
-    Check(ERKStepSStolerances(arkode_mem, settings().rtol, settings().atol), "ERKStepSStolerances");
+    if (atol_per_state() != nullptr) {
+      Check(ERKStepSVtolerances(arkode_mem, settings().rtol, atol_per_state()),
+            "ERKStepSVtolerances");
+    } else {
+      Check(ERKStepSStolerances(arkode_mem, settings().rtol, settings().atol),
+            "ERKStepSStolerances");
+    }
     Check(ERKStepSetMaxNumSteps(arkode_mem, settings().max_steps_per_call),
           "ERKStepSetMaxNumSteps");
     // ARKODE reads 0 as "no limit"; so do we, and +inf as well.

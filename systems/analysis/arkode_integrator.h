@@ -38,7 +38,8 @@ class ArkodeIntegrator final : public Integrator {
 
   /// Creates the SUNContext, vectors and the ERKStep memory. Calling it again starts over,
   /// statistics included. Throws std::invalid_argument for a null system, a state size < 1, a
-  /// negative root count or a root direction outside {-1, 0, 1}.
+  /// negative root count, a root direction outside {-1, 0, 1} or an atol_per_state whose size
+  /// is not the state size.
   void Initialize(OdeSystem* ode, double t0, const double* x0) override;
   /// ERKStepReset at (t, x); keeps tolerances, limits, table, root functions
   /// and the step-size history (the next step starts near the last size).

@@ -29,7 +29,11 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     Check(CVodeSetErrHandlerFn(cvode_mem, &ErrorHandler, this), "CVodeSetErrHandlerFn");
     Check(CVodeInit(cvode_mem, &Derivatives, t0, y()), "CVodeInit");
     Check(CVodeSetUserData(cvode_mem, this), "CVodeSetUserData");
-    Check(CVodeSStolerances(cvode_mem, settings().rtol, settings().atol), "CVodeSStolerances");
+    if (atol_per_state() != nullptr) {
+      Check(CVodeSVtolerances(cvode_mem, settings().rtol, atol_per_state()), "CVodeSVtolerances");
+    } else {
+      Check(CVodeSStolerances(cvode_mem, settings().rtol, settings().atol), "CVodeSStolerances");
+    }
     Check(CVodeSetMaxNumSteps(cvode_mem, settings().max_steps_per_call), "CVodeSetMaxNumSteps");
     // CVODE reads 0 as "no limit"; so do we, and +inf as well.
     Check(CVodeSetMaxStep(cvode_mem, std::isinf(settings().max_step) ? 0.0 : settings().max_step),

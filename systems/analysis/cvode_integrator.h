@@ -47,7 +47,8 @@ class CvodeIntegrator final : public Integrator {
   /// Creates the SUNContext, vectors, solver memory and (BDF) the dense
   /// matrix and linear solver. Calling it again starts over, statistics
   /// included. Throws std::invalid_argument for a null system, a state size
-  /// < 1, a negative root count or a root direction outside {-1, 0, 1}.
+  /// < 1, a negative root count, a root direction outside {-1, 0, 1} or an
+  /// atol_per_state whose size is not the state size.
   void Initialize(OdeSystem* ode, double t0, const double* x0) override;
   /// CVodeReInit at (t, x); keeps tolerances, limits and root functions.
   void Reinitialize(double t, const double* x) override;

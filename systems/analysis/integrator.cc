@@ -1,6 +1,7 @@
 #include "armguard/systems/analysis/integrator.h"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -17,10 +18,9 @@ std::string FormatDouble(double value) {
   return buffer;
 }
 
-void RequireTolerance(const char* setting, double value) {
+void RequireTolerance(const std::string& setting, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string("IntegratorSettings.") + setting + " = " +
-                                FormatDouble(value) +
+    throw std::invalid_argument("IntegratorSettings." + setting + " = " + FormatDouble(value) +
                                 " is invalid: accepted is a finite value > 0");
   }
 }
@@ -30,6 +30,9 @@ void RequireTolerance(const char* setting, double value) {
 void ValidateIntegratorSettings(const IntegratorSettings& settings) {
   RequireTolerance("rtol", settings.rtol);
   RequireTolerance("atol", settings.atol);
+  for (std::size_t i = 0; i < settings.atol_per_state.size(); ++i) {
+    RequireTolerance("atol_per_state[" + std::to_string(i) + "]", settings.atol_per_state[i]);
+  }
   // NaN fails the comparison; +inf is accepted and means "no limit".
   if (!(settings.max_step >= 0.0)) {
     throw std::invalid_argument("IntegratorSettings.max_step = " + FormatDouble(settings.max_step) +
@@ -39,6 +42,17 @@ void ValidateIntegratorSettings(const IntegratorSettings& settings) {
     throw std::invalid_argument(
         "IntegratorSettings.max_steps_per_call = " + std::to_string(settings.max_steps_per_call) +
         " is invalid: accepted is an integer > 0");
+  }
+}
+
+void ValidateIntegratorSettings(const IntegratorSettings& settings, int state_size) {
+  ValidateIntegratorSettings(settings);
+  const std::size_t given = settings.atol_per_state.size();
+  if (given != 0 && given != static_cast<std::size_t>(state_size)) {
+    throw std::invalid_argument(
+        "IntegratorSettings.atol_per_state has " + std::to_string(given) +
+        " entries for a system of " + std::to_string(state_size) +
+        " continuous states: accepted is one entry per state, or none (atol for every state)");
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace armguard::systems {
 
@@ -34,15 +35,28 @@ enum class IntegratorKind {
   kArkodeDormandPrince  ///< ARKODE ERKStep, Dormand-Prince 5(4).
 };
 
-/// Settings shared by every integrator.
+/// Settings shared by every integrator. The error test on state i compares
+/// the local error estimate with rtol * |x_i| + atol_i, where atol_i is
+/// atol_per_state[i] when that vector is given and atol otherwise.
 struct IntegratorSettings {
   double rtol = 1e-8;     ///< relative tolerance (> 0)
-  double atol = 1e-10;    ///< absolute tolerance (> 0)
+  double atol = 1e-10;    ///< absolute tolerance of every state (> 0)
   double max_step = 0.0;  ///< largest step, 0 = unlimited
   /// Most internal steps taken toward one stop time (over successive Step()
   /// calls with the same t_stop) before failing with "too much work";
   /// also passed to CVodeSetMaxNumSteps (docs/platform.md item 5).
   long max_steps_per_call = 1000000;
+  /// One absolute tolerance per continuous state, in the order of the state
+  /// vector (a Diagram's: its subsystems' states in the order they were
+  /// added), each finite and > 0: for states whose scales differ by orders of
+  /// magnitude, where one atol is too loose for the small ones or needlessly
+  /// tight for the large ones. Empty (the default): `atol` for every state.
+  /// When given it replaces `atol`, and its size must equal the state size
+  /// (checked where that is known: Simulator::set_integrator() and
+  /// Integrator::Initialize()). Last here so that positional initializers
+  /// of the fields above keep their meaning; "= {}" so that those
+  /// initializers draw no -Wmissing-field-initializers.
+  std::vector<double> atol_per_state = {};
 };
 
 /// Cumulative counters; they survive Reinitialize().
@@ -67,6 +81,8 @@ class Integrator {
   virtual ~Integrator() = default;
 
   /// Allocates the solver for `ode` with state x0 at t0. May allocate.
+  /// Throws std::invalid_argument when settings' atol_per_state is given
+  /// with a size other than ode->state_size().
   virtual void Initialize(OdeSystem* ode, double t0, const double* x0) = 0;
   /// Restarts from (t, x) after a discontinuity (a discrete update or a
   /// state reset by an event). Does not allocate.
@@ -86,10 +102,17 @@ class Integrator {
 };
 
 /// Throws std::invalid_argument naming the setting, its value and the accepted
-/// range unless rtol and atol are finite and > 0, max_step >= 0 (0 or +inf
-/// mean unlimited) and max_steps_per_call > 0. Every integrator's constructor
-/// calls it; the Simulator may call it to fail early.
+/// range unless rtol, atol and every entry of atol_per_state (named with its
+/// index) are finite and > 0, max_step >= 0 (0 or +inf mean unlimited) and
+/// max_steps_per_call > 0. Every integrator's constructor calls it; the
+/// Simulator may call it to fail early.
 void ValidateIntegratorSettings(const IntegratorSettings& settings);
+
+/// The same, and throws std::invalid_argument naming the sizes unless
+/// atol_per_state is empty or has state_size entries. Every integrator's
+/// Initialize() calls it with its OdeSystem's state size, and
+/// Simulator::set_integrator() with its System's.
+void ValidateIntegratorSettings(const IntegratorSettings& settings, int state_size);
 
 /// Makes an integrator of the given kind. Validates the settings and throws
 /// std::invalid_argument naming the setting, its value and what is accepted.

@@ -66,6 +66,8 @@ void Simulator::set_integrator(IntegratorKind kind, const IntegratorSettings& se
     throw std::logic_error("Simulator::set_integrator must be called before Initialize()");
   }
   MakeIntegrator(kind, settings);  // validates the settings now, not at the first step
+  // The state size is known here too: a wrong-sized atol_per_state fails now.
+  ValidateIntegratorSettings(settings, system_.num_continuous_states());
   integrator_kind_ = kind;
   integrator_settings_ = settings;
 }

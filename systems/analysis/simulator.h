@@ -66,6 +66,9 @@ class Simulator {
   Simulator& operator=(const Simulator&) = delete;
 
   /// Chooses the integrator (before Initialize(); default CVODE BDF).
+  /// Throws std::invalid_argument for invalid settings, among them an
+  /// atol_per_state whose size is not the system's number of continuous
+  /// states (see IntegratorSettings).
   void set_integrator(IntegratorKind kind, const IntegratorSettings& settings);
   /// The integrator set_integrator() chose.
   IntegratorKind integrator_kind() const { return integrator_kind_; }

@@ -37,6 +37,7 @@ SundialsCore::~SundialsCore() {
   // The subclass has freed its solver (Free()); what is left is ours.
   if (y_ != nullptr) N_VDestroy(y_);
   if (scratch_ != nullptr) N_VDestroy(scratch_);
+  if (atol_per_state_ != nullptr) N_VDestroy(atol_per_state_);
   if (context_ != nullptr) SUNContext_Free(&context_);
 }
 
@@ -44,9 +45,11 @@ void SundialsCore::Free() {
   FreeSolver();  // before the context it was made in
   if (y_ != nullptr) N_VDestroy(y_);
   if (scratch_ != nullptr) N_VDestroy(scratch_);
+  if (atol_per_state_ != nullptr) N_VDestroy(atol_per_state_);
   if (context_ != nullptr) SUNContext_Free(&context_);
   y_ = nullptr;
   scratch_ = nullptr;
+  atol_per_state_ = nullptr;
   context_ = nullptr;
 }
 
@@ -151,6 +154,8 @@ void SundialsCore::Initialize(OdeSystem* ode, double t0, const double* x0) {
     throw std::invalid_argument(name_ + ": initial time t0 = " + FormatDouble(t0) +
                                 " is not finite");
   }
+  // The constructor checked the entries; their number needs the system.
+  ValidateIntegratorSettings(settings_, n);
 
   Free();
   ode_ = ode;
@@ -172,6 +177,14 @@ void SundialsCore::Initialize(OdeSystem* ode, double t0, const double* x0) {
     scratch_ = N_VNew_Serial(n, context_);
     Require(y_ != nullptr && scratch_ != nullptr, "N_VNew_Serial");
     std::copy(x0, x0 + n, N_VGetArrayPointer(y_));
+    if (!settings_.atol_per_state.empty()) {
+      // Made here, once: Step() and Reinitialize() must not allocate, and
+      // the solvers keep the tolerances across their restarts.
+      atol_per_state_ = N_VNew_Serial(n, context_);
+      Require(atol_per_state_ != nullptr, "N_VNew_Serial");
+      std::copy(settings_.atol_per_state.begin(), settings_.atol_per_state.end(),
+                N_VGetArrayPointer(atol_per_state_));
+    }
     CreateSolver(t0);
   } catch (...) {
     Free();

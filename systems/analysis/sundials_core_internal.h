@@ -44,7 +44,9 @@ class SundialsCore {
   virtual bool HasSolver() const = 0;
   /// Creates the solver at (t0, y()) with settings(), the callbacks below
   /// (user data `this`) and, when num_roots() > 0, the root functions with
-  /// root_directions(). Report failures with Check() or Require().
+  /// root_directions(). The tolerances are rtol with atol_per_state() when
+  /// that is not null (the solver's SV function), else with atol (SS).
+  /// Report failures with Check() or Require().
   virtual void CreateSolver(double t0) = 0;
   /// Frees what CreateSolver() made (safe to call twice). A subclass's
   /// destructor must call Free(): the base's cannot reach it.
@@ -85,6 +87,9 @@ class SundialsCore {
   const IntegratorSettings& settings() const { return settings_; }
   SUNContext context() const { return context_; }
   N_Vector y() const { return y_; }
+  /// settings().atol_per_state as a vector made at Initialize(); null when
+  /// that is empty (one atol for every state).
+  N_Vector atol_per_state() const { return atol_per_state_; }
   int num_roots() const { return num_roots_; }
   int* root_directions() { return root_directions_.data(); }
 
@@ -98,8 +103,9 @@ class SundialsCore {
   int state_size_ = 0;
   int num_roots_ = 0;
   SUNContext context_ = nullptr;
-  N_Vector y_ = nullptr;        // state at the last returned time
-  N_Vector scratch_ = nullptr;  // derivatives for the tiny Euler step
+  N_Vector y_ = nullptr;               // state at the last returned time
+  N_Vector scratch_ = nullptr;         // derivatives for the tiny Euler step
+  N_Vector atol_per_state_ = nullptr;  // settings_.atol_per_state, or null
   std::vector<int> root_directions_;
   std::vector<int> root_flags_;
   double t_ = 0.0;  // last returned time
