@@ -82,6 +82,12 @@ struct ArkodeIntegrator::Impl final : internal::SundialsCore {
     return raw;
   }
 
+  long RawSteps() const override {
+    long steps = 0;
+    ERKStepGetNumSteps(arkode_mem, &steps);
+    return steps;
+  }
+
   double SolverTime() const override {
     double time = 0.0;
     ERKStepGetCurrentTime(arkode_mem, &time);

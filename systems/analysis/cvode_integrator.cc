@@ -92,6 +92,12 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     return raw;
   }
 
+  long RawSteps() const override {
+    long steps = 0;
+    CVodeGetNumSteps(cvode_mem, &steps);
+    return steps;
+  }
+
   double SolverTime() const override {
     double time = 0.0;
     CVodeGetCurrentTime(cvode_mem, &time);

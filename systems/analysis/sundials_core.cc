@@ -224,7 +224,7 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
     steps_toward_stop_ = 0;
   }
 
-  const long steps_before = RawCounters().steps;
+  const long steps_before = RawSteps();
   if (steps_before == raw_at_restart_.steps && TooCloseToStart(t_, t_stop)) {
     // Cross a few-ulp gap with explicit Euler (error ~ ulp * |f|) and restart
     // the solver on the far side.
@@ -246,7 +246,7 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
   if (!interpolate) SetStopTime(t_stop);
   double t_returned = t_;
   const SolverReturn returned = Evolve(t_stop, interpolate, &t_returned);
-  steps_toward_stop_ += RawCounters().steps - steps_before;
+  steps_toward_stop_ += RawSteps() - steps_before;
 
   if (returned == SolverReturn::kRoot) {
     result.root_found = true;

@@ -55,6 +55,9 @@ class SundialsCore {
   virtual void ResetSolver(double t0) = 0;
   /// The solver's counters as they stand (root_evaluations 0 when unknown).
   virtual IntegratorStatistics RawCounters() const = 0;
+  /// RawCounters().steps alone: Step() reads it twice per step, and the
+  /// other counters cost five more calls into the solver each time.
+  virtual long RawSteps() const = 0;
   virtual double SolverTime() const = 0;
   virtual void SetStopTime(double t_stop) = 0;
   /// One internal step towards t_stop, or (interpolate) the solution at
