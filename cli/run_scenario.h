@@ -44,11 +44,11 @@ struct GuardRunStatistics {
   double time_us_median = 0.0;  ///< median time per sample, us (NaN: none timed)
   double time_us_p99 = 0.0;     ///< 99th percentile, us (NaN: none timed)
   double time_us_max = 0.0;     ///< longest sample, us (NaN: none timed)
-  double time_us_total = 0.0;   ///< sum over the samples, us (0: none timed)
   long boxes_max = -1;          ///< most boxes evaluated in a sample; -1: not measured
   /// BRAKE samples not verified to keep the controller-brake condition
   /// (hardware runs with hardware.controller_brake.guard_keeps); -1: not measured
   long brake_unverified = -1;
+  double time_us_total = 0.0;  ///< sum over the samples, us (0: none timed)
 };
 
 /// The simulator's counters.
