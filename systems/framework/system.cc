@@ -136,9 +136,7 @@ void System::ValidateContext(const Context& context) const {
 
 const Eigen::VectorXd& System::EvalInput(const Context& context, int index) const {
   ValidateContext(context);
-  // The port itself only for the messages below: this runs once per input
-  // per derivative evaluation.
-  if (index < 0 || index >= num_input_ports()) get_input_port(index);  // throws
+  const InputPort& port = get_input_port(index);
   const Context::InputSource& source = context.inputs_[index];
   switch (source.kind) {
     case Context::InputSource::Kind::kFixed:
@@ -149,7 +147,6 @@ const Eigen::VectorXd& System::EvalInput(const Context& context, int index) cons
       const Context& parent = *context.parent_;
       const Context::InputSource& up = parent.inputs_[source.index];
       if (up.kind == Context::InputSource::Kind::kNone) {
-        const InputPort& port = get_input_port(index);
         const InputPort& exported = parent.get_system().get_input_port(source.index);
         throw std::logic_error("input port '" + port.GetFullDescription() + "' (size " +
                                std::to_string(port.size()) + ") is exported as '" +
@@ -162,7 +159,6 @@ const Eigen::VectorXd& System::EvalInput(const Context& context, int index) cons
     case Context::InputSource::Kind::kNone:
       break;
   }
-  const InputPort& port = get_input_port(index);
   throw std::logic_error("input port '" + port.GetFullDescription() + "' (size " +
                          std::to_string(port.size()) +
                          ") is not connected: connect it with DiagramBuilder::Connect, "
