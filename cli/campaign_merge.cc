@@ -105,6 +105,7 @@ std::vector<Shard> ReadShards(const std::vector<std::string>& dirs, const std::s
                           std::to_string(of) + " to " + ShardName({of - 1, of}) + " once");
   }
   std::vector<Shard> shards;
+  shards.reserve(by_index.size());
   for (auto& [index, shard] : by_index) shards.push_back(std::move(shard));
   return shards;
 }

@@ -126,6 +126,9 @@ class CampaignTotals {
 
 /// What campaign.json says a campaign (or a shard of one) is and how far it
 /// got, besides the totals.
+// Its implicit moves are noexcept (nlohmann::json's move is); clang-tidy
+// sees the json's internal assertions as throwing.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct CampaignState {
   std::uint64_t seed = 0;
   long long count = 0;                   ///< runs of the whole campaign
