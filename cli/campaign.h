@@ -16,10 +16,6 @@
 
 namespace armguard::cli {
 
-/// The most runs a campaign may have (--count): ShardRuns() multiplies a
-/// shard's number by the count in 64 bits.
-inline constexpr long long kMaxCampaignRuns = 1000000000;
-
 /// The command's options.
 struct CampaignOptions {
   long long count = 0;     ///< runs of the whole campaign, 0 .. count - 1 (1 to kMaxCampaignRuns)

@@ -132,7 +132,7 @@ CampaignShard ParseShard(const std::string& text, long long count) {
 
 RunRange ShardRuns(long long count, const CampaignShard& shard) {
   if (!(shard.of >= 1 && shard.of <= count && shard.index >= 0 && shard.index < shard.of &&
-        count <= 1000000000)) {
+        count <= kMaxCampaignRuns)) {
     throw std::invalid_argument("shard " + std::to_string(shard.index) + "/" +
                                 std::to_string(shard.of) + " of " + std::to_string(count) +
                                 " runs; accepted: I/K with 0 <= I < K <= the count <= 10^9");

@@ -34,6 +34,10 @@ std::string ShardName(const CampaignShard& shard);
 /// std::invalid_argument naming the value and what is accepted.
 CampaignShard ParseShard(const std::string& text, long long count);
 
+/// The most runs a campaign may have (--count): ShardRuns() multiplies a
+/// shard's number by the count in 64 bits.
+inline constexpr long long kMaxCampaignRuns = 1000000000;
+
 /// Runs first .. end - 1.
 struct RunRange {
   long long first = 0;
@@ -44,7 +48,7 @@ struct RunRange {
 /// The runs of `shard` in a campaign of `count` runs: floor(I N / K) ..
 /// floor((I + 1) N / K) - 1, so the shards are contiguous, adjacent in
 /// order, cover every run once, and differ in size by at most one run.
-/// Requires 0 <= I < K <= count <= 10^9 (the product fits in 64 bits).
+/// Requires 0 <= I < K <= count <= kMaxCampaignRuns.
 RunRange ShardRuns(long long count, const CampaignShard& shard);
 
 /// What campaign.csv says of a run's scenario, kept from the draw.
