@@ -21,6 +21,8 @@
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/chain_simulate.h"
+#include "armguard/cli/scenario_reader.h"
 #include "armguard/cli/simulate.h"
 #include "armguard/cli/version.h"
 
@@ -39,7 +41,8 @@ const char* const kTopUsage =
     "usage: armguard <subcommand> [options]\n"
     "\n"
     "Runs 2-DOF arm scenarios under the interval guard and reports whether the arm\n"
-    "stayed safe.\n"
+    "stayed safe; simulate and check also run arms of N joints (a scenario file\n"
+    "with a 'chain' section, docs/chain_scenarios.md).\n"
     "\n"
     "subcommands:\n"
     "  simulate SCENARIO.yaml --out DIR   run one scenario: log.csv, summary.json, plots\n"
@@ -128,6 +131,10 @@ int Check(const std::vector<std::string>& args, std::ostream& out) {
     return kExitSafe;
   }
   const std::string path = values["scenario"].as<std::string>();
+  if (IsChainScenarioText(ReadScenarioFileText(path))) {
+    out << ChainScenarioToYaml(LoadChainScenarioFile(path), "resolved scenario of " + path);
+    return kExitSafe;
+  }
   const Scenario scenario = LoadScenarioForRun(path);
   out << ScenarioToYaml(scenario, "resolved scenario of " + path);
   return kExitSafe;
@@ -157,6 +164,9 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   const std::string dir = values["out"].as<std::string>();
   CheckOutputDirectory("simulate", dir);
   const std::string path = values["scenario"].as<std::string>();
+  if (IsChainScenarioText(ReadScenarioFileText(path))) {
+    return SimulateChainToDirectory(LoadChainScenarioFile(path), path, dir, out, err);
+  }
   const Scenario scenario = LoadScenarioForRun(path);
   return SimulateToDirectory(scenario, path, dir, out, err);
 }

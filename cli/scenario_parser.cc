@@ -40,7 +40,8 @@ struct DocumentProbe : YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
-// The line of the text a parser error points at, for the message.
+}  // namespace
+
 std::string LineOf(const std::string& text, int line) {
   std::istringstream in(text);
   std::string current;
@@ -52,10 +53,8 @@ std::string LineOf(const std::string& text, int line) {
   return "'" + current + "'";
 }
 
-}  // namespace
-
-Scenario ParseScenarioText(const std::string& text, const std::string& source_name) {
-  Reader reader(source_name);
+YAML::Node LoadScenarioDocument(const std::string& text, const Reader& reader,
+                                const std::string& sections) {
   YAML::Node root;
   try {
     // yaml-cpp 0.7's LoadAll never returns on a stray ',' outside any
@@ -70,13 +69,34 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
       reader.Fail(second.start, "(document)", LineOf(text, line),
                   "is not a single valid YAML document (a second document, or a stray ',', "
                   "']' or '}' the parser cannot read)",
-                  "one document, " + std::string(kSectionList));
+                  "one document, " + sections);
     }
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     reader.Fail(e.mark, "(document)", LineOf(text, e.mark.line),
-                "is not valid YAML (" + e.msg + ")", kSectionList);
+                "is not valid YAML (" + e.msg + ")", sections);
   }
+  return root;
+}
+
+bool IsChainScenarioText(const std::string& text) {
+  try {
+    const YAML::Node root = YAML::Load(text);
+    return root.IsMap() && root["chain"].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;  // the two-joint parser reports what is wrong with the text
+  }
+}
+
+Scenario ParseScenarioText(const std::string& text, const std::string& source_name) {
+  Reader reader(source_name);
+  if (IsChainScenarioText(text)) {
+    reader.Fail(YAML::Load(text)["chain"].Mark(), "chain", "(a serial chain)",
+                "describes an arm of N joints, which 'armguard simulate' and 'armguard check' "
+                "run (docs/chain_scenarios.md); this command runs two-joint scenarios only",
+                "a two-joint scenario: " + std::string(kSectionList));
+  }
+  const YAML::Node root = LoadScenarioDocument(text, reader, kSectionList);
   Scenario scenario = DefaultScenario();
   if (root.IsDefined() && !root.IsNull()) {
     reader.ExpectMap(root, "",
@@ -117,7 +137,7 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
   return scenario;
 }
 
-Scenario ParseScenarioFile(const std::string& path) {
+std::string ReadScenarioFileText(const std::string& path) {
   const char* const accepted = "a readable YAML scenario file";
   std::error_code error;
   // A folder opens as an empty stream: it would read as the default scenario.
@@ -138,10 +158,13 @@ Scenario ParseScenarioFile(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) {
-    throw ScenarioError(path, 0, 0, "(file)", "'" + path + "'", "cannot be read",
-                        "a readable YAML scenario file");
+    throw ScenarioError(path, 0, 0, "(file)", "'" + path + "'", "cannot be read", accepted);
   }
-  return ParseScenarioText(text.str(), path);
+  return text.str();
+}
+
+Scenario ParseScenarioFile(const std::string& path) {
+  return ParseScenarioText(ReadScenarioFileText(path), path);
 }
 
 void ValidateScenario(const Scenario& scenario) {

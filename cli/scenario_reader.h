@@ -26,6 +26,25 @@ std::string Index(const std::string& key, int i);
 /// The value as the user wrote it: the scalar's text, or flow YAML.
 std::string Describe(const YAML::Node& node);
 
+class Reader;
+
+/// The line `line` (0-based) of `text`, quoted and shortened, for messages.
+std::string LineOf(const std::string& text, int line);
+
+/// The one YAML document of `text` (null when the text is empty), or a
+/// ScenarioError naming the place; `sections` says what the document may
+/// hold, for the message.
+YAML::Node LoadScenarioDocument(const std::string& text, const Reader& reader,
+                                const std::string& sections);
+
+/// True when `text` is a YAML map with a top-level `chain` key: a scenario
+/// of a serial chain of N joints (chain_scenario.h), not a two-joint one.
+bool IsChainScenarioText(const std::string& text);
+
+/// The text of the scenario file at `path`, or a ScenarioError (a folder, a
+/// file larger than kMostScenarioBytes, one that cannot be read).
+std::string ReadScenarioFileText(const std::string& path);
+
 /// Reads nodes of one file into values and throws its ScenarioErrors.
 class Reader {
  public:

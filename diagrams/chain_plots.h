@@ -18,4 +18,13 @@ std::string PlotChainAngles(const multibody::SerialChain& chain,
                             const ChainSimulationResult& guarded,
                             const ChainSimulationResult* unguarded, const std::string& prefix);
 
+/// The same figure from a run's log.csv (cli/chain_log.h columns: t, then
+/// q, v, qd, qr, vr, ar, tau per joint, mode), read by gnuplot in place, so
+/// that a run of any length is drawn in bounded memory: writes
+/// `prefix`_angles.gp and renders `prefix`_angles.png (returned). The log
+/// must be in the folder of `prefix` (the script names it relative to its
+/// folder, which can then move).
+std::string PlotChainLog(const multibody::SerialChain& chain, const std::string& log_csv,
+                         const std::string& prefix, const std::string& title);
+
 }  // namespace armguard::diagrams

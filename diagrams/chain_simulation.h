@@ -2,12 +2,13 @@
 /// @file
 /// The simulation diagram for serial chains of N joints (issue 13): a
 /// reference trajectory with one period of preview -> ChainIntervalGuard ->
-/// ChainComputedTorqueController -> SimbodyChainPlant (hard stops and a
-/// contact record at the joint limits), or the same without the guard (the
-/// controller fed the reference), run to a duration and sampled once per
-/// guard period. The two-joint diagrams (simulation_diagram.h) are
-/// unchanged.
+/// ChainComputedTorqueController -> a chain plant with hard stops and a
+/// contact record at the joint limits (Simbody, or the closed-form
+/// dynamics), or the same without the guard (the controller fed the
+/// reference), run to a duration and sampled once per guard period. The
+/// two-joint diagrams (simulation_diagram.h) are unchanged.
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -18,6 +19,25 @@
 
 namespace armguard::diagrams {
 
+/// Which plant simulates the chain.
+enum class ChainPlantKind {
+  kSimbody,   ///< multibody::SimbodyChainPlant
+  kAnalytic,  ///< multibody::AnalyticChainPlant (chain_dynamics.h)
+};
+
+/// What the run looks like at one sample t = k T (k >= 1).
+struct ChainSample {
+  double time = 0.0;                        ///< s
+  multibody::JointVector<double> q{}, v{};  ///< the plant's state
+  multibody::JointVector<double> reference{};  ///< the raw reference's positions
+  /// The guard's desired q_r, q_r', q_r'' (the reference's when unguarded).
+  multibody::JointVector<double> plan_q{}, plan_v{}, plan_a{};
+  multibody::JointVector<double> torque{};  ///< the controller's torque command, N m
+  int mode = 0;                             ///< GuardMode code (0 when unguarded)
+  long torque_enclosures = 0;               ///< the guard's work on the sample that committed it
+  bool budget_cut = false;                  ///< max_enclosures cut that sample's search
+};
+
 /// What to run.
 struct ChainSimulationOptions {
   multibody::SerialChain chain;      ///< the arm (its payload is carried)
@@ -26,9 +46,20 @@ struct ChainSimulationOptions {
   std::vector<double> kv;            ///< controller gains per joint, 1/s (kp = kv^2 / 4)
   std::shared_ptr<const systems::Trajectory> reference;  ///< N positions and their derivatives
   double duration = 8.0;                                 ///< s
+  ChainPlantKind plant = ChainPlantKind::kSimbody;       ///< which plant
+  double rtol = 1e-6, atol = 1e-8;                       ///< CVODE BDF tolerances
+  /// The state at t = 0; empty: at rest at the reference's start, each
+  /// joint pulled 0.2 rad inside its limits.
+  std::vector<double> q0, v0;
+  /// Called at every sample, in order (the CLI streams its log from here).
+  std::function<void(const ChainSample&)> on_sample;
+  /// Asked before every sample: true ends the run there (Ctrl-C).
+  std::function<bool()> stop_requested;
+  bool keep_samples = true;  ///< false: the result's per-sample vectors stay empty
 };
 
-/// What happened, sampled at t = k T (k >= 1).
+/// What happened. The vectors hold one entry per sample (when
+/// keep_samples).
 struct ChainSimulationResult {
   std::vector<double> time;                               ///< s
   std::vector<multibody::JointVector<double>> q;          ///< the plant's positions
@@ -38,11 +69,13 @@ struct ChainSimulationResult {
   std::vector<int> mode;  ///< GuardMode codes (0 unguarded)
   std::vector<multibody::CollisionEvent> collisions;  ///< the plant's contact record
   double peak_torque_ratio = 0.0;  ///< largest |tau_i| / tau_max_i asked of the plant
+  multibody::JointVector<double> peak_torque{};  ///< per joint, largest |tau_i| asked, N m
+  long samples = 0;                ///< samples run
+  double simulated = 0.0;          ///< s reached (duration unless stopped)
+  bool interrupted = false;        ///< stop_requested ended the run
 };
 
-/// Builds the diagram of `options` and runs it from rest at the reference's
-/// start (each joint pulled 0.2 rad inside its limits). Validates
-/// everything.
+/// Builds the diagram of `options` and runs it. Validates everything.
 ChainSimulationResult RunChainSimulation(const ChainSimulationOptions& options);
 
 }  // namespace armguard::diagrams

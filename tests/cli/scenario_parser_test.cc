@@ -11,8 +11,11 @@
 #include <numbers>
 #include <string>
 
+#include "armguard/cli/chain_scenario.h"
+#include "armguard/cli/chain_simulate.h"
 #include "armguard/cli/hardware.h"
 #include "armguard/cli/presets.h"
+#include "armguard/cli/scenario_reader.h"
 #include "armguard/diagrams/hardware_diagram.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_controller_model.h"
@@ -187,6 +190,13 @@ TEST(ScenarioExamples, AllValidate) {
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
+    if (IsChainScenarioText(ReadScenarioFileText(entry.path().string()))) {
+      const ChainScenario s = LoadChainScenarioFile(entry.path().string());
+      EXPECT_EQ(ChainScenarioToYaml(ParseChainScenarioText(ChainScenarioToYaml(s), "again")),
+                ChainScenarioToYaml(s));
+      ++files;
+      continue;
+    }
     const Scenario s = ParseScenarioFile(entry.path().string());
     EXPECT_EQ(ScenarioToYaml(ParseScenarioText(ScenarioToYaml(s), "again")), ScenarioToYaml(s));
     ++files;

@@ -1,0 +1,74 @@
+#pragma once
+/// @file
+/// A scenario of a serial chain of N revolute joints (issue 13), read from
+/// a scenario file whose top level has a `chain` section; the two-joint
+/// scenario (scenario.h) and its files are unchanged. The format is in
+/// docs/chain_scenarios.md:
+///
+///   chain:          preset planar3 | puma560 | paper, or
+///                   convention standard | modified with joints of DH rows
+///                   {a, alpha, d, offset}, or joints {origin, rotation,
+///                   axis}; each joint also {mass, com, inertia, position,
+///                   velocity, torque}; gravity, payload, tool
+///   reference:      type sinusoid | knots; offset, amplitude, frequency,
+///                   phase (N each) | knots [[t, q1 .. qN], ...]
+///   guard:          enabled, period, margin, lambda, payload [lo, hi],
+///                   torque_reserve, max_enclosures
+///   controller:     kv (N)
+///   simulation:     duration, plant simbody | analytic, rtol, atol
+///   initial_state:  reference | {q (N), v (N)}
+
+#include <string>
+#include <vector>
+
+#include "armguard/diagrams/chain_simulation.h"
+#include "armguard/multibody/serial_chain.h"
+#include "armguard/systems/safety/chain_guard_model.h"
+
+namespace armguard::cli {
+
+/// The raw reference of a chain scenario.
+struct ChainReferenceSpec {
+  bool sinusoid = true;  ///< "sinusoid"; false: "knots"
+  /// sinusoid: q_i(t) = offset_i + amplitude_i sin(2 pi frequency_i t + phase_i).
+  std::vector<double> offset, amplitude, frequency, phase;
+  /// knots: t, then the N angles; at least two, t strictly increasing from
+  /// t >= 0; held before the first and after the last.
+  std::vector<std::vector<double>> knots;
+};
+
+/// The state at t = 0: on the reference (at rest when the reference moves
+/// there only through its velocity), or given.
+struct ChainInitialState {
+  bool on_reference = true;
+  std::vector<double> q, v;  ///< N each when !on_reference
+};
+
+/// One fully resolved chain scenario.
+struct ChainScenario {
+  std::string preset;             ///< the preset the chain came from; empty: given joint by joint
+  multibody::SerialChain chain;   ///< validated (multibody::Validate)
+  ChainReferenceSpec reference;   ///< the raw reference
+  bool guarded = true;            ///< guard.enabled
+  safety::ChainGuardSettings guard;  ///< payload interval defaults to [payload, payload]
+  std::vector<double> kv;         ///< controller gains, 1/s, N (kp = kv^2 / 4)
+  diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
+  double duration = 8.0;          ///< s, > 0
+  double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
+  ChainInitialState initial_state;
+};
+
+/// Reads, resolves and validates a chain scenario from `text` (a YAML map
+/// with a `chain` section); `source_name` stands for the file in messages.
+/// Throws ScenarioError (scenario_parser.h) naming the file, line, key,
+/// value and what is accepted.
+ChainScenario ParseChainScenarioText(const std::string& text, const std::string& source_name);
+
+/// The resolved scenario as a file with every key, joints in the origin /
+/// rotation / axis form; reads back to an identical ChainScenario.
+std::string ChainScenarioToYaml(const ChainScenario& scenario, const std::string& comment = "");
+
+/// The options diagrams::RunChainSimulation runs the scenario with.
+diagrams::ChainSimulationOptions ChainSimulationOptionsOf(const ChainScenario& scenario);
+
+}  // namespace armguard::cli
