@@ -4,7 +4,10 @@
 // from the committed state (the arm follows the plan exactly: the guard
 // never reads the plant, so these are the closed loop's plans).
 //
-// Counters of BM_ChainGuardRun/<preset>/<period in ms> (per-sample
+// BM_ChainGuardRun/<preset>/<period in ms>/<stop horizon in ms>: horizon 0
+// is +inf, the stop to the margin-limit (the baseline, as before the
+// horizon: docs/method.md section 8), 500 the default H = 0.5 s, so that
+// each run has its baseline in the same process. Counters (per-sample
 // distributions, nearest rank):
 //   <mode>_{median,p99,max}_us   wall time of ChainGuardStep(), per mode
 //   <mode>_samples               samples in that mode
@@ -54,6 +57,7 @@ void BM_ChainGuardRun(benchmark::State& bench) {
   settings.period = 1e-3 * static_cast<double>(bench.range(1));
   settings.payload_lower = chain.name == "planar3" ? 0.0 : 0.5;
   settings.payload_upper = chain.name == "planar3" ? 0.5 : 1.5;
+  settings.stop_horizon = bench.range(2) == 0 ? INFINITY : 1e-3 * static_cast<double>(bench.range(2));
   const ChainGuardModel model = MakeChainGuardModel(chain, settings);
   const int n = chain.size();
   std::vector<double> times[3], enclosures;
@@ -118,10 +122,11 @@ void BM_ChainGuardRun(benchmark::State& bench) {
       error_samples > 0 ? 1e3 * std::sqrt(squared_error / static_cast<double>(error_samples)) : 0.0;
   bench.counters["us_per_enclosure"] =
       total_enclosures > 0 ? total_us / static_cast<double>(total_enclosures) : 0.0;
-  bench.SetLabel(chain.name + " T = " + std::to_string(bench.range(1)) + " ms");
+  bench.SetLabel(chain.name + " T = " + std::to_string(bench.range(1)) + " ms, H = " +
+                 (bench.range(2) == 0 ? std::string("inf") : std::to_string(bench.range(2)) + " ms"));
 }
 BENCHMARK(BM_ChainGuardRun)
-    ->ArgsProduct({{0, 1}, {10, 1}})
+    ->ArgsProduct({{0, 1}, {10, 1}, {0, 500}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -1,5 +1,6 @@
 #include "armguard/cli/chain_scenario.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "armguard/cli/scenario_parser.h"
@@ -73,7 +74,8 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
       << "  lambda: " << n(g.lambda) << "\n"
       << "  payload: " << List({g.payload_lower, g.payload_upper}) << "\n"
       << "  torque_reserve: " << n(g.torque_reserve) << "\n"
-      << "  max_enclosures: " << g.max_enclosures << "\n";
+      << "  max_enclosures: " << g.max_enclosures << "\n"
+      << "  stop_horizon: " << (std::isinf(g.stop_horizon) ? ".inf" : n(g.stop_horizon)) << "\n";
   out << "controller:\n  kv: " << List(s.kv) << "\n";
   out << "simulation:\n"
       << "  duration: " << n(s.duration) << "\n"

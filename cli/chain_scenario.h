@@ -13,7 +13,7 @@
 ///   reference:      type sinusoid | knots; offset, amplitude, frequency,
 ///                   phase (N each) | knots [[t, q1 .. qN], ...]
 ///   guard:          enabled, period, margin, lambda, payload [lo, hi],
-///                   torque_reserve, max_enclosures
+///                   torque_reserve, max_enclosures, stop_horizon
 ///   controller:     kv (N)
 ///   simulation:     duration, plant simbody | analytic, rtol, atol
 ///   initial_state:  reference | {q (N), v (N)}
@@ -67,6 +67,11 @@ ChainScenario ParseChainScenarioText(const std::string& text, const std::string&
 /// The resolved scenario as a file with every key, joints in the origin /
 /// rotation / axis form; reads back to an identical ChainScenario.
 std::string ChainScenarioToYaml(const ChainScenario& scenario, const std::string& comment = "");
+
+/// Throws ScenarioError (file "<scenario>") when a scenario built in code
+/// breaks a rule the parser enforces (the chain campaign checks the
+/// scenarios it draws with this): its written form must read back.
+void ValidateChainScenario(const ChainScenario& scenario);
 
 /// The options diagrams::RunChainSimulation runs the scenario with.
 diagrams::ChainSimulationOptions ChainSimulationOptionsOf(const ChainScenario& scenario);

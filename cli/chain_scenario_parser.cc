@@ -262,7 +262,7 @@ void ReadGuard(Reader& r, const YAML::Node& node, ChainScenario* s) {
   if (!node) return;
   r.ExpectMap(node, "guard",
               {"enabled", "period", "margin", "lambda", "payload", "torque_reserve",
-               "max_enclosures"});
+               "max_enclosures", "stop_horizon"});
   r.RememberKeys(node, "guard");
   if (node["enabled"]) s->guarded = r.Boolean(node["enabled"], "guard.enabled");
   if (node["period"]) g.period = r.Number(node["period"], "guard.period", "> 0 (s)");
@@ -275,6 +275,15 @@ void ReadGuard(Reader& r, const YAML::Node& node, ChainScenario* s) {
   }
   if (node["torque_reserve"]) {
     g.torque_reserve = r.Number(node["torque_reserve"], "guard.torque_reserve", "in [0, 1)");
+  }
+  if (const YAML::Node horizon = node["stop_horizon"]) {
+    // .inf: stops to the margin-limits, as the two-joint guard's.
+    if (horizon.IsScalar() && horizon.Scalar() == ".inf") {
+      r.Remember("guard.stop_horizon", horizon.Mark());
+      g.stop_horizon = INFINITY;
+    } else {
+      g.stop_horizon = r.Number(horizon, "guard.stop_horizon", "> 0 (s), or .inf");
+    }
   }
   if (node["max_enclosures"]) {
     g.max_enclosures = r.Integer(node["max_enclosures"], "guard.max_enclosures", ">= 1");
@@ -391,6 +400,10 @@ ChainScenario ParseChainScenarioText(const std::string& text, const std::string&
   }
   CheckWithLibraries(reader, scenario);
   return scenario;
+}
+
+void ValidateChainScenario(const ChainScenario& scenario) {
+  ParseChainScenarioText(ChainScenarioToYaml(scenario), "<scenario>");
 }
 
 }  // namespace armguard::cli

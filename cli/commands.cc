@@ -21,6 +21,7 @@
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/run_scenario.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/chain_campaign.h"
 #include "armguard/cli/chain_simulate.h"
 #include "armguard/cli/scenario_reader.h"
 #include "armguard/cli/simulate.h"
@@ -274,7 +275,9 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
           "written row by row; Ctrl-C (SIGINT, SIGTERM) lets the runs in progress finish,\n"
           "keeps the finished ones and exits 4; --resume continues it to the result of an\n"
           "uninterrupted campaign. Exit 0 when every run is safe, 1 when any is unsafe,\n"
-          "3 when a run failed, 4 when interrupted.",
+          "3 when a run failed, 4 when interrupted. With a chain scenario as --base (a\n"
+          "'chain' section, docs/chain_scenarios.md) the runs randomise that arm's\n"
+          "references, guard period and payload (no --shard or --resume).",
           &values, out)) {
     return kExitSafe;
   }
@@ -297,6 +300,25 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
                          ? static_cast<int>(IntegerOption(
                                "campaign", "threads", values["threads"].as<std::string>(), 1, 256))
                          : static_cast<int>(hardware);
+  if (values.count("base") &&
+      IsChainScenarioText(ReadScenarioFileText(values["base"].as<std::string>()))) {
+    for (const char* option : {"shard", "resume"}) {
+      if (values.count(option)) {
+        throw UsageError(std::string("armguard campaign: --") + option +
+                         " is not accepted with a chain scenario as --base; accepted: --count, "
+                         "--seed, --out, --threads (chain campaigns are not sharded or resumed "
+                         "yet, docs/chain_scenarios.md)");
+      }
+    }
+    ChainCampaignOptions chain;
+    chain.count = campaign.count;
+    chain.seed = campaign.seed;
+    chain.out_dir = campaign.out_dir;
+    chain.threads = campaign.threads;
+    chain.base_path = values["base"].as<std::string>();
+    chain.base = LoadChainScenarioFile(chain.base_path);
+    return RunChainCampaign(chain, out, err);
+  }
   if (values.count("base")) {
     campaign.base_path = values["base"].as<std::string>();
     campaign.base = LoadScenarioForRun(campaign.base_path);

@@ -7,6 +7,7 @@
 /// kMaxChainJoints.
 
 #include <array>
+#include <limits>
 
 #include "armguard/multibody/chain_dynamics.h"
 #include "armguard/multibody/interval.h"
@@ -18,6 +19,9 @@ using multibody::Interval;
 /// A per-joint vector of the chain (entries 0 .. N - 1 used).
 template <typename T>
 using JointVector = multibody::JointVector<T>;
+
+/// The stop horizon of the stop to the margin-limits (the paper's stop).
+inline constexpr double kStopAtTheLimits = std::numeric_limits<double>::infinity();
 
 /// The settings of the N-joint guard.
 struct ChainGuardSettings {
@@ -44,6 +48,10 @@ struct ChainGuardSettings {
   /// Longest TRACK join back to the reference, in periods: joins of 1, 2,
   /// 4, ... up to this are tried (a power of two, 1 to 1024).
   int max_join_periods = 16;
+  /// Stops end within w H of where they start, w the joint's speed and H
+  /// this horizon (s, > 0; +inf: at the margin-limit, as the two-joint
+  /// guard's): docs/method.md section 8, "The stop horizon".
+  double stop_horizon = 0.5;
 };
 
 /// Throws systems::ConfigurationError (object "ChainGuardSettings") naming

@@ -44,13 +44,14 @@ void Joints(Visitor* visitor, int joints, JointVector<T>* values) {
   for (int i = 0; i < joints; ++i) visitor->Field(&(*values)[i]);
 }
 
-// 12 N + 15 fields (ChainGuardStateVectorSize).
+// 12 N + 16 fields (ChainGuardStateVectorSize).
 template <typename Visitor>
 void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* statistics) {
   Joints(v, n, &state->q);
   Joints(v, n, &state->v);
   v->Enumeration(&state->mode);
   v->Field(&state->verified);
+  v->Field(&state->stop_horizon);
   ChainSegment& segment = state->segment;
   v->Enumeration(&segment.kind);
   v->Field(&segment.start_time);

@@ -41,7 +41,9 @@ class Search {
   }
 
   // The Hermite step from the committed state to (q1, v1) over the period,
-  // and the stop from its end.
+  // and a stop from its end: the stop of the settings' horizon, or the stop
+  // to the margin-limits when the shorter one is ruled out (docs/method.md
+  // section 8, "The stop horizon"). verified_horizon() is the one verified.
   bool Verifies(const JointVector<double>& q1, const JointVector<double>& v1) {
     ++statistics_->candidates;
     const ChainGuardSettings& s = model_.settings;
@@ -50,15 +52,39 @@ class Search {
     // double evaluations to see and hundreds of enclosures to prove.
     const ChainSegment step =
         ChainHermiteSegment(model_.joints, state_.q, state_.v, q1, v1, 0.0, model_.settings.period);
-    if (!ChainStepPasses(model_, step) ||
-        !ChainStopPasses(model_, MakeChainStopPlan(model_, q1, v1))) {
+    if (!ChainStepPasses(model_, step)) {
       ++statistics_->screened;
       return false;
     }
-    return CheckChainStep(model_, state_.q, state_.v, q1, v1, s.max_step_pieces, &counters_) ==
-               Verdict::kValid &&
-           CheckChainStopPoint(model_, q1, v1, s.max_stop_pieces, &counters_) == Verdict::kValid;
+    bool step_verified = false;
+    for (const double horizon : {s.stop_horizon, kStopAtTheLimits}) {
+      if (!ChainStopPasses(model_, MakeChainStopPlan(model_, q1, v1, horizon))) {
+        if (std::isinf(horizon)) break;
+        continue;  // the shorter stop needs more torque than the arm has
+      }
+      if (!step_verified) {
+        if (CheckChainStep(model_, state_.q, state_.v, q1, v1, s.max_step_pieces, &counters_) !=
+            Verdict::kValid) {
+          return false;
+        }
+        step_verified = true;
+      }
+      const Verdict stop =
+          CheckChainStopPoint(model_, q1, v1, horizon, s.max_stop_pieces, &counters_);
+      if (stop == Verdict::kValid) {
+        verified_horizon_ = horizon;
+        return true;
+      }
+      // Undecided: the longer stop sweeps more and would not be decided
+      // either. Invalid: the shorter stop's torque is too much; try the longer.
+      if (stop == Verdict::kUndecided || std::isinf(horizon)) return false;
+    }
+    if (!step_verified) ++statistics_->screened;
+    return false;
   }
+
+  // The stop horizon of the candidate Verifies() last verified.
+  double verified_horizon() const { return verified_horizon_; }
 
   // The LIMIT objective (docs/method.md section 8): (53) in velocity
   // units with the velocity error to the reference in place of the
@@ -83,6 +109,7 @@ class Search {
   const JointVector<double>& v_ref_;
   ChainGuardStatistics* statistics_;
   CheckCounters counters_;
+  double verified_horizon_ = kStopAtTheLimits;
 };
 
 }  // namespace
@@ -122,16 +149,26 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
     statistics->fault |= kFaultStateOutOfLimits;
   }
   if (!state->verified && statistics->fault == kFaultNone) {
-    state->verified = CheckChainStopPoint(model, state->q, state->v, model.settings.max_stop_pieces,
-                                          &search.counters()) == Verdict::kValid;
+    for (const double horizon : {model.settings.stop_horizon, kStopAtTheLimits}) {
+      const Verdict verdict = CheckChainStopPoint(model, state->q, state->v, horizon,
+                                                  model.settings.max_stop_pieces, &search.counters());
+      if (verdict == Verdict::kValid) {
+        state->verified = true;
+        state->stop_horizon = horizon;
+      }
+      if (verdict != Verdict::kInvalid) break;
+    }
   }
   // The stop under way continues; otherwise the stop from the committed state.
   const bool stopping = state->segment.kind == ChainSegmentKind::kStop;
-  const ChainStopPlan stop =
-      stopping ? state->segment.stop : MakeChainStopPlan(model, state->q, state->v);
+  const ChainStopPlan stop = stopping ? state->segment.stop
+                                      : MakeChainStopPlan(model, state->q, state->v,
+                                                          state->stop_horizon);
   const double elapsed = stopping ? state->segment.stop_elapsed + period : 0.0;
-  const auto finish = [&](const ChainSegment& segment, GuardMode mode) {
+  // `horizon`: the stop horizon the segment's end state was verified with.
+  const auto finish = [&](const ChainSegment& segment, GuardMode mode, double horizon) {
     state->segment = segment;
+    state->stop_horizon = horizon;
     state->q = segment.q1;
     state->v = segment.v1;
     state->mode = mode;
@@ -143,7 +180,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   const auto brake = [&] {
     // A point of a verified stop is valid, so `verified` carries over.
     if (!state->verified) statistics->fault |= kFaultUnverifiedStop;
-    finish(ChainStopSegment(stop, elapsed, time, period), GuardMode::kBrake);
+    finish(ChainStopSegment(stop, elapsed, time, period), GuardMode::kBrake, state->stop_horizon);
   };
   if (!Usable(n, q_ref, v_ref) || !Usable(n, now.q, now.v)) {
     bool finite = true;
@@ -173,7 +210,8 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
       statistics->alpha = 1.0;
       statistics->join_periods = periods;
       state->verified = true;
-      finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kTrack);
+      finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kTrack,
+             search.verified_horizon());
       return;
     }
     if (search.counters().Spent()) break;
@@ -210,6 +248,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
     }
   };
   JointVector<double> weights{}, q1{}, v1{}, best_q{}, best_v{};
+  double best_horizon = kStopAtTheLimits;
   bool found = false;
   double lower = 0.0, upper = 1.0;
   for (int k = 0; k < model.settings.family_bisections && !search.counters().Spent(); ++k) {
@@ -220,6 +259,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
       lower = middle;
       best_q = q1;
       best_v = v1;
+      best_horizon = search.verified_horizon();
       found = true;
     } else {
       upper = middle;
@@ -245,6 +285,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
         weights[i] = middle;
         best_q = q1;
         best_v = v1;
+        best_horizon = search.verified_horizon();
         best_objective = objective;
         found = true;
       } else {
@@ -258,7 +299,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   }
   state->verified = true;
   finish(ChainHermiteSegment(n, state->q, state->v, best_q, best_v, time, period),
-         GuardMode::kLimit);
+         GuardMode::kLimit, best_horizon);
 }
 
 }  // namespace armguard::safety

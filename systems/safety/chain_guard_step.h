@@ -32,6 +32,12 @@
 ///          of the verified stop, which needs no check (every point of a
 ///          verified stop is valid).
 ///
+/// Each candidate's end state is verified with the stop of the settings'
+/// stop_horizon H first and, when that stop is ruled out (it needs more
+/// torque at its start than the arm has), with the stop to the
+/// margin-limits (docs/method.md section 8, "The stop horizon"); the state
+/// records which, so that BRAKE follows the stop that was verified.
+///
 /// Work: at most J + family_bisections + N joint_bisections candidates (J
 /// the join lengths tried, 1 + log2 max_join_periods), each
 /// a step check and a stop check of at most max_step_pieces and
@@ -55,6 +61,10 @@ struct ChainGuardState {
   ChainSegment segment;                ///< the segment committed last sample
   GuardMode mode = GuardMode::kTrack;  ///< the mode that committed it
   bool verified = false;               ///< the committed state is known valid
+  /// The stop horizon of the committed state's verified stop (the
+  /// settings' stop_horizon, or +inf when only the stop to the
+  /// margin-limits verified): what BRAKE follows from it.
+  double stop_horizon = kStopAtTheLimits;
 };
 
 /// Per-sample statistics.

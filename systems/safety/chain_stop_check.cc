@@ -110,6 +110,29 @@ JointVector<Interval> SameRho(int joints, const Interval& rho) {
   return out;
 }
 
+// The stop of a joint whose margin-limit is farther than w H ends at
+// distance w H instead (docs/method.md section 8, "The stop horizon"): its
+// gain is then 2 / H, not 2 w / e. Any critically damped stop that ends
+// inside the margin-limits is a valid fallback, and this one decelerates at
+// most w / H; but it lasts about H, not e / w, and sweeps w H, not the
+// joint's whole range, which the enclosures resolve in a few pieces where
+// they could not resolve a slow joint's long sweep along the fast joints'
+// path parameter. A reach below the spacing of doubles at q ends at the
+// next double (a joint crawling at 1e-16 rad/s would otherwise be sent to
+// its far limit, the slowest stop of all).
+void ShortenToHorizon(double q, double horizon, JointStop* stop) {
+  if (stop->direction == 0 || !(stop->distance > stop->speed * horizon)) return;
+  const double reach = stop->speed * horizon;
+  const double target = stop->direction > 0
+                            ? std::min(std::max(q + reach, multibody::NextUp(q)), stop->target)
+                            : std::max(std::min(q - reach, multibody::NextDown(q)), stop->target);
+  const double distance = stop->direction > 0 ? target - q : q - target;
+  if (!(distance > 0.0)) return;
+  stop->target = target;
+  stop->distance = distance;
+  stop->gain = 2.0 * stop->speed / distance;
+}
+
 }  // namespace
 
 Verdict ChainTorqueVerdict(int joints, const JointVector<Interval>& tau,
@@ -124,11 +147,12 @@ Verdict ChainTorqueVerdict(int joints, const JointVector<Interval>& tau,
 }
 
 ChainStopPlan MakeChainStopPlan(const ChainGuardModel& model, const JointVector<double>& q,
-                                const JointVector<double>& v) {
+                                const JointVector<double>& v, double horizon) {
   ChainStopPlan plan;
   plan.joints = model.joints;
   for (int i = 0; i < model.joints; ++i) {
-    const JointStop stop = PlanJointStop(q[i], v[i], model.stop_lower[i], model.stop_upper[i]);
+    JointStop stop = PlanJointStop(q[i], v[i], model.stop_lower[i], model.stop_upper[i]);
+    ShortenToHorizon(q[i], horizon, &stop);
     plan.position[i] = q[i];
     plan.direction[i] = stop.direction;
     plan.target[i] = stop.target;
@@ -164,13 +188,14 @@ void EvaluateChainStop(const ChainStopPlan& plan, double s, JointVector<double>*
 }
 
 Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<double>& q,
-                            const JointVector<double>& v, int max_pieces, CheckCounters* counters) {
+                            const JointVector<double>& v, double horizon, int max_pieces,
+                            CheckCounters* counters) {
   const int n = model.joints;
   for (int i = 0; i < n; ++i) {
     if (!(q[i] >= model.check_lower[i] && q[i] <= model.check_upper[i])) return Verdict::kInvalid;
     if (!(std::fabs(v[i]) <= model.velocity_limit[i])) return Verdict::kInvalid;
   }
-  const ChainStopPlan plan = MakeChainStopPlan(model, q, v);
+  const ChainStopPlan plan = MakeChainStopPlan(model, q, v, horizon);
   JointStops joints;
   bool moving = false;
   for (int i = 0; i < n; ++i) {

@@ -55,6 +55,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
                     "[1, 0.5, -0.25, 0.125]]}\ninitial_state: {q: [0.1, 0.2, 0.3]}\n"),
         std::string("chain: {preset: puma560, payload: 0.7}\nguard: {period: 0.005, payload: "
                     "[0.25, 1.5], enabled: false}\nsimulation: {plant: analytic, duration: 2}\n"),
+        std::string("chain: {preset: planar3}\nguard: {stop_horizon: .inf}\n"),
         std::string(kTwoJoints)}) {
     const ChainScenario first = ParseChainScenarioText(text, "a.yaml");
     const std::string written = ChainScenarioToYaml(first, "comment");
@@ -66,6 +67,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
     }
     EXPECT_EQ(first.guard.payload_upper, second.guard.payload_upper);
     EXPECT_EQ(first.guarded, second.guarded);
+    EXPECT_EQ(first.guard.stop_horizon, second.guard.stop_horizon);
   }
 }
 
@@ -113,6 +115,7 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
       {"chain: {preset: planar3}\ninitial_state: {q: [0, 9, 0]}\n", "initial_state.q[1]", "9",
        2},
       {"chain: {preset: planar3}\nsimulation: {duration: 0}\n", "simulation.duration", "0", 2},
+      {"chain: {preset: planar3}\nguard: {stop_horizon: 0}\n", "guard.stop_horizon", "0", 2},
       {"chain: {preset: planar3}\nlimits: {torque: [1, 1, 1]}\n", "limits", "", 2},
       {"chain: {preset: planar3}\nreference: {type: knots, knots: [[0, 0, 0, 0], [0, 1, 1, 1]]}\n",
        "reference.knots[1][0]", "0", 2},

@@ -152,17 +152,32 @@ TEST(ChainStopCheck, EveryVerifiedStopKeepsTheLimitsInDenseSimulation) {
     long valid = 0, invalid = 0, undecided = 0;
     for (long k = 0; k < count; ++k) {
       JointVector<double> v{};
-      const JointVector<double> q = RandomState(rng, chain, k % 2 == 0 ? 0.5 : 0.1, &v);
-      CheckCounters counters;
-      const Verdict verdict =
-          CheckChainStopPoint(model, q, v, model.settings.max_stop_pieces, &counters);
-      if (verdict == Verdict::kValid) {
-        ++valid;
-        SampleStop(MakeChainStopPlan(model, q, v), &oracle,
-                   chain.name + " state " + std::to_string(k));
+      // Slow, middling and full speeds; at full speed every joint within
+      // 0.3 rad of the limit it moves towards, where many stops need more
+      // torque than the arm has.
+      const double speed = k % 3 == 0 ? 0.1 : (k % 3 == 1 ? 0.5 : 1.0);
+      JointVector<double> q = RandomState(rng, chain, speed, &v);
+      if (k % 3 == 2) {
+        for (int i = 0; i < chain.size(); ++i) {
+          const double room = Uniform(rng, 0.0, 0.3);
+          q[i] = v[i] > 0.0 ? model.stop_upper[i] - room : model.stop_lower[i] + room;
+        }
       }
-      invalid += verdict == Verdict::kInvalid;
-      undecided += verdict == Verdict::kUndecided;
+      // The stop of the default horizon and the stop to the margin-limits
+      // (the guard tries both, docs/method.md section 8).
+      for (const double horizon : {model.settings.stop_horizon, kStopAtTheLimits}) {
+        CheckCounters counters;
+        const Verdict verdict =
+            CheckChainStopPoint(model, q, v, horizon, model.settings.max_stop_pieces, &counters);
+        if (verdict == Verdict::kValid) {
+          ++valid;
+          SampleStop(MakeChainStopPlan(model, q, v, horizon), &oracle,
+                     chain.name + " state " + std::to_string(k) + ", horizon " +
+                         std::to_string(horizon));
+        }
+        invalid += verdict == Verdict::kInvalid;
+        undecided += verdict == Verdict::kUndecided;
+      }
     }
     std::printf("%s: %ld valid (%ld dense samples), %ld invalid, %ld undecided; %ld violations\n",
                 chain.name.c_str(), valid, oracle.samples, invalid, undecided, oracle.violations);
@@ -188,12 +203,13 @@ TEST(ChainStopCheck, TheDenseOracleSeesATighterLimit) {
     JointVector<double> v{};
     const JointVector<double> q = RandomState(rng, chain, 1.0, &v);
     CheckCounters counters;
-    if (CheckChainStopPoint(model, q, v, model.settings.max_stop_pieces, &counters) !=
+    const double horizon = model.settings.stop_horizon;
+    if (CheckChainStopPoint(model, q, v, horizon, model.settings.max_stop_pieces, &counters) !=
         Verdict::kValid)
       continue;
     ++valid;
     const long before = oracle.violations;
-    SampleStop(MakeChainStopPlan(model, q, v), &oracle, "state");
+    SampleStop(MakeChainStopPlan(model, q, v, horizon), &oracle, "state");
     oracle.violations = before + (oracle.violations > before ? 1 : 0);
   }
   std::printf("%ld of %ld verified stops exceed a 2 %% tighter limit\n", oracle.violations, valid);
@@ -264,11 +280,13 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
         q1[i] = q0[i] + 0.5 * (v0[i] + v1[i]) * 0.01;
       }
       const ChainSegment step = ChainHermiteSegment(chain.size(), q0, v0, q1, v1, 0.0, 0.01);
-      const bool passes =
-          ChainStepPasses(model, step) && ChainStopPasses(model, MakeChainStopPlan(model, q1, v1));
+      const double horizon = model.settings.stop_horizon;
+      const bool passes = ChainStepPasses(model, step) &&
+                          ChainStopPasses(model, MakeChainStopPlan(model, q1, v1, horizon));
       CheckCounters counters;
-      const bool valid = CheckChainStep(model, q0, v0, q1, v1, 64, &counters) == Verdict::kValid &&
-                         CheckChainStopPoint(model, q1, v1, 256, &counters) == Verdict::kValid;
+      const bool valid =
+          CheckChainStep(model, q0, v0, q1, v1, 64, &counters) == Verdict::kValid &&
+          CheckChainStopPoint(model, q1, v1, horizon, 256, &counters) == Verdict::kValid;
       verified += valid;
       ruled_out += !passes;
       wrongly_ruled_out += valid && !passes;
@@ -451,6 +469,57 @@ TEST(ChainGuardSettings, ValidationNamesTheField) {
   s = ChainGuardSettings{};
   s.margin = 3.0;
   EXPECT_THROW(MakeChainGuardModel(multibody::Planar3Chain(), s), systems::ConfigurationError);
+  for (const double horizon : {0.0, -1.0, std::nan("")}) {
+    s = ChainGuardSettings{};
+    s.stop_horizon = horizon;
+    try {
+      Validate(s);
+      ADD_FAILURE() << "accepted stop_horizon = " << horizon;
+    } catch (const systems::ConfigurationError& e) {
+      EXPECT_EQ(e.field(), "stop_horizon");
+    }
+  }
+  s = ChainGuardSettings{};
+  s.stop_horizon = INFINITY;  // the stop to the margin-limit
+  EXPECT_NO_THROW(Validate(s));
+}
+
+// The stop horizon (docs/method.md section 8): a joint whose margin-limit
+// is farther than w H stops w H on, one nearer stops at the limit, and a
+// reach below the spacing of doubles ends at the next double.
+TEST(ChainStopPlan, StopsEndWithinTheHorizonOrAtTheLimit) {
+  ChainGuardSettings settings;
+  settings.stop_horizon = 0.5;
+  const ChainGuardModel model = MakeChainGuardModel(multibody::Planar3Chain(), settings);
+  JointVector<double> q{}, v{};
+  q[0] = 0.0;
+  v[0] = 1.0;  // 0.5 rad on, well inside the limit
+  q[1] = model.stop_upper[1] - 0.1;
+  v[1] = 1.0;  // the limit is nearer than w H
+  q[2] = 0.3;
+  v[2] = -1e-300;  // a reach of 5e-301 rad rounds to nothing at 0.3 rad
+  const ChainStopPlan plan = MakeChainStopPlan(model, q, v, model.settings.stop_horizon);
+  EXPECT_EQ(plan.target[0], 0.5);
+  EXPECT_EQ(plan.gain[0], 4.0);  // 2 / H
+  EXPECT_EQ(plan.target[1], model.stop_upper[1]);
+  EXPECT_EQ(plan.target[2], multibody::NextDown(0.3));
+  // The two faster joints end at rest on their targets (the third, at
+  // 1e-300 rad/s, has not moved), all inside the margin-limits.
+  JointVector<double> q_end{}, v_end{}, a_end{};
+  EvaluateChainStop(plan, 1e3, &q_end, &v_end, &a_end);
+  for (int i = 0; i < 3; ++i) {
+    if (i < 2) {
+      EXPECT_NEAR(q_end[i], plan.target[i], 1e-9);
+      EXPECT_LE(std::fabs(v_end[i]), 1e-9);
+    }
+    EXPECT_GE(q_end[i], model.stop_lower[i]);
+    EXPECT_LE(q_end[i], model.stop_upper[i]);
+  }
+  settings.stop_horizon = INFINITY;
+  const ChainGuardModel paper = MakeChainGuardModel(multibody::Planar3Chain(), settings);
+  EXPECT_EQ(MakeChainStopPlan(paper, q, v, paper.settings.stop_horizon).target[0],
+            paper.stop_upper[0]);
+  EXPECT_EQ(MakeChainStopPlan(model, q, v, kStopAtTheLimits).target[0], model.stop_upper[0]);
 }
 
 }  // namespace
