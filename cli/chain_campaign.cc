@@ -108,7 +108,7 @@ ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& 
   row.index = index;
   ChainScenario scenario;
   try {
-    scenario = ChainCampaignScenario(options.base, options.seed, index, &row.kind);
+    scenario = ChainCampaignScenario(options.base, options.arms, options.seed, index, &row.kind);
     row.period = scenario.guard.period;
     row.payload = scenario.chain.payload;
     row.summary = RunChainScenario(scenario, {}, {});
@@ -136,10 +136,15 @@ ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& 
 
 }  // namespace
 
-ChainScenario ChainCampaignScenario(const ChainScenario& base, std::uint64_t seed,
-                                    long long index, std::string* kind) {
+ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms arms,
+                                    std::uint64_t seed, long long index, std::string* kind) {
   RunRandom rng(seed, index);
   ChainScenario s = base;
+  if (arms != ChainCampaignArms::kBase) {
+    s.chain = DrawCampaignArm(rng, arms, base.guard.payload_upper);
+    s.preset.clear();
+    s.kv.assign(s.chain.size(), base.kv.empty() ? 20.0 : base.kv[0]);
+  }
   s.guard.period = R(rng.LogUniform(0.005, 0.05));
   s.chain.payload = R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper));
   s.chain.payload = std::clamp(s.chain.payload, base.guard.payload_lower, base.guard.payload_upper);
@@ -161,8 +166,8 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, std::uint64_t see
   }
   s.initial_state = ChainInitialState{};
   if (kind != nullptr) {
-    *kind = "sinusoid, " + std::to_string(leaving) + " of " + std::to_string(s.chain.size()) +
-            " joints leaving";
+    *kind = s.chain.name + " sinusoid, " + std::to_string(leaving) + " of " +
+            std::to_string(s.chain.size()) + " joints leaving";
   }
   ValidateChainScenario(s);
   return s;
@@ -178,7 +183,8 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
     throw std::invalid_argument("campaign: count = " + std::to_string(options.count) +
                                 " is not accepted; accepted: an integer from 1 to 10^9");
   }
-  ChainCampaignScenario(options.base, options.seed, 0);  // a generator bug shows at once
+  // A generator bug shows at once.
+  ChainCampaignScenario(options.base, options.arms, options.seed, 0);
   const int threads =
       static_cast<int>(std::clamp<long long>(options.threads, 1, options.count));
   RunFolder folder("campaign", options.out_dir);
@@ -224,11 +230,15 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   const bool interrupted = totals.finished < options.count;
   json campaign;
   campaign["armguard_version"] = ArmguardVersion();
+  // The base's arm (random arms: each run's is in campaign.csv's kind).
   campaign["chain"] = options.base.chain.name;
   campaign["joints"] = options.base.chain.size();
   campaign["count"] = options.count;
   campaign["seed"] = options.seed;
   campaign["base"] = options.base_path;
+  campaign["arms"] = options.arms == ChainCampaignArms::kBase      ? "base"
+                     : options.arms == ChainCampaignArms::kPlanar ? "planar"
+                                                                   : "spatial";
   campaign["threads"] = threads;
   campaign["finished"] = totals.finished;
   campaign["interrupted"] = interrupted;
@@ -252,7 +262,11 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   csv.close();
   WriteJsonFile(writing + "/campaign.json", campaign);
   folder.Commit();
-  out << "armguard campaign: " << totals.finished << " runs of " << options.base.chain.name
+  const std::string arms = options.arms == ChainCampaignArms::kBase
+                               ? options.base.chain.name
+                               : std::string("random ") + campaign["arms"].get<std::string>() +
+                                     " arms";
+  out << "armguard campaign: " << totals.finished << " runs of " << arms
       << " (seed " << options.seed << ", " << threads << (threads == 1 ? " thread" : " threads")
       << ") in " << FormatNumber(std::round(wall_s * 10) / 10) << " s ("
       << FormatNumber(std::round(totals.finished / wall_s * 10) / 10) << " runs/s): "

@@ -7,9 +7,12 @@
 /// every unsafe or failed run in DIR/failing/run_<i>.yaml. Run i's scenario
 /// depends only on (base, S, i) (ChainCampaignScenario).
 ///
-/// What a run randomises (the rest is the base's: the chain, its limits,
-/// the guard's margin, torque reserve, horizon and work bound, the
-/// controller, the plant, the duration):
+/// What a run randomises (the rest is the base's: the chain and its limits
+/// unless --chains draws them, the guard's margin, payload interval, torque
+/// reserve, horizon and work bound, the controller's gains, the plant, the
+/// duration):
+///   - with --chains planar | spatial, the arm and its limits
+///     (chain_campaign_arms.h);
 ///   - the guard's period, log-uniform in [0.005, 0.05] s;
 ///   - the payload the arm carries, uniform in the guard's payload
 ///     interval (the controller's model carries the same: no mismatch);
@@ -24,6 +27,7 @@
 #include <ostream>
 #include <string>
 
+#include "armguard/cli/chain_campaign_arms.h"
 #include "armguard/cli/chain_scenario.h"
 
 namespace armguard::cli {
@@ -36,12 +40,14 @@ struct ChainCampaignOptions {
   int threads = 1;         ///< worker threads
   ChainScenario base;      ///< what every run keeps
   std::string base_path;   ///< where `base` came from
+  ChainCampaignArms arms = ChainCampaignArms::kBase;  ///< the base's arm, or random ones
 };
 
 /// Run `index` of the campaign with seed `seed`; `kind` (if given) receives
 /// a short description.
-ChainScenario ChainCampaignScenario(const ChainScenario& base, std::uint64_t seed,
-                                    long long index, std::string* kind = nullptr);
+ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms arms,
+                                    std::uint64_t seed, long long index,
+                                    std::string* kind = nullptr);
 
 /// The header of a chain campaign's campaign.csv, with its newline.
 std::string ChainCampaignCsvHeader();

@@ -254,7 +254,10 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
       "worker threads J (default: the number of hardware threads)")(
       "base,b", po::value<std::string>(),
       "scenario whose simulation settings and guard options every run keeps")(
-      "resume", "continue the interrupted campaign in DIR (same --count, --seed, --shard, --base)");
+      "resume", "continue the interrupted campaign in DIR (same --count, --seed, --shard, --base)")(
+      "chains", po::value<std::string>(),
+      "base | planar | spatial: with a chain scenario as --base, its arm in every run (base, "
+      "the default) or a random arm per run");
   po::positional_options_description positional;
   po::variables_map values;
   if (!ParseArguments(
@@ -277,7 +280,8 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
           "uninterrupted campaign. Exit 0 when every run is safe, 1 when any is unsafe,\n"
           "3 when a run failed, 4 when interrupted. With a chain scenario as --base (a\n"
           "'chain' section, docs/chain_scenarios.md) the runs randomise that arm's\n"
-          "references, guard period and payload (no --shard or --resume).",
+          "references, guard period and payload, and with --chains planar | spatial the\n"
+          "arm itself (no --shard or --resume).",
           &values, out)) {
     return kExitSafe;
   }
@@ -311,6 +315,16 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
       }
     }
     ChainCampaignOptions chain;
+    if (values.count("chains")) {
+      const std::string arms = values["chains"].as<std::string>();
+      if (arms != "base" && arms != "planar" && arms != "spatial") {
+        throw UsageError("armguard campaign: --chains = '" + arms +
+                         "' is not accepted; accepted: base, planar, spatial");
+      }
+      chain.arms = arms == "planar"    ? ChainCampaignArms::kPlanar
+                   : arms == "spatial" ? ChainCampaignArms::kSpatial
+                                       : ChainCampaignArms::kBase;
+    }
     chain.count = campaign.count;
     chain.seed = campaign.seed;
     chain.out_dir = campaign.out_dir;
@@ -318,6 +332,10 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
     chain.base_path = values["base"].as<std::string>();
     chain.base = LoadChainScenarioFile(chain.base_path);
     return RunChainCampaign(chain, out, err);
+  }
+  if (values.count("chains")) {
+    throw UsageError(
+        "armguard campaign: --chains is accepted with a chain scenario as --base only");
   }
   if (values.count("base")) {
     campaign.base_path = values["base"].as<std::string>();

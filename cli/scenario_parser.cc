@@ -92,8 +92,8 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
   Reader reader(source_name);
   if (IsChainScenarioText(text)) {
     reader.Fail(YAML::Load(text)["chain"].Mark(), "chain", "(a serial chain)",
-                "describes an arm of N joints, which 'armguard simulate' and 'armguard check' "
-                "run (docs/chain_scenarios.md); this command runs two-joint scenarios only",
+                "describes an arm of N joints, which 'armguard simulate', 'check' and 'campaign "
+                "--base' run (docs/chain_scenarios.md); this command runs two-joint scenarios only",
                 "a two-joint scenario: " + std::string(kSectionList));
   }
   const YAML::Node root = LoadScenarioDocument(text, reader, kSectionList);

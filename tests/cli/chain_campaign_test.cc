@@ -30,8 +30,8 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   int leaving = 0;
   for (long long i = 0; i < 200; ++i) {
     std::string kind;
-    const ChainScenario s = ChainCampaignScenario(base, 7, i, &kind);
-    EXPECT_EQ(ChainScenarioToYaml(s), ChainScenarioToYaml(ChainCampaignScenario(base, 7, i)));
+    const ChainScenario s = ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i, &kind);
+    EXPECT_EQ(ChainScenarioToYaml(s), ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i)));
     distinct.insert(ChainScenarioToYaml(s));
     EXPECT_GE(s.guard.period, 0.005);
     EXPECT_LE(s.guard.period, 0.05);
@@ -50,8 +50,44 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   }
   EXPECT_EQ(distinct.size(), 200u);
   EXPECT_GT(leaving, 100) << "most runs' references leave the limits";
-  EXPECT_NE(ChainScenarioToYaml(ChainCampaignScenario(base, 8, 0)),
-            ChainScenarioToYaml(ChainCampaignScenario(base, 7, 0)));
+  EXPECT_NE(ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 8, 0)),
+            ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, 0)));
+}
+
+// Random arms (chain_campaign_arms.h): valid chains of 2 to 7 joints in
+// the stated ranges, planar ones in both planes, the same for the same draw.
+TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
+  const ChainScenario base = Base();
+  for (const ChainCampaignArms arms : {ChainCampaignArms::kPlanar, ChainCampaignArms::kSpatial}) {
+    std::set<int> sizes;
+    int vertical = 0;
+    for (long long i = 0; i < 100; ++i) {
+      // Valid: ChainCampaignScenario() reads its own written form back.
+      const ChainScenario s = ChainCampaignScenario(base, arms, 11, i);
+      EXPECT_EQ(ChainScenarioToYaml(s), ChainScenarioToYaml(ChainCampaignScenario(base, arms, 11, i)));
+      const int n = s.chain.size();
+      sizes.insert(n);
+      EXPECT_EQ(s.kv.size(), static_cast<std::size_t>(n));
+      vertical += s.chain.gravity.norm() > 0.0;
+      for (int j = 0; j < n; ++j) {
+        const auto& l = s.chain.limits[j];
+        const double half = 0.5 * (l.position_upper - l.position_lower);
+        EXPECT_GE(half, 1.5 - 1e-9);
+        EXPECT_LE(half, 3.0 + 1e-9);
+        EXPECT_GE(l.velocity, 1.0);
+        EXPECT_LE(l.velocity, 4.0);
+        EXPECT_GT(l.torque, 0.0);
+      }
+    }
+    EXPECT_EQ(*sizes.begin(), 2);
+    EXPECT_EQ(*sizes.rbegin(), 7);
+    if (arms == ChainCampaignArms::kPlanar) {
+      EXPECT_GT(vertical, 20);
+      EXPECT_LT(vertical, 80);
+    } else {
+      EXPECT_EQ(vertical, 100);
+    }
+  }
 }
 
 class ChainCampaign : public CommandTest {
