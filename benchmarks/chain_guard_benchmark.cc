@@ -57,7 +57,8 @@ void BM_ChainGuardRun(benchmark::State& bench) {
   settings.period = 1e-3 * static_cast<double>(bench.range(1));
   settings.payload_lower = chain.name == "planar3" ? 0.0 : 0.5;
   settings.payload_upper = chain.name == "planar3" ? 0.5 : 1.5;
-  settings.stop_horizon = bench.range(2) == 0 ? INFINITY : 1e-3 * static_cast<double>(bench.range(2));
+  settings.stop_horizon =
+      bench.range(2) == 0 ? INFINITY : 1e-3 * static_cast<double>(bench.range(2));
   const ChainGuardModel model = MakeChainGuardModel(chain, settings);
   const int n = chain.size();
   std::vector<double> times[3], enclosures;
@@ -122,8 +123,9 @@ void BM_ChainGuardRun(benchmark::State& bench) {
       error_samples > 0 ? 1e3 * std::sqrt(squared_error / static_cast<double>(error_samples)) : 0.0;
   bench.counters["us_per_enclosure"] =
       total_enclosures > 0 ? total_us / static_cast<double>(total_enclosures) : 0.0;
-  bench.SetLabel(chain.name + " T = " + std::to_string(bench.range(1)) + " ms, H = " +
-                 (bench.range(2) == 0 ? std::string("inf") : std::to_string(bench.range(2)) + " ms"));
+  bench.SetLabel(
+      chain.name + " T = " + std::to_string(bench.range(1)) + " ms, H = " +
+      (bench.range(2) == 0 ? std::string("inf") : std::to_string(bench.range(2)) + " ms"));
 }
 BENCHMARK(BM_ChainGuardRun)
     ->ArgsProduct({{0, 1}, {10, 1}, {0, 500}})

@@ -54,8 +54,8 @@ std::string CsvRecord(const ChainCampaignRow& row) {
   // The kind and the error are quoted; neither holds a quote.
   line << row.index << ",\"" << row.kind << "\"," << CsvNumber(row.period) << ','
        << CsvNumber(row.payload) << ',' << ToString(s.status) << ',' << s.result.collisions.size()
-       << ',' << CsvNumber(distance) << ',' << CsvNumber(ratio) << ',' << s.track << ','
-       << s.limit << ',' << s.brake << ',' << s.enclosures_max << ',' << s.budget_cut_samples << ','
+       << ',' << CsvNumber(distance) << ',' << CsvNumber(ratio) << ',' << s.track << ',' << s.limit
+       << ',' << s.brake << ',' << s.enclosures_max << ',' << s.budget_cut_samples << ','
        << CsvNumber(s.wall_s) << ",\"" << row.error << "\"\n";
   return line.str();
 }
@@ -185,8 +185,7 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   }
   // A generator bug shows at once.
   ChainCampaignScenario(options.base, options.arms, options.seed, 0);
-  const int threads =
-      static_cast<int>(std::clamp<long long>(options.threads, 1, options.count));
+  const int threads = static_cast<int>(std::clamp<long long>(options.threads, 1, options.count));
   RunFolder folder("campaign", options.out_dir);
   const std::string& writing = folder.writing();
   std::ofstream csv(writing + "/campaign.csv");
@@ -236,9 +235,9 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   campaign["count"] = options.count;
   campaign["seed"] = options.seed;
   campaign["base"] = options.base_path;
-  campaign["arms"] = options.arms == ChainCampaignArms::kBase      ? "base"
+  campaign["arms"] = options.arms == ChainCampaignArms::kBase     ? "base"
                      : options.arms == ChainCampaignArms::kPlanar ? "planar"
-                                                                   : "spatial";
+                                                                  : "spatial";
   campaign["threads"] = threads;
   campaign["finished"] = totals.finished;
   campaign["interrupted"] = interrupted;
@@ -262,16 +261,16 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   csv.close();
   WriteJsonFile(writing + "/campaign.json", campaign);
   folder.Commit();
-  const std::string arms = options.arms == ChainCampaignArms::kBase
-                               ? options.base.chain.name
-                               : std::string("random ") + campaign["arms"].get<std::string>() +
-                                     " arms";
-  out << "armguard campaign: " << totals.finished << " runs of " << arms
-      << " (seed " << options.seed << ", " << threads << (threads == 1 ? " thread" : " threads")
-      << ") in " << FormatNumber(std::round(wall_s * 10) / 10) << " s ("
-      << FormatNumber(std::round(totals.finished / wall_s * 10) / 10) << " runs/s): "
-      << totals.safe << " safe, " << totals.unsafe() << " unsafe (" << totals.collision
-      << " collision, " << totals.torque_exceeded << " torque excess), " << totals.failed
+  const std::string arms =
+      options.arms == ChainCampaignArms::kBase
+          ? options.base.chain.name
+          : std::string("random ") + campaign["arms"].get<std::string>() + " arms";
+  out << "armguard campaign: " << totals.finished << " runs of " << arms << " (seed "
+      << options.seed << ", " << threads << (threads == 1 ? " thread" : " threads") << ") in "
+      << FormatNumber(std::round(wall_s * 10) / 10) << " s ("
+      << FormatNumber(std::round(totals.finished / wall_s * 10) / 10) << " runs/s): " << totals.safe
+      << " safe, " << totals.unsafe() << " unsafe (" << totals.collision << " collision, "
+      << totals.torque_exceeded << " torque excess), " << totals.failed
       << " failed; worst limit distance "
       << FormatNumber(std::round(totals.worst_limit_distance * 1e6) / 1e6)
       << " rad, worst torque ratio "

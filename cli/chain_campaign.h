@@ -34,12 +34,12 @@ namespace armguard::cli {
 
 /// The options of a chain campaign.
 struct ChainCampaignOptions {
-  long long count = 0;     ///< runs 0 .. count - 1, 1 to 10^9
-  std::uint64_t seed = 0;  ///< with the index, determines every run
-  std::string out_dir;     ///< DIR
-  int threads = 1;         ///< worker threads
-  ChainScenario base;      ///< what every run keeps
-  std::string base_path;   ///< where `base` came from
+  long long count = 0;                                ///< runs 0 .. count - 1, 1 to 10^9
+  std::uint64_t seed = 0;                             ///< with the index, determines every run
+  std::string out_dir;                                ///< DIR
+  int threads = 1;                                    ///< worker threads
+  ChainScenario base;                                 ///< what every run keeps
+  std::string base_path;                              ///< where `base` came from
   ChainCampaignArms arms = ChainCampaignArms::kBase;  ///< the base's arm, or random ones
 };
 

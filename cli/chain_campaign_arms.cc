@@ -87,8 +87,8 @@ void DrawLimits(RunRandom& rng, double heaviest_payload, multibody::SerialChain*
     const double centre = R(rng.Uniform(-0.3, 0.3)), half = R(rng.Uniform(1.5, 3.0));
     chain->limits[i] = {centre - half, centre + half, R(rng.Uniform(1.0, 4.0)), 1.0};
   }
-  const multibody::ChainModel<double> arm = multibody::MakeChainModel<double>(
-      multibody::MakeCanonicalChain(*chain), heaviest_payload);
+  const multibody::ChainModel<double> arm =
+      multibody::MakeChainModel<double>(multibody::MakeCanonicalChain(*chain), heaviest_payload);
   multibody::JointVector<double> gravity{}, inertia{};
   for (int k = 0; k < 200; ++k) {
     multibody::JointVector<double> q{};

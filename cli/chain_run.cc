@@ -76,7 +76,7 @@ ChainRunSummary RunChainScenario(const ChainScenario& scenario,
   summary.enclosures_median = Percentile(enclosures, 0.5);
   summary.enclosures_p99 = Percentile(enclosures, 0.99);
   summary.enclosures_max = enclosures.empty() ? 0 : enclosures.rbegin()->first;
-  summary.status = !r.collisions.empty()        ? RunStatus::kCollision
+  summary.status = !r.collisions.empty()       ? RunStatus::kCollision
                    : r.peak_torque_ratio > 1.0 ? RunStatus::kTorqueExceeded
                    : r.interrupted             ? RunStatus::kInterrupted
                                                : RunStatus::kSafe;

@@ -17,7 +17,7 @@ namespace armguard::cli {
 
 /// What a chain run says.
 struct ChainRunSummary {
-  RunStatus status = RunStatus::kFailed;  ///< collision > torque excess > interrupted > safe
+  RunStatus status = RunStatus::kFailed;   ///< collision > torque excess > interrupted > safe
   diagrams::ChainSimulationResult result;  ///< the collisions, peaks, samples (vectors empty)
   /// Per joint, the smallest distance of the plant to either limit at the
   /// samples, rad (negative: beyond; the collision record is the authority).

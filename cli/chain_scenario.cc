@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "armguard/cli/scenario_parser.h"
-#include "armguard/systems/primitives/sinusoid_trajectory.h"
 #include "armguard/systems/primitives/reference_trajectories.h"
+#include "armguard/systems/primitives/sinusoid_trajectory.h"
 
 namespace armguard::cli {
 namespace {

@@ -46,14 +46,14 @@ struct ChainInitialState {
 
 /// One fully resolved chain scenario.
 struct ChainScenario {
-  std::string preset;             ///< the preset the chain came from; empty: given joint by joint
-  multibody::SerialChain chain;   ///< validated (multibody::Validate)
-  ChainReferenceSpec reference;   ///< the raw reference
-  bool guarded = true;            ///< guard.enabled
+  std::string preset;            ///< the preset the chain came from; empty: given joint by joint
+  multibody::SerialChain chain;  ///< validated (multibody::Validate)
+  ChainReferenceSpec reference;  ///< the raw reference
+  bool guarded = true;           ///< guard.enabled
   safety::ChainGuardSettings guard;  ///< payload interval defaults to [payload, payload]
-  std::vector<double> kv;         ///< controller gains, 1/s, N (kp = kv^2 / 4)
+  std::vector<double> kv;            ///< controller gains, 1/s, N (kp = kv^2 / 4)
   diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
-  double duration = 8.0;          ///< s, > 0
+  double duration = 8.0;            ///< s, > 0
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   ChainInitialState initial_state;
 };

@@ -95,12 +95,13 @@ JointEntry ReadJoint(Reader& r, const YAML::Node& node, const std::string& key) 
 void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
   const char* const accepted = "a map with preset, or joints (and convention for DH rows)";
   if (!node) r.FailKey("chain", "(empty)", "has no arm", accepted);
-  r.ExpectMap(node, "chain", {"preset", "name", "convention", "joints", "gravity", "payload", "tool"});
+  r.ExpectMap(node, "chain",
+              {"preset", "name", "convention", "joints", "gravity", "payload", "tool"});
   r.RememberKeys(node, "chain");
   multibody::SerialChain chain;
   if (node["preset"]) {
-    const int preset = r.Choice(node["preset"], "chain.preset",
-                                {"planar3", "puma560", "paper", "paper_low"});
+    const int preset =
+        r.Choice(node["preset"], "chain.preset", {"planar3", "puma560", "paper", "paper_low"});
     chain = preset == 0   ? multibody::Planar3Chain()
             : preset == 1 ? multibody::Puma560Chain()
                           : multibody::PaperChain(preset == 2 ? multibody::Capacity::kHigh
@@ -134,7 +135,8 @@ void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
     for (const JointEntry& e : entries) links.push_back(e.link);
     if (dh) {
       if (!node["convention"]) {
-        r.FailNode(node, "chain", "has DH rows but no convention", "convention standard | modified");
+        r.FailNode(node, "chain", "has DH rows but no convention",
+                   "convention standard | modified");
       }
       const int convention =
           r.Choice(node["convention"], "chain.convention", {"standard", "modified"});
@@ -163,9 +165,12 @@ void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
     chain.name = node["name"].Scalar();
   }
   if (chain.name.empty()) chain.name = "chain";
-  if (node["gravity"]) chain.gravity = Vector3(r, node["gravity"], "chain.gravity", "[gx, gy, gz] (m/s^2)");
-  if (node["payload"]) chain.payload = r.Number(node["payload"], "chain.payload", "a mass (kg), >= 0");
-  if (node["tool"]) chain.tool = Vector3(r, node["tool"], "chain.tool", "[x, y, z] (m) on the last link");
+  if (node["gravity"])
+    chain.gravity = Vector3(r, node["gravity"], "chain.gravity", "[gx, gy, gz] (m/s^2)");
+  if (node["payload"])
+    chain.payload = r.Number(node["payload"], "chain.payload", "a mass (kg), >= 0");
+  if (node["tool"])
+    chain.tool = Vector3(r, node["tool"], "chain.tool", "[x, y, z] (m) on the last link");
   s->chain = chain;
 }
 
@@ -308,7 +313,8 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
   if (const YAML::Node node = Present(root, "simulation")) {
     r.ExpectMap(node, "simulation", {"duration", "plant", "rtol", "atol"});
     r.RememberKeys(node, "simulation");
-    if (node["duration"]) s->duration = r.Number(node["duration"], "simulation.duration", "> 0 (s)");
+    if (node["duration"])
+      s->duration = r.Number(node["duration"], "simulation.duration", "> 0 (s)");
     if (node["plant"]) {
       s->plant = r.Choice(node["plant"], "simulation.plant", {"simbody", "analytic"}) == 0
                      ? diagrams::ChainPlantKind::kSimbody
@@ -336,20 +342,22 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
   r.RememberKeys(init, "initial_state");
   if (!init["q"]) r.FailNode(init, "initial_state.q", "is missing", accepted);
   s->initial_state.on_reference = false;
-  s->initial_state.q = r.Numbers(init["q"], "initial_state.q", n, per_joint + " inside the limits (rad)");
+  s->initial_state.q =
+      r.Numbers(init["q"], "initial_state.q", n, per_joint + " inside the limits (rad)");
   s->initial_state.v = ListOf(r, init["v"], "initial_state.v", n, std::vector<double>(n, 0.0),
                               per_joint + " within the speed limits (rad/s)");
   for (int i = 0; i < n; ++i) {
     const auto& l = s->chain.limits[i];
     if (!(s->initial_state.q[i] > l.position_lower && s->initial_state.q[i] < l.position_upper)) {
-      r.FailKey(Index("initial_state.q", i), FormatNumber(s->initial_state.q[i]),
-                "is not inside the joint's limits",
-                "(" + FormatNumber(l.position_lower) + ", " + FormatNumber(l.position_upper) +
-                    ") (rad)");
+      r.FailKey(
+          Index("initial_state.q", i), FormatNumber(s->initial_state.q[i]),
+          "is not inside the joint's limits",
+          "(" + FormatNumber(l.position_lower) + ", " + FormatNumber(l.position_upper) + ") (rad)");
     }
     if (!(std::fabs(s->initial_state.v[i]) <= l.velocity)) {
       r.FailKey(Index("initial_state.v", i), FormatNumber(s->initial_state.v[i]),
-                "exceeds the joint's speed limit", "|v| <= " + FormatNumber(l.velocity) + " (rad/s)");
+                "exceeds the joint's speed limit",
+                "|v| <= " + FormatNumber(l.velocity) + " (rad/s)");
     }
   }
 }
@@ -360,8 +368,7 @@ void CheckWithLibraries(Reader& r, const ChainScenario& s) {
   try {
     multibody::Validate(s.chain);
   } catch (const systems::ConfigurationError& e) {
-    r.FailKey(ChainKeyOf(e.field()), e.value(), "is not accepted by the chain model",
-              e.accepted());
+    r.FailKey(ChainKeyOf(e.field()), e.value(), "is not accepted by the chain model", e.accepted());
   }
   try {
     safety::MakeChainGuardModel(s.chain, s.guard);

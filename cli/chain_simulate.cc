@@ -21,7 +21,7 @@ namespace {
 const char* ModeName(int mode) {
   return mode == static_cast<int>(safety::GuardMode::kTrack)   ? "TRACK"
          : mode == static_cast<int>(safety::GuardMode::kLimit) ? "LIMIT"
-                                                                : "BRAKE";
+                                                               : "BRAKE";
 }
 
 }  // namespace
@@ -49,9 +49,10 @@ int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& s
   try {
     {
       std::ofstream file(scenario_yaml);
-      file << ChainScenarioToYaml(scenario, "resolved scenario of this run; replay with:\n"
-                                            "  armguard simulate " +
-                                                folder.final() + "/scenario.yaml --out DIR");
+      file << ChainScenarioToYaml(scenario,
+                                  "resolved scenario of this run; replay with:\n"
+                                  "  armguard simulate " +
+                                      folder.final() + "/scenario.yaml --out DIR");
       if (!file) throw std::runtime_error("cannot write " + scenario_yaml);
     }
     std::ofstream log(log_csv);
@@ -85,9 +86,9 @@ int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& s
   out << "armguard simulate: " << source << " -> " << folder.final() << "\n"
       << "chain " << scenario.chain.name << " (" << n << " joints), status "
       << (error.empty() ? ToString(status) : "failed") << "; " << result.collisions.size()
-      << " collisions; peak torque " << FormatNumber(std::round(result.peak_torque_ratio * 1e4) / 1e4)
-      << " of tau_max; " << result.samples << " samples, " << FormatNumber(result.simulated)
-      << " s simulated\n";
+      << " collisions; peak torque "
+      << FormatNumber(std::round(result.peak_torque_ratio * 1e4) / 1e4) << " of tau_max; "
+      << result.samples << " samples, " << FormatNumber(result.simulated) << " s simulated\n";
   if (!error.empty()) {
     err << "armguard simulate: " << error << "; what the run wrote is in " << folder.writing()
         << "\n";

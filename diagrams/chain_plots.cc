@@ -63,19 +63,17 @@ std::string PlotChainAngles(const multibody::SerialChain& chain,
       data << '\n';
     }
   }
-  WriteAnglePanels(chain, chain.name + ": joint angles, reference leaving the limits (red: limits)",
-                   script, png, [&](int i, std::ofstream& gp) {
-                     const int base = 2 + 4 * i;
-                     gp << ", '" << csv << "' u 1:" << base
-                        << " w l lc rgb 'gray' dt 2 t 'reference', "
-                        << "'" << csv << "' u 1:" << base + 1 << " w l lc rgb 'blue' t 'guard plan', "
-                        << "'" << csv << "' u 1:" << base + 2
-                        << " w l lw 2 lc rgb 'black' t 'arm, guarded'";
-                     if (unguarded != nullptr) {
-                       gp << ", '" << csv << "' u 1:" << base + 3
-                          << " w l lc rgb 'orange' t 'arm, no guard'";
-                     }
-                   });
+  WriteAnglePanels(
+      chain, chain.name + ": joint angles, reference leaving the limits (red: limits)", script, png,
+      [&](int i, std::ofstream& gp) {
+        const int base = 2 + 4 * i;
+        gp << ", '" << csv << "' u 1:" << base << " w l lc rgb 'gray' dt 2 t 'reference', "
+           << "'" << csv << "' u 1:" << base + 1 << " w l lc rgb 'blue' t 'guard plan', "
+           << "'" << csv << "' u 1:" << base + 2 << " w l lw 2 lc rgb 'black' t 'arm, guarded'";
+        if (unguarded != nullptr) {
+          gp << ", '" << csv << "' u 1:" << base + 3 << " w l lc rgb 'orange' t 'arm, no guard'";
+        }
+      });
   RenderPlotScript(script);
   return png;
 }
@@ -85,16 +83,13 @@ std::string PlotChainLog(const multibody::SerialChain& chain, const std::string&
   const int n = chain.size();
   const std::string script = prefix + "_angles.gp", png = prefix + "_angles.png";
   // The log's columns (ChainLogHeader): t, q, v, qd, qr, ... per joint.
-  WriteAnglePanels(chain, chain.name + ": " + title, script, png,
-                   [&](int i, std::ofstream& gp) {
-                     const int q = 2 + i, qd = 2 + 2 * n + i, qr = 2 + 3 * n + i;
-                     const std::string file =
-                         "'" + std::filesystem::path(log_csv).filename().string() +
-                         "' every ::1 u 1:";
-                     gp << ", " << file << qd << " w l lc rgb 'gray' dt 2 t 'reference', " << file
-                        << qr << " w l lc rgb 'blue' t 'guard plan', " << file << q
-                        << " w l lw 2 lc rgb 'black' t 'arm'";
-                   });
+  WriteAnglePanels(chain, chain.name + ": " + title, script, png, [&](int i, std::ofstream& gp) {
+    const int q = 2 + i, qd = 2 + 2 * n + i, qr = 2 + 3 * n + i;
+    const std::string file =
+        "'" + std::filesystem::path(log_csv).filename().string() + "' every ::1 u 1:";
+    gp << ", " << file << qd << " w l lc rgb 'gray' dt 2 t 'reference', " << file << qr
+       << " w l lc rgb 'blue' t 'guard plan', " << file << q << " w l lw 2 lc rgb 'black' t 'arm'";
+  });
   RenderPlotScript(script);
   return png;
 }

@@ -27,8 +27,8 @@ enum class ChainPlantKind {
 
 /// What the run looks like at one sample t = k T (k >= 1).
 struct ChainSample {
-  double time = 0.0;                        ///< s
-  multibody::JointVector<double> q{}, v{};  ///< the plant's state
+  double time = 0.0;                           ///< s
+  multibody::JointVector<double> q{}, v{};     ///< the plant's state
   multibody::JointVector<double> reference{};  ///< the raw reference's positions
   /// The guard's desired q_r, q_r', q_r'' (the reference's when unguarded).
   multibody::JointVector<double> plan_q{}, plan_v{}, plan_a{};
@@ -68,11 +68,11 @@ struct ChainSimulationResult {
       plan;               ///< the guard's desired (reference if unguarded)
   std::vector<int> mode;  ///< GuardMode codes (0 unguarded)
   std::vector<multibody::CollisionEvent> collisions;  ///< the plant's contact record
-  double peak_torque_ratio = 0.0;  ///< largest |tau_i| / tau_max_i asked of the plant
+  double peak_torque_ratio = 0.0;                ///< largest |tau_i| / tau_max_i asked of the plant
   multibody::JointVector<double> peak_torque{};  ///< per joint, largest |tau_i| asked, N m
-  long samples = 0;                ///< samples run
-  double simulated = 0.0;          ///< s reached (duration unless stopped)
-  bool interrupted = false;        ///< stop_requested ended the run
+  long samples = 0;                              ///< samples run
+  double simulated = 0.0;                        ///< s reached (duration unless stopped)
+  bool interrupted = false;                      ///< stop_requested ended the run
 };
 
 /// Builds the diagram of `options` and runs it. Validates everything.

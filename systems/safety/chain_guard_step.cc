@@ -150,8 +150,8 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   }
   if (!state->verified && statistics->fault == kFaultNone) {
     for (const double horizon : {model.settings.stop_horizon, kStopAtTheLimits}) {
-      const Verdict verdict = CheckChainStopPoint(model, state->q, state->v, horizon,
-                                                  model.settings.max_stop_pieces, &search.counters());
+      const Verdict verdict = CheckChainStopPoint(
+          model, state->q, state->v, horizon, model.settings.max_stop_pieces, &search.counters());
       if (verdict == Verdict::kValid) {
         state->verified = true;
         state->stop_horizon = horizon;
@@ -161,9 +161,9 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   }
   // The stop under way continues; otherwise the stop from the committed state.
   const bool stopping = state->segment.kind == ChainSegmentKind::kStop;
-  const ChainStopPlan stop = stopping ? state->segment.stop
-                                      : MakeChainStopPlan(model, state->q, state->v,
-                                                          state->stop_horizon);
+  const ChainStopPlan stop =
+      stopping ? state->segment.stop
+               : MakeChainStopPlan(model, state->q, state->v, state->stop_horizon);
   const double elapsed = stopping ? state->segment.stop_elapsed + period : 0.0;
   // `horizon`: the stop horizon the segment's end state was verified with.
   const auto finish = [&](const ChainSegment& segment, GuardMode mode, double horizon) {

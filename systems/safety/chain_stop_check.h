@@ -20,9 +20,9 @@ namespace armguard::safety {
 
 /// The stop of a point state in doubles (what a BRAKE segment follows).
 struct ChainStopPlan {
-  int joints = 0;                  ///< N
-  JointVector<int> direction{};    ///< +1 towards the upper limit, -1 the lower, 0 at rest
-  JointVector<double> target{};    ///< qo: the margin-limit, or w H on (the position itself at rest)
+  int joints = 0;                ///< N
+  JointVector<int> direction{};  ///< +1 towards the upper limit, -1 the lower, 0 at rest
+  JointVector<double> target{};  ///< qo: the margin-limit, or w H on (the position itself at rest)
   JointVector<double> position{};  ///< q at the start of the stop
   JointVector<double> distance{};  ///< e = fl(d (qo - q)); 0 on or beyond the limit
   JointVector<double> speed{};     ///< w = |q'|

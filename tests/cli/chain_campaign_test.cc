@@ -19,9 +19,11 @@ using testing::WriteFile;
 namespace fs = std::filesystem;
 
 ChainScenario Base(const std::string& extra = "") {
-  return ParseChainScenarioText("chain: {preset: planar3}\nguard: {margin: 0.02, payload: [0.1, "
-                                "0.5]}\nsimulation: {plant: analytic, duration: 1}\n" + extra,
-                                "base.yaml");
+  return ParseChainScenarioText(
+      "chain: {preset: planar3}\nguard: {margin: 0.02, payload: [0.1, "
+      "0.5]}\nsimulation: {plant: analytic, duration: 1}\n" +
+          extra,
+      "base.yaml");
 }
 
 TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
@@ -31,7 +33,8 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   for (long long i = 0; i < 200; ++i) {
     std::string kind;
     const ChainScenario s = ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i, &kind);
-    EXPECT_EQ(ChainScenarioToYaml(s), ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i)));
+    EXPECT_EQ(ChainScenarioToYaml(s),
+              ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i)));
     distinct.insert(ChainScenarioToYaml(s));
     EXPECT_GE(s.guard.period, 0.005);
     EXPECT_LE(s.guard.period, 0.05);
@@ -64,7 +67,8 @@ TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
     for (long long i = 0; i < 100; ++i) {
       // Valid: ChainCampaignScenario() reads its own written form back.
       const ChainScenario s = ChainCampaignScenario(base, arms, 11, i);
-      EXPECT_EQ(ChainScenarioToYaml(s), ChainScenarioToYaml(ChainCampaignScenario(base, arms, 11, i)));
+      EXPECT_EQ(ChainScenarioToYaml(s),
+                ChainScenarioToYaml(ChainCampaignScenario(base, arms, 11, i)));
       const int n = s.chain.size();
       sizes.insert(n);
       EXPECT_EQ(s.kv.size(), static_cast<std::size_t>(n));
@@ -100,10 +104,10 @@ class ChainCampaign : public CommandTest {
 };
 
 TEST_F(ChainCampaign, GuardedRunsAreSafeAndEveryRunIsARow) {
-  const Outcome o =
-      Campaign("chain: {preset: planar3}\nguard: {margin: 0.02}\nsimulation: {plant: analytic, "
-               "duration: 1}\n",
-               6, "out");
+  const Outcome o = Campaign(
+      "chain: {preset: planar3}\nguard: {margin: 0.02}\nsimulation: {plant: analytic, "
+      "duration: 1}\n",
+      6, "out");
   ASSERT_EQ(o.status, 0) << o.out << o.err;
   EXPECT_EQ(testing::CountLines(dir_ / "out/campaign.csv"), 7);
   const json campaign = json::parse(ReadFile(dir_ / "out/campaign.json"));

@@ -119,7 +119,8 @@ TEST_F(ChainSimulate, CheckPrintsTheResolvedScenarioOrNamesTheBadKey) {
 
 TEST_F(ChainSimulate, CtrlCEndsTheRunWithItsLogUpToThere) {
   WriteFile(dir_ / "p.yaml", Planar3("600", true));
-  const pid_t pid = Start({"simulate", (dir_ / "p.yaml").string(), "--out", (dir_ / "out").string()});
+  const pid_t pid =
+      Start({"simulate", (dir_ / "p.yaml").string(), "--out", (dir_ / "out").string()});
   const fs::path log = dir_ / ("out.incomplete-" + std::to_string(pid)) / "log.csv";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < deadline &&

@@ -171,9 +171,9 @@ TEST(ChainStopCheck, EveryVerifiedStopKeepsTheLimitsInDenseSimulation) {
             CheckChainStopPoint(model, q, v, horizon, model.settings.max_stop_pieces, &counters);
         if (verdict == Verdict::kValid) {
           ++valid;
-          SampleStop(MakeChainStopPlan(model, q, v, horizon), &oracle,
-                     chain.name + " state " + std::to_string(k) + ", horizon " +
-                         std::to_string(horizon));
+          SampleStop(
+              MakeChainStopPlan(model, q, v, horizon), &oracle,
+              chain.name + " state " + std::to_string(k) + ", horizon " + std::to_string(horizon));
         }
         invalid += verdict == Verdict::kInvalid;
         undecided += verdict == Verdict::kUndecided;
