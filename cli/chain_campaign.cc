@@ -222,6 +222,7 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
     }
   };
   std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads));
   for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
   for (std::thread& thread : pool) thread.join();
   const double wall_s =

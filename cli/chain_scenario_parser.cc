@@ -132,6 +132,7 @@ void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
       }
     }
     std::vector<multibody::ChainLink> links;
+    links.reserve(entries.size());
     for (const JointEntry& e : entries) links.push_back(e.link);
     if (dh) {
       if (!node["convention"]) {
@@ -141,6 +142,7 @@ void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
       const int convention =
           r.Choice(node["convention"], "chain.convention", {"standard", "modified"});
       std::vector<multibody::DhRow> rows;
+      rows.reserve(entries.size());
       for (const JointEntry& e : entries) rows.push_back(e.row);
       const multibody::SerialChain built = convention == 0 ? multibody::FromStandardDh(rows, links)
                                                            : multibody::FromModifiedDh(rows, links);
@@ -250,7 +252,7 @@ void ReadReference(Reader& r, const YAML::Node& node, ChainScenario* s) {
   ref.knots.clear();
   for (std::size_t k = 0; k < knots.size(); ++k) {
     const std::string key = Index("reference.knots", static_cast<int>(k));
-    ref.knots.push_back(r.Numbers(knots[k], key, static_cast<std::size_t>(n + 1), row));
+    ref.knots.push_back(r.Numbers(knots[k], key, static_cast<std::size_t>(n) + 1, row));
     const double t = ref.knots.back()[0];
     const double previous = k == 0 ? -INFINITY : ref.knots[k - 1][0];
     if (!(t >= 0.0 && t > previous)) {

@@ -46,7 +46,8 @@ std::string PlotChainAngles(const multibody::SerialChain& chain,
                             const ChainSimulationResult& guarded,
                             const ChainSimulationResult* unguarded, const std::string& prefix) {
   const int n = chain.size();
-  const std::string script = prefix + "_angles.gp", png = prefix + "_angles.png";
+  const std::string script = prefix + "_angles.gp";
+  std::string png = prefix + "_angles.png";
   const std::string data_path = prefix + "_angles.csv";
   const std::string csv = std::filesystem::path(data_path).filename().string();
   {
@@ -81,7 +82,8 @@ std::string PlotChainAngles(const multibody::SerialChain& chain,
 std::string PlotChainLog(const multibody::SerialChain& chain, const std::string& log_csv,
                          const std::string& prefix, const std::string& title) {
   const int n = chain.size();
-  const std::string script = prefix + "_angles.gp", png = prefix + "_angles.png";
+  const std::string script = prefix + "_angles.gp";
+  std::string png = prefix + "_angles.png";
   // The log's columns (ChainLogHeader): t, q, v, qd, qr, ... per joint.
   WriteAnglePanels(chain, chain.name + ": " + title, script, png, [&](int i, std::ofstream& gp) {
     const int q = 2 + i, qd = 2 + 2 * n + i, qr = 2 + 3 * n + i;
