@@ -24,11 +24,7 @@ std::string Vector(const Eigen::Vector3d& x) { return List(std::vector<double>{x
 
 std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comment) {
   std::ostringstream out;
-  if (!comment.empty()) {
-    std::istringstream lines(comment);
-    std::string line;
-    while (std::getline(lines, line)) out << "# " << line << "\n";
-  }
+  WriteCommentLines(out, comment);
   const auto n = [](double x) { return FormatNumber(x); };
   const multibody::SerialChain& c = s.chain;
   out << "chain:\n";

@@ -9,6 +9,7 @@
 /// (ScenarioToYaml) has every key and reads back to the same Scenario, bit
 /// for bit.
 
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
@@ -61,6 +62,10 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
 /// gives an identical Scenario. `comment` (if not empty) is written first as
 /// "# ..." lines.
 std::string ScenarioToYaml(const Scenario& scenario, const std::string& comment = "");
+
+/// Writes each line of `text` as a YAML comment, "# LINE" (nothing for an
+/// empty text).
+void WriteCommentLines(std::ostream& out, const std::string& text);
 
 /// Throws ScenarioError (file "<scenario>", line 0) when a scenario built in
 /// code breaks a rule the parser enforces (the campaign checks the scenarios

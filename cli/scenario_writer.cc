@@ -26,20 +26,20 @@ void WriteHardware(const HardwareSpec& h, std::ostream& stream) {
   }
   stream << "# No hardware section: 'armguard hardware' uses these defaults (write the section\n"
             "# to describe the arm's Galil axes; it is then checked against the limits).\n";
-  std::istringstream lines(out.str());
-  std::string line;
-  while (std::getline(lines, line)) stream << "# " << line << "\n";
+  WriteCommentLines(stream, out.str());
 }
 
 }  // namespace
 
+void WriteCommentLines(std::ostream& out, const std::string& text) {
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) out << "# " << line << "\n";
+}
+
 std::string ScenarioToYaml(const Scenario& s, const std::string& comment) {
   std::ostringstream out;
-  if (!comment.empty()) {
-    std::istringstream lines(comment);
-    std::string line;
-    while (std::getline(lines, line)) out << "# " << line << "\n";
-  }
+  WriteCommentLines(out, comment);
   const auto n = [](double x) { return FormatNumber(x); };
   const auto pair = [](const JointPair& p) { return FormatPair(p); };
   out << "arm:\n";

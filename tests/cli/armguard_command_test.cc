@@ -164,7 +164,9 @@ TEST_F(ArmguardCommand, SimulateAgreesWithTheLibraryRun) {
 
   const cli::Scenario scenario = ParseScenarioFile(file);
   const std::string library_log = Path("library_log.csv");
-  const RunResult library = RunScenario(scenario, RunOutputs{library_log});
+  RunOutputs outputs;
+  outputs.log_csv = library_log;
+  const RunResult library = RunScenario(scenario, outputs);
   ASSERT_EQ(library.status, RunStatus::kSafe) << library.error;
 
   const std::string log = ReadFile(dir_ / "out/log.csv");
