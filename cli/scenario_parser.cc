@@ -81,22 +81,24 @@ YAML::Node LoadScenarioDocument(const std::string& text, const Reader& reader,
 
 bool IsChainScenarioText(const std::string& text) {
   try {
-    const YAML::Node root = YAML::Load(text);
+    const YAML::Node root = LoadScenarioDocument(text, Reader("<probe>"), kSectionList);
     return root.IsMap() && root["chain"].IsDefined();
-  } catch (const YAML::Exception&) {
+  } catch (const ScenarioError&) {
     return false;  // the two-joint parser reports what is wrong with the text
+  } catch (const YAML::Exception&) {
+    return false;  // likewise
   }
 }
 
 Scenario ParseScenarioText(const std::string& text, const std::string& source_name) {
   Reader reader(source_name);
-  if (IsChainScenarioText(text)) {
-    reader.Fail(YAML::Load(text)["chain"].Mark(), "chain", "(a serial chain)",
+  const YAML::Node root = LoadScenarioDocument(text, reader, kSectionList);
+  if (root.IsMap() && root["chain"].IsDefined()) {
+    reader.Fail(root["chain"].Mark(), "chain", "(a serial chain)",
                 "describes an arm of N joints, which 'armguard simulate', 'check' and 'campaign "
                 "--base' run (docs/chain_scenarios.md); this command runs two-joint scenarios only",
                 "a two-joint scenario: " + std::string(kSectionList));
   }
-  const YAML::Node root = LoadScenarioDocument(text, reader, kSectionList);
   Scenario scenario = DefaultScenario();
   if (root.IsDefined() && !root.IsNull()) {
     reader.ExpectMap(root, "",
