@@ -40,8 +40,8 @@
 ///
 /// Work: at most J + family_bisections + N joint_bisections candidates (J
 /// the join lengths tried, 1 + log2 max_join_periods), each
-/// a step check and a stop check of at most max_step_pieces and
-/// max_stop_pieces torque enclosures, each enclosure one recursive
+/// a step check of at most max_step_pieces and at most two stop checks
+/// of at most max_stop_pieces torque enclosures, each enclosure one recursive
 /// Newton-Euler pass in intervals, O(N); and never more than max_enclosures
 /// enclosures in all. So a sample's work grows as N^2, not 2^N.
 ///
