@@ -16,15 +16,6 @@
 #include "armguard/systems/safety/guard_statistics.h"
 
 namespace armguard::cli {
-namespace {
-
-const char* ModeName(int mode) {
-  return mode == static_cast<int>(safety::GuardMode::kTrack)   ? "TRACK"
-         : mode == static_cast<int>(safety::GuardMode::kLimit) ? "LIMIT"
-                                                               : "BRAKE";
-}
-
-}  // namespace
 
 std::string ChainLogHeader(int joints) {
   std::string header = "t";
@@ -65,7 +56,9 @@ int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& s
            {&s.q, &s.v, &s.reference, &s.plan_q, &s.plan_v, &s.plan_a, &s.torque}) {
         for (int i = 0; i < n; ++i) log << ',' << (*x)[i];
       }
-      log << ',' << (scenario.guarded ? ModeName(s.mode) : ToString(LogMode::kOff)) << '\n';
+      // The two-joint log's mode names (log_csv.h): LogMode's codes are GuardMode's.
+      log << ',' << ToString(scenario.guarded ? static_cast<LogMode>(s.mode) : LogMode::kOff)
+          << '\n';
       // Row by row: an interrupted or killed run keeps its log to there.
       log.flush();
       if (!log) throw std::runtime_error("cannot write " + log_csv);
