@@ -112,6 +112,20 @@ class Search {
   double verified_horizon_ = kStopAtTheLimits;
 };
 
+// The verified stop the committed state follows on BRAKE: the stop under
+// way continues, otherwise the stop from the committed state starts.
+struct StopToFollow {
+  ChainStopPlan plan;
+  double elapsed = 0.0;  ///< s of it already run at the sample
+};
+
+StopToFollow StopFrom(const ChainGuardModel& model, const ChainGuardState& state) {
+  if (state.segment.kind == ChainSegmentKind::kStop) {
+    return {state.segment.stop, state.segment.stop_elapsed + model.settings.period};
+  }
+  return {MakeChainStopPlan(model, state.q, state.v, state.stop_horizon), 0.0};
+}
+
 }  // namespace
 
 ChainGuardState MakeInitialChainGuardState(const ChainGuardModel& model,
@@ -159,12 +173,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
       if (verdict != Verdict::kInvalid) break;
     }
   }
-  // The stop under way continues; otherwise the stop from the committed state.
-  const bool stopping = state->segment.kind == ChainSegmentKind::kStop;
-  const ChainStopPlan stop =
-      stopping ? state->segment.stop
-               : MakeChainStopPlan(model, state->q, state->v, state->stop_horizon);
-  const double elapsed = stopping ? state->segment.stop_elapsed + period : 0.0;
+  const StopToFollow stop = StopFrom(model, *state);
   // `horizon`: the stop horizon the segment's end state was verified with.
   const auto finish = [&](const ChainSegment& segment, GuardMode mode, double horizon) {
     state->segment = segment;
@@ -180,7 +189,8 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   const auto brake = [&] {
     // A point of a verified stop is valid, so `verified` carries over.
     if (!state->verified) statistics->fault |= kFaultUnverifiedStop;
-    finish(ChainStopSegment(stop, elapsed, time, period), GuardMode::kBrake, state->stop_horizon);
+    finish(ChainStopSegment(stop.plan, stop.elapsed, time, period), GuardMode::kBrake,
+           state->stop_horizon);
   };
   if (!Usable(n, q_ref, v_ref) || !Usable(n, now.q, now.v)) {
     bool finite = true;
@@ -221,7 +231,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   // acceleration over the period and a_ref the objective's unconstrained
   // minimiser. The largest alpha that bisection verifies.
   JointVector<double> q_stop{}, v_stop{}, unused{};
-  EvaluateChainStop(stop, elapsed + period, &q_stop, &v_stop, &unused);
+  EvaluateChainStop(stop.plan, stop.elapsed + period, &q_stop, &v_stop, &unused);
   const double lambda = model.settings.lambda;
   // a_ref is clamped to twice each joint's reach tau_max_i / M_ii(q) from
   // a_stop: far from the reference (1 rad off at T = 1 ms asks for 10^6
@@ -300,6 +310,21 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
   state->verified = true;
   finish(ChainHermiteSegment(n, state->q, state->v, best_q, best_v, time, period),
          GuardMode::kLimit, best_horizon);
+}
+
+void FollowVerifiedChainStop(const ChainGuardModel& model, double time, ChainGuardState* state,
+                             ChainGuardStatistics* statistics) {
+  *statistics = ChainGuardStatistics{};
+  if (!Usable(model.joints, state->q, state->v) || !WithinLimits(model, state->q, state->v)) {
+    statistics->fault |= kFaultStateOutOfLimits;
+  }
+  if (!state->verified) statistics->fault |= kFaultUnverifiedStop;
+  const StopToFollow stop = StopFrom(model, *state);
+  state->segment = ChainStopSegment(stop.plan, stop.elapsed, time, model.settings.period);
+  state->q = state->segment.q1;
+  state->v = state->segment.v1;
+  state->mode = GuardMode::kBrake;
+  statistics->mode = GuardMode::kBrake;
 }
 
 }  // namespace armguard::safety

@@ -97,4 +97,12 @@ void ChainGuardStep(const ChainGuardModel& model, double time, const ChainRefere
                     const ChainReferenceState& next, ChainGuardState* state,
                     ChainGuardStatistics* statistics);
 
+/// BRAKE without a search, for a sample whose plan was late (planned ahead,
+/// chain_guard_planner.h): one more period of the committed state's
+/// verified stop, from `time`. No check is needed (every point of a
+/// verified stop is valid); an unverified committed state is reported
+/// (kFaultUnverifiedStop), as is one outside the limits.
+void FollowVerifiedChainStop(const ChainGuardModel& model, double time, ChainGuardState* state,
+                             ChainGuardStatistics* statistics);
+
 }  // namespace armguard::safety

@@ -19,18 +19,22 @@ ChainReferenceState ToReference(int n, const Eigen::VectorXd& x) {
 
 ChainIntervalGuard::ChainIntervalGuard(const multibody::SerialChain& chain,
                                        const ChainGuardSettings& settings,
-                                       const JointVector<double>& q0, const JointVector<double>& v0)
-    : model_(MakeChainGuardModel(chain, settings)) {
+                                       const JointVector<double>& q0, const JointVector<double>& v0,
+                                       GuardExecution execution)
+    : model_(MakeChainGuardModel(chain, settings)), execution_(std::move(execution)) {
   set_name("chain_interval_guard");
   const int n = model_.joints;
   DeclareVectorInputPort("reference", 3 * n);
   DeclareVectorInputPort("reference_preview", 3 * n);
+  if (plans_ahead()) DeclareVectorInputPort("reference_far_preview", 3 * n);
   DeclareVectorOutputPort("desired", 3 * n, &ChainIntervalGuard::CalcDesired, systems::kNoInputs);
   DeclareVectorOutputPort("mode", 1, &ChainIntervalGuard::CalcMode, systems::kNoInputs);
   Eigen::VectorXd x(ChainGuardStateVectorSize(n));
   PackChainGuardState(n, MakeInitialChainGuardState(model_, q0, v0, 0.0), ChainGuardStatistics{},
                       x.data());
   DeclareDiscreteState(x);
+  // The planner refers to model_, which lives as long as this system.
+  if (plans_ahead()) planner_record_ = DeclareRecord(ChainGuardPlannerRecord(model_, execution_));
   DeclarePeriodicDiscreteUpdateEvent(settings.period, 0.0, &ChainIntervalGuard::Update);
 }
 
@@ -39,6 +43,17 @@ void ChainIntervalGuard::SetCommittedState(systems::Context* context, const Join
   ValidateContext(*context);
   PackChainGuardState(model_.joints, MakeInitialChainGuardState(model_, q, v, time),
                       ChainGuardStatistics{}, context->get_mutable_discrete_state().data());
+  if (ChainGuardPlanner* planner = PlannerOf(*context)) planner->Reset();
+}
+
+PlannerStatistics ChainIntervalGuard::GetPlannerStatistics(const systems::Context& context) const {
+  const ChainGuardPlanner* planner = PlannerOf(context);
+  return planner != nullptr ? planner->statistics() : PlannerStatistics{};
+}
+
+ChainGuardPlanner* ChainIntervalGuard::PlannerOf(const systems::Context& context) const {
+  if (planner_record_ < 0) return nullptr;
+  return context.get_mutable_record<ChainGuardPlannerRecord>(planner_record_).get();
 }
 
 void ChainIntervalGuard::GetGuardState(const systems::Context& context, ChainGuardState* state,
@@ -52,8 +67,23 @@ void ChainIntervalGuard::Update(const systems::Context& context,
   ChainGuardState state;
   ChainGuardStatistics statistics;
   UnpackChainGuardState(n, context.get_discrete_state().data(), &state, &statistics);
-  ChainGuardStep(model_, context.get_time(), ToReference(n, EvalInput(context, 0)),
-                 ToReference(n, EvalInput(context, 1)), &state, &statistics);
+  const double time = context.get_time();
+  const ChainReferenceState preview = ToReference(n, EvalInput(context, 1));
+  ChainGuardPlanner* planner = PlannerOf(context);
+  if (planner == nullptr || !planner->has_submitted()) {
+    ChainGuardStep(model_, time, ToReference(n, EvalInput(context, 0)), preview, &state,
+                   &statistics);
+  } else if (!planner->TakePlan(time, model_.settings.period, &state, &statistics)) {
+    FollowVerifiedChainStop(model_, time, &state, &statistics);
+  }
+  if (planner != nullptr) {
+    ChainPlannerJob job;
+    job.sample_time = time + model_.settings.period;
+    job.state = state;
+    job.now = preview;
+    job.next = ToReference(n, EvalInput(context, 2));
+    if (!planner->Submit(job)) planner->CountBusy();
+  }
   PackChainGuardState(n, state, statistics, next.data());
 }
 

@@ -174,7 +174,10 @@ void EvaluateChainStop(const ChainStopPlan& plan, double s, JointVector<double>*
     }
     const double rho = std::exp(-0.5 * plan.gain[i] * std::max(0.0, s));
     const double e = plan.distance[i], w = plan.speed[i];
-    (*q)[i] = plan.target[i] - d * (e * rho);
+    // At its start the stop is exactly where it starts: qo - d e is q only
+    // up to the rounding of e = fl(d (qo - q)), and the committed segment
+    // before it ends at q (the stop check verifies q itself).
+    (*q)[i] = s > 0.0 ? plan.target[i] - d * (e * rho) : plan.position[i];
     if ((*q)[i] == plan.target[i]) {
       // The distance left has rounded to 0: the joint is at rest on its
       // margin-limit (docs/method.md section 3), not moving into it, so

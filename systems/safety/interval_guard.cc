@@ -98,20 +98,11 @@ void IntervalGuard::Update(const systems::Context& context,
   const ReferenceSample now = ToSample(EvalInput(context, 0));
   const ReferenceSample preview = ToSample(EvalInput(context, 1));
   GuardPlanner* planner = PlannerOf(context);
-  PlannerResult planned;
   if (planner == nullptr || !planner->has_submitted()) {
     VelocitySearch& search = context.get_mutable_record<VelocitySearch>(workspace_record_);
     GuardStep(model_, &search, time, now, preview, &state, &statistics);
-  } else if (planner->TryTake(time, model_.settings.period, &planned)) {
-    state = planned.state;
-    statistics = planned.statistics;
-    // The job's time was predicted as t + T; the Simulator's sample time may
-    // differ from it by rounding, and the segment starts at the latter, as
-    // the synchronous guard's does.
-    state.segment.start_time = time;
-  } else {
+  } else if (!planner->TakePlan(time, model_.settings.period, &state, &statistics)) {
     FollowVerifiedStop(model_, time, &state, &statistics);
-    planner->CountLate();
   }
   if (planner != nullptr) {
     PlannerJob job;
