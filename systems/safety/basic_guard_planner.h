@@ -131,6 +131,15 @@ class BasicGuardPlanner {
   /// Drops the job in flight, if any (its result will not be taken): the
   /// state it planned from has changed (a stop request, a new start).
   void Abandon();
+  /// The state the job in flight planned from has changed (a stop
+  /// request): drops that job and hands over `job` instead (whose sample
+  /// is late if the planner is still busy). Nothing before the first
+  /// Submit(): the next update then plans in the loop.
+  void Replan(const Job& job) {
+    if (!has_submitted_) return;
+    Abandon();
+    Submit(job);
+  }
   /// Counts a sample whose plan was late (the caller followed the stop).
   void CountLate();
   /// Counts a Submit() refused because the planner was still busy with a

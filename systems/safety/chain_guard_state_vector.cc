@@ -44,7 +44,7 @@ void Joints(Visitor* visitor, int joints, JointVector<T>* values) {
   for (int i = 0; i < joints; ++i) visitor->Field(&(*values)[i]);
 }
 
-// 12 N + 16 fields (ChainGuardStateVectorSize).
+// 14 N + 19 fields (ChainGuardStateVectorSize).
 template <typename Visitor>
 void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* statistics) {
   Joints(v, n, &state->q);
@@ -68,6 +68,12 @@ void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* stat
   Joints(v, n, &stop.speed);
   Joints(v, n, &stop.gain);
   v->Field(&segment.stop_elapsed);
+  v->Field(&state->stopping);
+  ChainControlledStop& controlled = state->controlled_stop;
+  v->Field(&controlled.start_time);
+  Joints(v, n, &controlled.q);
+  Joints(v, n, &controlled.v);
+  v->Field(&controlled.time_constant);
   v->Enumeration(&statistics->mode);
   v->Field(&statistics->torque_enclosures);
   v->Field(&statistics->candidates);

@@ -141,10 +141,41 @@ ChainGuardState MakeInitialChainGuardState(const ChainGuardModel& model,
   return state;
 }
 
-void ChainGuardStep(const ChainGuardModel& model, double time, const ChainReferenceState& now,
-                    const ChainReferenceState& next, ChainGuardState* state,
+ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlledStop& stop,
+                                                double time) {
+  ChainReferenceState state;
+  for (int i = 0; i < joints; ++i) {
+    const ControlledStopJoint joint = EvaluateControlledStopJoint(
+        stop.q[i], stop.v[i], stop.time_constant, time - stop.start_time);
+    state.q[i] = joint.q;
+    state.v[i] = joint.v;
+  }
+  return state;
+}
+
+void RequestChainControlledStop(double time_constant, ChainGuardState* state) {
+  ValidateControlledStopTimeConstant(time_constant);
+  if (state->stopping) return;
+  state->stopping = true;
+  state->controlled_stop.start_time = state->segment.start_time + state->segment.period;
+  state->controlled_stop.q = state->q;
+  state->controlled_stop.v = state->v;
+  state->controlled_stop.time_constant = time_constant;
+}
+
+void ChainGuardStep(const ChainGuardModel& model, double time,
+                    const ChainReferenceState& reference_now,
+                    const ChainReferenceState& reference_next, ChainGuardState* state,
                     ChainGuardStatistics* statistics) {
   *statistics = ChainGuardStatistics{};
+  // While stopping, the controlled stop is the reference.
+  const ChainReferenceState now =
+      state->stopping ? EvaluateChainControlledStop(model.joints, state->controlled_stop, time)
+                      : reference_now;
+  const ChainReferenceState next =
+      state->stopping ? EvaluateChainControlledStop(model.joints, state->controlled_stop,
+                                                    time + model.settings.period)
+                      : reference_next;
   const JointVector<double>& q_ref = next.q;
   const JointVector<double>& v_ref = next.v;
   const int n = model.joints;

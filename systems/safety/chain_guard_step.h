@@ -51,9 +51,18 @@
 /// piece of a verified stop. ChainGuardStep() does not allocate.
 
 #include "armguard/systems/safety/chain_segment.h"
+#include "armguard/systems/safety/controlled_stop.h"
 #include "armguard/systems/safety/guard_statistics.h"
 
 namespace armguard::safety {
+
+/// A controlled stop of N joints (controlled_stop.h: each joint's speed
+/// decays critically damped with time constant tau from (q0, v0) at t0).
+struct ChainControlledStop {
+  double start_time = 0.0;       ///< t0, s
+  JointVector<double> q{}, v{};  ///< q0 (rad) and v0 (rad/s)
+  double time_constant = 0.1;    ///< tau, s (> 0)
+};
 
 /// What the guard carries from one sample to the next.
 struct ChainGuardState {
@@ -65,6 +74,10 @@ struct ChainGuardState {
   /// settings' stop_horizon, or +inf when only the stop to the
   /// margin-limits verified): what BRAKE follows from it.
   double stop_horizon = kStopAtTheLimits;
+  /// A controlled stop was requested (RequestChainControlledStop): the
+  /// guard follows `controlled_stop` instead of its reference inputs.
+  bool stopping = false;
+  ChainControlledStop controlled_stop;  ///< valid when `stopping`
 };
 
 /// Per-sample statistics.
@@ -91,10 +104,26 @@ struct ChainReferenceState {
   JointVector<double> q{}, v{};  ///< position (rad) and velocity (rad/s)
 };
 
+/// The controlled stop's state at `time` for `joints` joints (before t0:
+/// its start state).
+ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlledStop& stop,
+                                                double time);
+
+/// Requests a controlled stop with time constant `time_constant` (s,
+/// finite and > 0, else std::invalid_argument) from the committed state,
+/// starting where the committed segment ends: from the next sample on the
+/// guard follows it instead of its reference, verified as any reference
+/// is (TRACK while the stop is feasible and its end can still stop inside
+/// the limits, else LIMIT or BRAKE), and comes to rest at q0 + 2 v0 tau or
+/// short of it. A second request while stopping changes nothing.
+void RequestChainControlledStop(double time_constant, ChainGuardState* state);
+
 /// One sample at `time` (the start of the period committed) with the
-/// reference's state at `time` (`now`) and at time + T (`next`).
-void ChainGuardStep(const ChainGuardModel& model, double time, const ChainReferenceState& now,
-                    const ChainReferenceState& next, ChainGuardState* state,
+/// reference's state at `time` and at time + T (ignored while a controlled
+/// stop is under way: the stop is the reference then).
+void ChainGuardStep(const ChainGuardModel& model, double time,
+                    const ChainReferenceState& reference_now,
+                    const ChainReferenceState& reference_next, ChainGuardState* state,
                     ChainGuardStatistics* statistics);
 
 /// BRAKE without a search, for a sample whose plan was late (planned ahead,

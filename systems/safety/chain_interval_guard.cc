@@ -46,6 +46,26 @@ void ChainIntervalGuard::SetCommittedState(systems::Context* context, const Join
   if (ChainGuardPlanner* planner = PlannerOf(*context)) planner->Reset();
 }
 
+void ChainIntervalGuard::RequestStop(systems::Context* context, double time_constant) const {
+  ValidateContext(*context);
+  const int n = model_.joints;
+  ChainGuardState state;
+  ChainGuardStatistics statistics;
+  double* x = context->get_mutable_discrete_state().data();
+  UnpackChainGuardState(n, x, &state, &statistics);
+  RequestChainControlledStop(time_constant, &state);
+  PackChainGuardState(n, state, statistics, x);
+  // The job in flight followed the reference: replan the next sample from
+  // the stopping state (its reference inputs are ignored while stopping).
+  // If the planner is still busy, that sample follows the verified stop.
+  if (ChainGuardPlanner* planner = PlannerOf(*context)) {
+    ChainPlannerJob job;
+    job.sample_time = state.segment.start_time + state.segment.period;
+    job.state = state;
+    planner->Replan(job);
+  }
+}
+
 PlannerStatistics ChainIntervalGuard::GetPlannerStatistics(const systems::Context& context) const {
   const ChainGuardPlanner* planner = PlannerOf(context);
   return planner != nullptr ? planner->statistics() : PlannerStatistics{};

@@ -77,6 +77,14 @@ class ChainIntervalGuard final : public systems::LeafSystem {
   void SetCommittedState(systems::Context* context, const JointVector<double>& q,
                          const JointVector<double>& v, double time = 0.0) const;
 
+  /// From the next sample on, follow a controlled stop with time constant
+  /// `time_constant` (s) from the committed state instead of the reference
+  /// inputs, verified as any reference is (RequestChainControlledStop):
+  /// e.g. before a hardware run turns the motors off. Until then the arm
+  /// keeps its plan. Throws std::invalid_argument for a time constant that
+  /// is not finite and > 0.
+  void RequestStop(systems::Context* context, double time_constant) const;
+
   /// The guard's state and last statistics in `context`.
   void GetGuardState(const systems::Context& context, ChainGuardState* state,
                      ChainGuardStatistics* statistics) const;

@@ -33,4 +33,16 @@ struct ControlledStop {
 /// The stop's reference at time `time` (before t0: its start state).
 ReferenceSample EvaluateControlledStop(const ControlledStop& stop, double time);
 
+/// One joint of a controlled stop: position, velocity and acceleration at
+/// s = t - t0 (s < 0 reads as 0) from (q0, v0) with time constant `tau`.
+/// The two-joint stop above and the N-joint guard's (chain_guard_step.h)
+/// both evaluate it.
+struct ControlledStopJoint {
+  double q = 0.0, v = 0.0, a = 0.0;
+};
+ControlledStopJoint EvaluateControlledStopJoint(double q0, double v0, double tau, double s);
+
+/// Throws std::invalid_argument unless `time_constant` is finite and > 0.
+void ValidateControlledStopTimeConstant(double time_constant);
+
 }  // namespace armguard::safety

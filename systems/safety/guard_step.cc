@@ -220,11 +220,7 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
 }
 
 void RequestControlledStop(double time_constant, GuardState* state) {
-  if (!(std::isfinite(time_constant) && time_constant > 0.0)) {
-    throw std::invalid_argument(
-        "controlled stop: time_constant = " + std::to_string(time_constant) +
-        " s is not accepted; accepted: finite and > 0");
-  }
+  ValidateControlledStopTimeConstant(time_constant);
   if (state->stopping) return;
   state->stopping = true;
   state->controlled_stop.start_time = state->segment.start_time + state->segment.period;

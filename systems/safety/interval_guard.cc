@@ -65,12 +65,11 @@ void IntervalGuard::RequestStop(systems::Context* context, double time_constant)
   // The job in flight followed the reference: replan the next sample from
   // the stopping state (its reference inputs are ignored while stopping).
   // If the planner is still busy, that sample follows the verified stop.
-  if (GuardPlanner* planner = PlannerOf(*context); planner != nullptr && planner->has_submitted()) {
-    planner->Abandon();
+  if (GuardPlanner* planner = PlannerOf(*context)) {
     PlannerJob job;
     job.sample_time = state.segment.start_time + state.segment.period;
     job.state = state;
-    planner->Submit(job);
+    planner->Replan(job);
   }
 }
 

@@ -2,8 +2,9 @@
 // (chain_guard_planner.h): on a planner thread it commits the plans of the
 // loop bit for bit when every plan is in time; with a planner slowed down on
 // purpose, the late samples follow the verified stop (re-checked densely),
-// are counted, and the guard then returns to its reference; an update
-// allocates nothing, the planner thread's work included.
+// are counted, and the guard then returns to its reference; a controlled
+// stop request brings the arm to rest; an update allocates nothing, the
+// planner thread's work included.
 
 #include "armguard/systems/safety/chain_guard_planner.h"
 
@@ -242,6 +243,67 @@ TEST(ChainGuardPlanner, ANewCommittedStateDropsTheJobInFlight) {
   EXPECT_EQ(state.segment.q0[0], 0.3);
   EXPECT_EQ(state.segment.v0[0], 0.0);
   EXPECT_EQ(g.guard->GetPlannerStatistics(context).late_samples, 0);
+}
+
+// A controlled stop requested in mid-motion, with the plans made in the
+// update and on the planner thread: the guard stops following its
+// reference (which goes on moving), every committed segment keeps the
+// limits, and the arm comes to rest, with no fault and no late plan. Both
+// schedules commit the same stop.
+TEST(ChainGuardPlanner, AStopRequestBringsTheArmToRestInsideTheLimits) {
+  for (const Case& c : Presets()) {
+    SCOPED_TRACE(c.chain.name);
+    const int n = c.chain.size();
+    std::vector<JointVector<double>> rest;
+    for (const GuardScheduling scheduling :
+         {GuardScheduling::kAtSample, GuardScheduling::kPlannerThread}) {
+      GuardExecution execution;
+      execution.scheduling = scheduling;
+      execution.wait_for_plan_seconds = 5.0;
+      const GuardOnly g = MakeGuardOnly(c, SettingsOf(c, 0.01), execution);
+      systems::Simulator simulator(*g.diagram);
+      LimitOracle oracle{g.guard->model()};
+      simulator.AdvanceTo(0.505);
+      ChainGuardStatistics statistics;
+      const ChainGuardState before = StateOf(g, simulator, &statistics);
+      double speed = 0.0;
+      for (int i = 0; i < n; ++i) speed += std::abs(before.v[i]);
+      ASSERT_GT(speed, 0.1) << "not vacuous: the arm is moving when the stop is asked";
+      systems::Context& context =
+          g.diagram->GetMutableSubsystemContext(*g.guard, &simulator.get_mutable_context());
+      constexpr double kTimeConstant = 0.1;
+      g.guard->RequestStop(&context, kTimeConstant);
+      EXPECT_THROW(g.guard->RequestStop(&context, 0.0), std::invalid_argument);
+      JointVector<double> last_q = before.q, last_v = before.v;
+      for (int k = 51; k < 200; ++k) {
+        simulator.AdvanceTo((k + 0.5) * 0.01);
+        const ChainGuardState state = StateOf(g, simulator, &statistics);
+        ASSERT_EQ(statistics.fault, kFaultNone) << k;
+        ASSERT_TRUE(state.stopping) << k;
+        for (int i = 0; i < n; ++i) {
+          ASSERT_EQ(state.segment.q0[i], last_q[i]) << k;
+          ASSERT_EQ(state.segment.v0[i], last_v[i]) << k;
+        }
+        last_q = state.q;
+        last_v = state.v;
+        JointVector<double> q{}, v{}, a{};
+        for (int s = 0; s <= 20; ++s) {
+          EvaluateChainSegment(state.segment, (k + s / 20.0) * 0.01, &q, &v, &a);
+          oracle.Check(q, v, a, "sample " + std::to_string(k));
+        }
+      }
+      EXPECT_EQ(oracle.violations, 0) << oracle.first;
+      // 1.5 s = 15 time constants after the request: v0 (1 + 15) e^-15,
+      // under 1e-5 of the speed it had.
+      for (int i = 0; i < n; ++i) EXPECT_LT(std::abs(last_v[i]), 1e-4) << "joint " << i + 1;
+      EXPECT_EQ(g.guard->GetPlannerStatistics(context).late_samples, 0);
+      rest.push_back(last_q);
+    }
+    // The schedules read the reference at the same instants up to the
+    // rounding of the sample times (docs/safety.md), so they stop at the
+    // same place up to round-off.
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(rest[0][i], rest[1][i], 1e-9) << "joint " << i + 1;
+  }
 }
 
 TEST(ChainGuardPlanner, AnUpdateDoesNotAllocate) {
