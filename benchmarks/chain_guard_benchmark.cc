@@ -18,6 +18,7 @@
 //                                t + T is inside every joint's limits of
 //                                q_r(t + T) - q_ref(t + T), joints pooled
 //   us_per_enclosure             wall time over enclosures, all samples
+// BM_ChainGuardBudget: the same runs under smaller work bounds (below).
 // And BM_ChainDynamics/<preset>: one Newton-Euler pass in doubles, in
 // intervals (split payload) and on Dual<Interval>, the unit of the guard's
 // work.
@@ -28,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
@@ -51,14 +53,18 @@ multibody::SerialChain Preset(int index) {
   return index == 0 ? multibody::Planar3Chain() : multibody::Puma560Chain();
 }
 
-void BM_ChainGuardRun(benchmark::State& bench) {
-  const multibody::SerialChain chain = Preset(static_cast<int>(bench.range(0)));
+// The benchmark's settings for `chain` at a period of `period_ms`.
+ChainGuardSettings SettingsFor(const multibody::SerialChain& chain, std::int64_t period_ms) {
   ChainGuardSettings settings;
-  settings.period = 1e-3 * static_cast<double>(bench.range(1));
+  settings.period = 1e-3 * static_cast<double>(period_ms);
   settings.payload_lower = chain.name == "planar3" ? 0.0 : 0.5;
   settings.payload_upper = chain.name == "planar3" ? 0.5 : 1.5;
-  settings.stop_horizon =
-      bench.range(2) == 0 ? INFINITY : 1e-3 * static_cast<double>(bench.range(2));
+  return settings;
+}
+
+// The run of the file comment with `settings`, its counters into `bench`.
+void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
+              const ChainGuardSettings& settings) {
   const ChainGuardModel model = MakeChainGuardModel(chain, settings);
   const int n = chain.size();
   std::vector<double> times[3], enclosures;
@@ -123,12 +129,39 @@ void BM_ChainGuardRun(benchmark::State& bench) {
       error_samples > 0 ? 1e3 * std::sqrt(squared_error / static_cast<double>(error_samples)) : 0.0;
   bench.counters["us_per_enclosure"] =
       total_enclosures > 0 ? total_us / static_cast<double>(total_enclosures) : 0.0;
+}
+
+void BM_ChainGuardRun(benchmark::State& bench) {
+  const multibody::SerialChain chain = Preset(static_cast<int>(bench.range(0)));
+  ChainGuardSettings settings = SettingsFor(chain, bench.range(1));
+  settings.stop_horizon =
+      bench.range(2) == 0 ? INFINITY : 1e-3 * static_cast<double>(bench.range(2));
+  RunGuard(bench, chain, settings);
   bench.SetLabel(
       chain.name + " T = " + std::to_string(bench.range(1)) + " ms, H = " +
       (bench.range(2) == 0 ? std::string("inf") : std::to_string(bench.range(2)) + " ms"));
 }
 BENCHMARK(BM_ChainGuardRun)
     ->ArgsProduct({{0, 1}, {10, 1}, {0, 500}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+// BM_ChainGuardBudget/<preset>/<period in ms>/<max_enclosures>: the same
+// runs (H = 0.5 s) with the work bound of a planner thread that must finish
+// each plan within the period (docs/method.md section 8, "The work bound
+// and the period"): 3000 is the default, the others smaller bounds in the
+// same process, so that tracking (BRAKE samples, RMS plan error) and the
+// worst sample's time can be set against each other.
+void BM_ChainGuardBudget(benchmark::State& bench) {
+  const multibody::SerialChain chain = Preset(static_cast<int>(bench.range(0)));
+  ChainGuardSettings settings = SettingsFor(chain, bench.range(1));
+  settings.max_enclosures = bench.range(2);
+  RunGuard(bench, chain, settings);
+  bench.SetLabel(chain.name + " T = " + std::to_string(bench.range(1)) +
+                 " ms, max_enclosures = " + std::to_string(bench.range(2)));
+}
+BENCHMARK(BM_ChainGuardBudget)
+    ->ArgsProduct({{0, 1}, {10, 1}, {3000, 1000, 300, 100}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -272,6 +272,7 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
 struct GuardRun {
   long samples = 0, track = 0, limit = 0, brake = 0, faults = 0;
   long max_enclosures = 0, max_candidates = 0;
+  long cut = 0;                // samples the work bound cut
   long reference_outside = 0;  // samples where the reference itself left the limits
   bool back_to_track = false;  // TRACK again after a LIMIT or BRAKE phase
   LimitOracle* oracle;
@@ -312,6 +313,7 @@ void RunGuard(const SerialChain& chain, double period, double duration, Rng& rng
     run->brake += statistics.mode == GuardMode::kBrake;
     run->faults += statistics.fault != kFaultNone;
     run->max_enclosures = std::max(run->max_enclosures, statistics.torque_enclosures);
+    run->cut += statistics.budget_cut;
     run->max_candidates = std::max<long>(run->max_candidates, statistics.candidates);
     if (previous != GuardMode::kTrack && statistics.mode == GuardMode::kTrack)
       run->back_to_track = true;
@@ -360,6 +362,35 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       EXPECT_LE(run.max_candidates, 1 + std::log2(s.max_join_periods) + s.family_bisections +
                                         model.joints * s.joint_bisections);
       EXPECT_LE(run.max_enclosures, s.max_enclosures);
+    }
+  }
+}
+
+// The work bound is hard and costs tracking, never safety: with bounds far
+// below what the searches want, every sample stays within the bound (cut
+// samples commit the best verified candidate, or BRAKE) and every committed
+// segment still keeps the limits densely.
+TEST(ChainGuard, ASmallWorkBoundCostsTrackingNeverSafety) {
+  const Case presets[] = {{multibody::Planar3Chain(), 0.0, 0.5},
+                          {multibody::Puma560Chain(), 0.5, 1.5}};
+  for (const Case& c : presets) {
+    for (const long bound : {40L, 150L}) {
+      Rng rng(1304);
+      ChainGuardSettings settings = Settings(0.01, c.payload_lower, c.payload_upper);
+      settings.max_enclosures = bound;
+      const ChainGuardModel model = MakeChainGuardModel(c.chain, settings);
+      LimitOracle oracle{model};
+      GuardRun run{.oracle = &oracle};
+      RunGuard(c.chain, 0.01, 8.0, rng, &run);
+      std::printf(
+          "%s, max_enclosures %ld: TRACK %ld LIMIT %ld BRAKE %ld, %ld cut; %ld violations\n",
+          c.chain.name.c_str(), bound, run.track, run.limit, run.brake, run.cut, oracle.violations);
+      EXPECT_EQ(oracle.violations, 0) << c.chain.name << " " << bound << ": " << oracle.first;
+      EXPECT_EQ(run.faults, 0) << c.chain.name << " " << bound;
+      EXPECT_LE(run.max_enclosures, bound) << c.chain.name;
+      // Not vacuous: the bound cut samples, and the reference left the limits.
+      EXPECT_GT(run.cut, 0) << c.chain.name << " " << bound;
+      EXPECT_GT(run.reference_outside, run.samples / 10) << c.chain.name;
     }
   }
 }
