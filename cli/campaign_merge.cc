@@ -8,6 +8,8 @@
 
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/campaign_record.h"
+#include "armguard/cli/chain_campaign.h"
+#include "armguard/cli/chain_campaign_record.h"
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/summary.h"
 
@@ -18,11 +20,7 @@ namespace fs = std::filesystem;
 
 const char* const kCommand = "armguard campaign merge: ";
 
-struct Shard {
-  std::string dir;
-  CampaignState state;
-  RunRange runs;
-};
+using Shard = CampaignShardFolder;
 
 // The shard in `dir`, finished: throws ShardMergeError naming it otherwise.
 Shard ReadShard(const std::string& dir) {
@@ -115,6 +113,7 @@ std::vector<Shard> ReadShards(const std::vector<std::string>& dirs, const std::s
 int MergeCampaignShards(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
                         std::ostream& out) {
   const std::vector<Shard> shards = ReadShards(shard_dirs, out_dir);
+  if (IsChainCampaign(shards.front().state)) return MergeChainCampaignShards(shards, out_dir, out);
   RunFolder folder("campaign merge", out_dir);
   const std::string csv_path = folder.writing() + "/campaign.csv";
   std::ofstream csv(csv_path);

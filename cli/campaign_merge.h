@@ -11,7 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "armguard/cli/campaign_record.h"
+
 namespace armguard::cli {
+
+/// One shard's folder, as merge read it: its campaign.json's state and
+/// the runs it holds.
+struct CampaignShardFolder {
+  std::string dir;
+  CampaignState state;
+  RunRange runs;
+};
 
 /// The folders given to merge are not the finished shards of one campaign:
 /// one is missing, duplicated, unfinished, unreadable or from another
@@ -27,7 +37,8 @@ class ShardMergeError : public std::runtime_error {
 /// exit status a whole campaign would (0 all safe, 1 any unsafe, 3 a run
 /// failed and none was unsafe). Throws ShardMergeError for shards that do
 /// not make one finished campaign and OutputFolderError when out_dir cannot
-/// be used.
+/// be used. Two-joint and chain campaigns (chain_campaign.h) alike: the
+/// shards' campaign.json says which.
 int MergeCampaignShards(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
                         std::ostream& out);
 

@@ -49,7 +49,14 @@ const char* const kColumns[] = {"index",
                                 "error"};
 constexpr std::size_t kColumnCount = std::size(kColumns);
 
-std::string Quoted(const std::string& text) {
+// A number, or nothing where it is not defined.
+std::string Number(double x) { return std::isfinite(x) ? FormatNumber(x) : std::string(); }
+// A count, or nothing where it was not measured (< 0).
+std::string Count(long c) { return c >= 0 ? std::to_string(c) : std::string(); }
+
+}  // namespace
+
+std::string CsvQuoted(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string quoted = "\"";
   for (char c : text) {
@@ -59,12 +66,7 @@ std::string Quoted(const std::string& text) {
   return quoted + "\"";
 }
 
-// A number, or nothing where it is not defined.
-std::string Number(double x) { return std::isfinite(x) ? FormatNumber(x) : std::string(); }
-// A count, or nothing where it was not measured (< 0).
-std::string Count(long c) { return c >= 0 ? std::to_string(c) : std::string(); }
-
-RunStatus StatusNamed(const std::string& name) {
+RunStatus RunStatusNamed(const std::string& name) {
   for (RunStatus s : {RunStatus::kSafe, RunStatus::kCollision, RunStatus::kTorqueExceeded,
                       RunStatus::kFailed, RunStatus::kInterrupted}) {
     if (name == ToString(s)) return s;
@@ -72,8 +74,7 @@ RunStatus StatusNamed(const std::string& name) {
   throw std::invalid_argument("is not a run status (safe, collision, torque_exceeded, failed)");
 }
 
-// The fields of one record; false at the end of the input.
-bool ReadFields(std::istream& in, std::vector<std::string>* fields) {
+bool ReadCsvFields(std::istream& in, std::vector<std::string>* fields) {
   fields->clear();
   int c = in.get();
   if (c == std::char_traits<char>::eof()) return false;
@@ -104,8 +105,6 @@ bool ReadFields(std::istream& in, std::vector<std::string>* fields) {
   fields->push_back(field);
   return true;
 }
-
-}  // namespace
 
 std::string ShardName(const CampaignShard& shard) {
   return std::to_string(shard.index) + "/" + std::to_string(shard.of);
@@ -152,7 +151,7 @@ std::string CampaignCsvRecord(const CampaignRow& row) {
   std::vector<std::string> f;
   f.reserve(kColumnCount);
   f.push_back(std::to_string(row.index));
-  f.push_back(Quoted(row.kind));
+  f.push_back(CsvQuoted(row.kind));
   if (row.drawn) {
     const DrawnFigures& d = *row.drawn;
     f.insert(f.end(), {d.vertical ? "vertical" : "horizontal", Number(d.period), Number(d.payload),
@@ -180,7 +179,7 @@ std::string CampaignCsvRecord(const CampaignRow& row) {
                      Count(r.guard.boxes_max),
                      std::to_string(r.simulation.steps),
                      Number(r.simulation.wall_s),
-                     Quoted(r.error)});
+                     CsvQuoted(r.error)});
   std::string record;
   for (std::size_t k = 0; k < f.size(); ++k) record += (k ? "," : "") + f[k];
   return record + "\n";
@@ -188,7 +187,7 @@ std::string CampaignCsvRecord(const CampaignRow& row) {
 
 bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
   std::vector<std::string> f;
-  if (!ReadFields(in, &f)) return false;
+  if (!ReadCsvFields(in, &f)) return false;
   const std::string where = "campaign.csv record " + (f.empty() ? std::string("?") : f[0]);
   if (f.size() != kColumnCount) {
     throw std::invalid_argument(where + " has " + std::to_string(f.size()) + " fields; accepted: " +
@@ -228,7 +227,7 @@ bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
   RunResult& result = r.result;
   column = 8;
   try {
-    result.status = StatusNamed(f[8]);
+    result.status = RunStatusNamed(f[8]);
   } catch (const std::invalid_argument& e) {
     fail(e.what());
   }

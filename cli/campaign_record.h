@@ -15,6 +15,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "armguard/cli/run_scenario.h"
 
@@ -70,6 +71,16 @@ struct CampaignRow {
   /// error.
   RunResult result;
 };
+
+/// `text` as a CSV field: as it is, or quoted (quotes doubled) when it
+/// holds a comma, a quote or a line break.
+std::string CsvQuoted(const std::string& text);
+/// The fields of the next CSV record of `in` (quoted fields may hold
+/// commas, quotes and newlines); false at the end of the input.
+bool ReadCsvFields(std::istream& in, std::vector<std::string>* fields);
+/// The RunStatus ToString() names `name`; throws std::invalid_argument
+/// saying what is accepted.
+RunStatus RunStatusNamed(const std::string& name);
 
 /// campaign.csv's first line, with its newline.
 std::string CampaignCsvHeader();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "armguard/cli/campaign_record.h"
+#include "armguard/cli/chain_campaign_record.h"
 #include "armguard/cli/chain_run.h"
 #include "armguard/cli/commands.h"
 #include "armguard/cli/run_folder.h"
@@ -31,107 +34,115 @@ using json = nlohmann::ordered_json;
 
 double R(double x) { return RunRandom::Round(x); }
 
-// One finished run, as its campaign.csv row and what the totals need.
-struct ChainCampaignRow {
-  long long index = 0;
-  std::string kind;
-  double period = 0.0, payload = 0.0;
-  ChainRunSummary summary;
-  std::string error;  // the run failed (summary.status kFailed)
-};
-
-std::string CsvNumber(double x) { return std::isfinite(x) ? FormatNumber(x) : std::string(); }
-
-std::string CsvRecord(const ChainCampaignRow& row) {
-  const ChainRunSummary& s = row.summary;
-  const int n = static_cast<int>(s.result.peak_torque.size());
-  double distance = INFINITY, ratio = 0.0;
-  for (int i = 0; i < n; ++i) {
-    distance = std::min(distance, s.min_limit_distance[i]);
-    ratio = std::max(ratio, s.max_torque_ratio[i]);
-  }
-  std::ostringstream line;
-  // The kind and the error are quoted; neither holds a quote.
-  line << row.index << ",\"" << row.kind << "\"," << CsvNumber(row.period) << ','
-       << CsvNumber(row.payload) << ',' << ToString(s.status) << ',' << s.result.collisions.size()
-       << ',' << CsvNumber(distance) << ',' << CsvNumber(ratio) << ',' << s.track << ',' << s.limit
-       << ',' << s.brake << ',' << s.enclosures_max << ',' << s.budget_cut_samples << ','
-       << CsvNumber(s.wall_s) << ",\"" << row.error << "\"\n";
-  return line.str();
-}
-
-// The totals over the finished runs.
-struct ChainCampaignTotals {
-  long long finished = 0, safe = 0, collision = 0, torque_exceeded = 0, failed = 0;
-  double worst_limit_distance = INFINITY, worst_torque_ratio = 0.0;
-  long long worst_distance_run = -1, worst_ratio_run = -1;
-  std::vector<long long> failing;
-  void Add(const ChainCampaignRow& row) {
-    ++finished;
-    const ChainRunSummary& s = row.summary;
-    switch (s.status) {
-      case RunStatus::kSafe:
-      case RunStatus::kInterrupted:
-        ++safe;
-        break;
-      case RunStatus::kCollision:
-        ++collision;
-        break;
-      case RunStatus::kTorqueExceeded:
-        ++torque_exceeded;
-        break;
-      case RunStatus::kFailed:
-        ++failed;
-        break;
-    }
-    if (s.status != RunStatus::kSafe && s.status != RunStatus::kInterrupted) {
-      failing.push_back(row.index);
-    }
-    if (s.status == RunStatus::kFailed) return;
-    for (std::size_t i = 0; i < s.result.peak_torque.size(); ++i) {
-      if (s.min_limit_distance[i] < worst_limit_distance) {
-        worst_limit_distance = s.min_limit_distance[i];
-        worst_distance_run = row.index;
-      }
-      if (s.max_torque_ratio[i] > worst_torque_ratio) {
-        worst_torque_ratio = s.max_torque_ratio[i];
-        worst_ratio_run = row.index;
-      }
-    }
-  }
-  long long unsafe() const { return collision + torque_exceeded; }
-};
-
 ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& writing,
                         long long index, std::mutex& files) {
   ChainCampaignRow row;
   row.index = index;
   ChainScenario scenario;
+  ChainRunSummary summary;
   try {
     scenario = ChainCampaignScenario(options.base, options.arms, options.seed, index, &row.kind);
     row.period = scenario.guard.period;
     row.payload = scenario.chain.payload;
-    row.summary = RunChainScenario(scenario, {}, {});
+    summary = RunChainScenario(scenario, {}, {});
   } catch (const std::exception& e) {
-    row.summary.status = RunStatus::kFailed;
+    summary.status = RunStatus::kFailed;
     row.error = e.what();
-    std::replace(row.error.begin(), row.error.end(), '"', '\'');
   }
-  const RunStatus status = row.summary.status;
-  if (status != RunStatus::kSafe && !row.kind.empty()) {
+  row.status = summary.status;
+  row.collisions = static_cast<long>(summary.result.collisions.size());
+  for (std::size_t i = 0; i < summary.result.peak_torque.size(); ++i) {
+    row.min_limit_distance = std::min(row.min_limit_distance, summary.min_limit_distance[i]);
+    row.max_torque_ratio = std::max(row.max_torque_ratio, summary.max_torque_ratio[i]);
+  }
+  row.track = summary.track;
+  row.limit = summary.limit;
+  row.brake = summary.brake;
+  row.enclosures_max = summary.enclosures_max;
+  row.budget_cut_samples = summary.budget_cut_samples;
+  row.wall_s = summary.wall_s;
+  if (row.status != RunStatus::kSafe && !row.kind.empty()) {
     std::lock_guard lock(files);
     std::error_code ignored;
     fs::create_directories(writing + "/failing", ignored);
-    std::ostringstream name;
-    name << writing << "/failing/run_" << index << ".yaml";
-    std::ofstream file(name.str());
+    std::ofstream file(writing + "/failing/" + ChainFailingName(index));
     file << ChainScenarioToYaml(scenario, "chain campaign seed " + std::to_string(options.seed) +
                                               ", run " + std::to_string(index) + ": " +
-                                              ToString(status) + "\nreplay: armguard simulate " +
-                                              "failing/run_" + std::to_string(index) +
-                                              ".yaml --out DIR");
+                                              ToString(row.status) +
+                                              "\nreplay: armguard simulate " + "failing/" +
+                                              ChainFailingName(index) + " --out DIR");
   }
   return row;
+}
+
+// What campaign.json says of the campaign `options` describes (before it
+// ran: nothing finished).
+CampaignState StateOf(const ChainCampaignOptions& options) {
+  CampaignState state;
+  state.seed = options.seed;
+  state.count = options.count;
+  state.shard = options.shard;
+  state.version = ArmguardVersion();
+  state.base = options.base_path;
+  state.base_scenario = ChainBaseScenarioJson(options.base, options.arms);
+  return state;
+}
+
+// The interrupted campaign `options` asks to resume, from its folder: its
+// rows (each to `finished`, in order), its failing scenarios (copied into
+// `writing`); returns its wall time. Throws OutputFolderError (bad input)
+// when the folder holds no interrupted chain campaign of the same seed,
+// count, shard, version and base.
+double TakeOverInterrupted(const ChainCampaignOptions& options, const std::string& writing,
+                           const RunRange& runs,
+                           const std::function<void(ChainCampaignRow&&)>& finished) {
+  const std::string flag = "armguard campaign: --resume: ";
+  const fs::path dir = options.out_dir;
+  CampaignState previous;
+  try {
+    previous = ReadCampaignState(dir.string());
+  } catch (const std::invalid_argument& e) {
+    throw OutputFolderError(flag + e.what() +
+                            "; accepted: the --out of a chain campaign that was interrupted");
+  }
+  const CampaignState now = StateOf(options);
+  const auto differs = [&](const char* key, const auto& was, const auto& is) {
+    if (was != is) {
+      throw OutputFolderError(flag + "the campaign in " + dir.string() + " has " + key + " = " +
+                              json(was).dump() + ", this command " + json(is).dump() +
+                              "; accepted: the same --count, --seed, --shard, --base and "
+                              "--chains as the interrupted campaign, and the same armguard "
+                              "version");
+    }
+  };
+  differs("seed", previous.seed, now.seed);
+  differs("count", previous.count, now.count);
+  differs("shard", ShardName(previous.shard), ShardName(now.shard));
+  differs("armguard_version", previous.version, now.version);
+  if (const std::string d = BaseScenarioDifference(previous.base_scenario, now.base_scenario);
+      !d.empty()) {
+    throw OutputFolderError(flag + "the campaign in " + dir.string() + " has another base " +
+                            "scenario (" + d + " in this command's); accepted: the same --base " +
+                            "and --chains as the interrupted campaign");
+  }
+  if (!previous.interrupted) {
+    throw OutputFolderError(flag + "the campaign in " + dir.string() + " finished; accepted: " +
+                            "the --out of a campaign that was interrupted");
+  }
+  try {
+    ReadChainCampaignCsv((dir / "campaign.csv").string(), runs.first, finished);
+  } catch (const std::invalid_argument& e) {
+    throw OutputFolderError(flag + e.what());
+  }
+  std::error_code error;
+  if (fs::exists(dir / "failing", error)) {
+    fs::copy(dir / "failing", fs::path(writing) / "failing", fs::copy_options::recursive, error);
+    if (error) {
+      throw OutputFolderError(flag + "cannot copy " + (dir / "failing").string() + ": " +
+                              error.message());
+    }
+  }
+  return previous.wall_s;
 }
 
 }  // namespace
@@ -173,50 +184,52 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
   return s;
 }
 
-std::string ChainCampaignCsvHeader() {
-  return "index,kind,period,payload,status,collisions,min_limit_distance,max_torque_ratio,"
-         "track,limit,brake,enclosures_max,budget_cut_samples,wall_s,error\n";
-}
-
 int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std::ostream& err) {
-  if (options.count < 1 || options.count > 1000000000LL) {
+  if (options.count < 1 || options.count > kMaxCampaignRuns) {
     throw std::invalid_argument("campaign: count = " + std::to_string(options.count) +
                                 " is not accepted; accepted: an integer from 1 to 10^9");
   }
+  const RunRange runs = ShardRuns(options.count, options.shard);
   // A generator bug shows at once.
-  ChainCampaignScenario(options.base, options.arms, options.seed, 0);
-  const int threads = static_cast<int>(std::clamp<long long>(options.threads, 1, options.count));
+  ChainCampaignScenario(options.base, options.arms, options.seed, runs.first);
+  const int threads =
+      static_cast<int>(std::clamp<long long>(options.threads, 1, std::max(1LL, runs.size())));
   RunFolder folder("campaign", options.out_dir);
   const std::string& writing = folder.writing();
   std::ofstream csv(writing + "/campaign.csv");
   csv << ChainCampaignCsvHeader() << std::flush;
   ChainCampaignTotals totals;
+  long long next_to_write = runs.first;
+  const auto write = [&](ChainCampaignRow&& row) {
+    csv << ChainCampaignCsvRecord(row) << std::flush;
+    totals.Add(row);
+    ++next_to_write;
+  };
+  const double earlier_wall =
+      options.resume ? TakeOverInterrupted(options, writing, runs, write) : 0.0;
+  const long long resumed = next_to_write;
   // Rows finish out of order; they are written in index order, each as
   // soon as every run before it has finished.
   std::map<long long, ChainCampaignRow> pending;
-  long long next_to_write = 0;
   std::mutex mutex, files;
-  std::atomic<long long> next{0};
+  std::atomic<long long> next{resumed};
   const StopSignals signals;
   const auto start = std::chrono::steady_clock::now();
-  long long reported = 0;
+  long long reported = totals.finished;
   auto worker = [&] {
     while (StopSignals::count() == 0) {
       const long long index = next.fetch_add(1);
-      if (index >= options.count) break;
+      if (index >= runs.end) break;
       ChainCampaignRow row = RunOne(options, writing, index, files);
       std::lock_guard lock(mutex);
       pending.emplace(index, std::move(row));
       while (!pending.empty() && pending.begin()->first == next_to_write) {
-        const ChainCampaignRow& done = pending.begin()->second;
-        csv << CsvRecord(done) << std::flush;
-        totals.Add(done);
+        write(std::move(pending.begin()->second));
         pending.erase(pending.begin());
-        ++next_to_write;
       }
-      if (totals.finished >= reported + std::max(1LL, options.count / 10)) {
+      if (totals.finished >= reported + std::max(1LL, runs.size() / 10)) {
         reported = totals.finished;
-        err << "armguard campaign: " << totals.finished << " of " << options.count << " runs, "
+        err << "armguard campaign: " << totals.finished << " of " << runs.size() << " runs, "
             << totals.unsafe() << " unsafe, " << totals.failed << " failed\n";
       }
     }
@@ -225,65 +238,121 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   pool.reserve(static_cast<std::size_t>(threads));
   for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
   for (std::thread& thread : pool) thread.join();
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const bool interrupted = totals.finished < options.count;
-  json campaign;
-  campaign["armguard_version"] = ArmguardVersion();
-  // The base's arm (random arms: each run's is in campaign.csv's kind).
-  campaign["chain"] = options.base.chain.name;
-  campaign["joints"] = options.base.chain.size();
-  campaign["count"] = options.count;
-  campaign["seed"] = options.seed;
-  campaign["base"] = options.base_path;
-  campaign["arms"] = options.arms == ChainCampaignArms::kBase     ? "base"
-                     : options.arms == ChainCampaignArms::kPlanar ? "planar"
-                                                                  : "spatial";
-  campaign["threads"] = threads;
-  campaign["finished"] = totals.finished;
-  campaign["interrupted"] = interrupted;
-  campaign["safe"] = totals.safe;
-  campaign["unsafe"] = totals.unsafe();
-  campaign["collision"] = totals.collision;
-  campaign["torque_exceeded"] = totals.torque_exceeded;
-  campaign["failed"] = totals.failed;
-  campaign["worst_min_limit_distance"] = {
-      {"value", std::isfinite(totals.worst_limit_distance) ? json(totals.worst_limit_distance)
-                                                           : json(nullptr)},
-      {"run", totals.worst_distance_run}};
-  campaign["worst_max_torque_ratio"] = {{"value", totals.worst_torque_ratio},
-                                        {"run", totals.worst_ratio_run}};
-  campaign["wall_s"] = wall_s;
-  campaign["runs_per_s"] = totals.finished / wall_s;
-  campaign["failing"] = json::array();
-  for (const long long index : totals.failing) {
-    campaign["failing"].push_back("failing/run_" + std::to_string(index) + ".yaml");
+  CampaignState state = StateOf(options);
+  state.finished = totals.finished;
+  state.interrupted = next_to_write < runs.end;
+  state.threads = threads;
+  state.wall_s = earlier_wall +
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  csv.close();
+  if (!csv) throw std::runtime_error("cannot write " + writing + "/campaign.csv");
+  WriteJsonFile(writing + "/campaign.json", ChainCampaignJson(state, totals));
+  folder.Commit();
+  std::ostringstream what;
+  what << "armguard campaign: " << totals.finished << " runs of "
+       << (options.arms == ChainCampaignArms::kBase
+               ? options.base.chain.name
+               : std::string("random ") +
+                     (options.arms == ChainCampaignArms::kPlanar ? "planar" : "spatial") + " arms")
+       << " (seed " << options.seed;
+  if (!options.shard.whole()) {
+    what << ", shard " << ShardName(options.shard) << ": runs " << runs.first << " to "
+         << runs.end - 1 << " of " << options.count;
+  }
+  what << ", " << threads << (threads == 1 ? " thread" : " threads");
+  if (resumed > runs.first) what << "; " << resumed - runs.first << " kept from before --resume";
+  what << ")";
+  const int status =
+      ReportChainCampaign(what.str(), totals, state.wall_s, folder.final(), state.interrupted, out);
+  if (state.interrupted) {
+    out << "interrupted after " << totals.finished << " of " << runs.size()
+        << " runs; continue with: armguard campaign --count " << options.count << " --seed "
+        << options.seed << (options.shard.whole() ? "" : " --shard " + ShardName(options.shard))
+        << " --base " << options.base_path
+        << (options.arms == ChainCampaignArms::kBase
+                ? ""
+                : std::string(" --chains ") +
+                      (options.arms == ChainCampaignArms::kPlanar ? "planar" : "spatial"))
+        << " --out " << folder.final() << " --resume\n";
+  }
+  return status;
+}
+
+int MergeChainCampaignShards(const std::vector<CampaignShardFolder>& shards,
+                             const std::string& out_dir, std::ostream& out) {
+  const std::string command = "armguard campaign merge: ";
+  RunFolder folder("campaign merge", out_dir);
+  const std::string csv_path = folder.writing() + "/campaign.csv";
+  std::ofstream csv(csv_path);
+  csv << ChainCampaignCsvHeader();
+  CampaignState merged = shards.front().state;
+  merged.shard = CampaignShard{};
+  merged.finished = merged.count;
+  merged.threads = 0;
+  merged.wall_s = 0.0;
+  ChainCampaignTotals totals;
+  json folders = json::array();
+  for (const CampaignShardFolder& shard : shards) {
+    long long records = 0;
+    const fs::path failing = fs::path(shard.dir) / "failing";
+    try {
+      ReadChainCampaignCsv(
+          shard.dir + "/campaign.csv", shard.runs.first, [&](ChainCampaignRow&& row) {
+            csv << ChainCampaignCsvRecord(row);
+            totals.Add(row);
+            ++records;
+            if (row.status == RunStatus::kSafe || row.kind.empty()) return;
+            // The scenario of a run that was not safe, as the whole campaign
+            // keeps it.
+            const std::string name = ChainFailingName(row.index);
+            std::error_code error;
+            fs::create_directories(fs::path(folder.writing()) / "failing", error);
+            fs::copy_file(failing / name, fs::path(folder.writing()) / "failing" / name, error);
+            if (error) {
+              throw std::invalid_argument("run " + std::to_string(row.index) + "'s scenario " +
+                                          (failing / name).string() +
+                                          " cannot be copied: " + error.message());
+            }
+          });
+    } catch (const std::invalid_argument& e) {
+      throw ShardMergeError(command + shard.dir + ": " + e.what());
+    }
+    if (records != shard.runs.size()) {
+      throw ShardMergeError(command + shard.dir + "/campaign.csv holds " + std::to_string(records) +
+                            " runs, its campaign.json " + std::to_string(shard.runs.size()) +
+                            "; accepted: a finished shard");
+    }
+    merged.threads += shard.state.threads;
+    merged.wall_s += shard.state.wall_s;
+    folders.push_back(shard.dir);
   }
   csv.close();
-  WriteJsonFile(writing + "/campaign.json", campaign);
+  if (!csv) throw std::runtime_error("cannot write " + csv_path);
+  const json shards_json = {{"of", shards.size()}, {"folders", folders}};
+  WriteJsonFile(folder.writing() + "/campaign.json",
+                ChainCampaignJson(merged, totals, shards_json));
   folder.Commit();
-  const std::string arms =
-      options.arms == ChainCampaignArms::kBase
-          ? options.base.chain.name
-          : std::string("random ") + campaign["arms"].get<std::string>() + " arms";
-  out << "armguard campaign: " << totals.finished << " runs of " << arms << " (seed "
-      << options.seed << ", " << threads << (threads == 1 ? " thread" : " threads") << ") in "
-      << FormatNumber(std::round(wall_s * 10) / 10) << " s ("
-      << FormatNumber(std::round(totals.finished / wall_s * 10) / 10) << " runs/s): " << totals.safe
-      << " safe, " << totals.unsafe() << " unsafe (" << totals.collision << " collision, "
-      << totals.torque_exceeded << " torque excess), " << totals.failed
-      << " failed; worst limit distance "
+  const std::string what = command + std::to_string(merged.count) + " runs (seed " +
+                           std::to_string(merged.seed) + ", " + std::to_string(shards.size()) +
+                           " shards, their wall times summed)";
+  return ReportChainCampaign(what, totals, merged.wall_s, folder.final(), false, out);
+}
+
+int ReportChainCampaign(const std::string& what, const ChainCampaignTotals& totals, double wall_s,
+                        const std::string& folder, bool interrupted, std::ostream& out) {
+  out << what << " in " << FormatNumber(std::round(wall_s * 10) / 10) << " s ("
+      << FormatNumber(wall_s > 0 ? std::round(totals.finished / wall_s * 10) / 10 : 0.0)
+      << " runs/s): " << totals.safe << " safe, " << totals.unsafe() << " unsafe ("
+      << totals.collision << " collision, " << totals.torque_exceeded << " torque excess), "
+      << totals.failed << " failed; worst limit distance "
       << FormatNumber(std::round(totals.worst_limit_distance * 1e6) / 1e6)
       << " rad, worst torque ratio "
       << FormatNumber(std::round(totals.worst_torque_ratio * 1e4) / 1e4) << "\n"
-      << "wrote " << folder.final() << "/campaign.csv, campaign.json"
+      << "wrote " << folder << "/campaign.csv, campaign.json"
       << (totals.failing.empty() ? "" : ", failing/") << "\n";
   if (totals.unsafe() > 0) return kExitUnsafe;
   if (totals.failed > 0) return kExitFailure;
-  if (interrupted) {
-    out << "interrupted after " << totals.finished << " of " << options.count << " runs\n";
-    return kExitInterrupted;
-  }
+  if (interrupted) return kExitInterrupted;
   return kExitSafe;
 }
 

@@ -20,14 +20,20 @@
 ///     quarter of the range of the middle, with an amplitude of 0.3 to 1.3
 ///     times half the range (most runs leave the limits) and a peak speed of
 ///     0.3 to 1.2 times the speed limit, at a random phase.
-/// Sharding, merging and --resume are the two-joint campaign's only
-/// (campaign.h); a chain campaign refuses them.
+/// As the two-joint campaign (campaign.h), a chain campaign runs in shards
+/// (`--shard I/K`, put back together by `armguard campaign merge`,
+/// MergeChainCampaignShards) and an interrupted one continues with
+/// --resume; rows and totals are chain_campaign_record.h's.
 
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <vector>
 
+#include "armguard/cli/campaign_merge.h"
+#include "armguard/cli/campaign_record.h"
 #include "armguard/cli/chain_campaign_arms.h"
+#include "armguard/cli/chain_campaign_record.h"
 #include "armguard/cli/chain_scenario.h"
 
 namespace armguard::cli {
@@ -41,6 +47,11 @@ struct ChainCampaignOptions {
   ChainScenario base;                                 ///< what every run keeps
   std::string base_path;                              ///< where `base` came from
   ChainCampaignArms arms = ChainCampaignArms::kBase;  ///< the base's arm, or random ones
+  /// The runs this process runs (ShardRuns); shard 0 of 1 is the whole campaign.
+  CampaignShard shard;
+  /// Continue the interrupted campaign (or shard) in out_dir (same count,
+  /// seed, shard, base and arms): its finished runs are kept, the others run.
+  bool resume = false;
 };
 
 /// Run `index` of the campaign with seed `seed`; `kind` (if given) receives
@@ -49,15 +60,29 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
                                     std::uint64_t seed, long long index,
                                     std::string* kind = nullptr);
 
-/// The header of a chain campaign's campaign.csv, with its newline.
-std::string ChainCampaignCsvHeader();
-
 /// Runs the campaign into a RunFolder (run_folder.h) for out_dir; prints a
 /// report to `out` and progress to `err`; returns the exit status (0 all
 /// safe, 1 any unsafe, 3 a run failed and none was unsafe, 4 interrupted
 /// with none unsafe or failed). A SIGINT or SIGTERM takes no new run: the
 /// runs in progress finish, and the files of the finished runs
-/// ("interrupted": true) are moved into place.
+/// ("interrupted": true) are moved into place for --resume. Throws
+/// OutputFolderError when --resume finds no interrupted campaign like this
+/// one in out_dir.
 int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std::ostream& err);
+
+/// `armguard campaign merge` for a chain campaign's shards, which
+/// MergeCampaignShards (campaign_merge.h) has checked are every shard of
+/// one campaign, each once and finished: campaign.csv (the shards' rows in
+/// order), campaign.json and failing/ into `out_dir` (a RunFolder), as the
+/// whole campaign writes them (the runs' timings aside: wall_s is the
+/// shards' sum). Returns the whole campaign's exit status. Throws
+/// ShardMergeError naming a shard whose files do not hold its runs.
+int MergeChainCampaignShards(const std::vector<CampaignShardFolder>& shards,
+                             const std::string& out_dir, std::ostream& out);
+
+/// The end of a chain campaign, a shard or a merge: prints `what`, the
+/// counts, the worst cases and the files; returns the exit status.
+int ReportChainCampaign(const std::string& what, const ChainCampaignTotals& totals, double wall_s,
+                        const std::string& folder, bool interrupted, std::ostream& out);
 
 }  // namespace armguard::cli

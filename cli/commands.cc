@@ -281,7 +281,7 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
           "3 when a run failed, 4 when interrupted. With a chain scenario as --base (a\n"
           "'chain' section, docs/chain_scenarios.md) the runs randomise that arm's\n"
           "references, guard period and payload, and with --chains planar | spatial the\n"
-          "arm itself (no --shard or --resume).",
+          "arm itself.",
           &values, out)) {
     return kExitSafe;
   }
@@ -306,14 +306,6 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
                          : static_cast<int>(hardware);
   if (values.count("base") &&
       IsChainScenarioText(ReadScenarioFileText(values["base"].as<std::string>()))) {
-    for (const char* option : {"shard", "resume"}) {
-      if (values.count(option)) {
-        throw UsageError(std::string("armguard campaign: --") + option +
-                         " is not accepted with a chain scenario as --base; accepted: --count, "
-                         "--seed, --out, --threads (chain campaigns are not sharded or resumed "
-                         "yet, docs/chain_scenarios.md)");
-      }
-    }
     ChainCampaignOptions chain;
     if (values.count("chains")) {
       const std::string arms = values["chains"].as<std::string>();
@@ -329,6 +321,8 @@ int Campaign(const std::vector<std::string>& args, std::ostream& out, std::ostre
     chain.seed = campaign.seed;
     chain.out_dir = campaign.out_dir;
     chain.threads = campaign.threads;
+    chain.shard = campaign.shard;
+    chain.resume = campaign.resume;
     chain.base_path = values["base"].as<std::string>();
     chain.base = LoadChainScenarioFile(chain.base_path);
     return RunChainCampaign(chain, out, err);
