@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <mutex>
@@ -172,62 +173,6 @@ CampaignState StateOf(const CampaignOptions& options) {
   return state;
 }
 
-// The campaign `options` asks to resume, from its folder: its records
-// (into `writer`), its failing scenarios (copied into `writing`), its wall
-// time. Throws OutputFolderError (bad input) when the folder holds no
-// interrupted campaign of the same seed, count, shard, version and base.
-double TakeOverInterrupted(const CampaignOptions& options, const std::string& writing,
-                           const RunRange& runs, CampaignWriter* writer) {
-  const std::string flag = "armguard campaign: --resume: ";
-  const fs::path dir = options.out_dir;
-  CampaignState previous;
-  try {
-    previous = ReadCampaignState(dir.string());
-  } catch (const std::invalid_argument& e) {
-    throw OutputFolderError(flag + e.what() +
-                            "; accepted: the --out of a campaign that was interrupted");
-  }
-  const CampaignState now = StateOf(options);
-  const auto differs = [&](const char* key, const auto& was, const auto& is) {
-    if (was != is) {
-      throw OutputFolderError(flag + "the campaign in " + dir.string() + " has " + key + " = " +
-                              nlohmann::ordered_json(was).dump() + ", this command " +
-                              nlohmann::ordered_json(is).dump() +
-                              "; accepted: the same --count, --seed, --shard and --base as the "
-                              "interrupted campaign, and the same armguard version");
-    }
-  };
-  differs("seed", previous.seed, now.seed);
-  differs("count", previous.count, now.count);
-  differs("shard", ShardName(previous.shard), ShardName(now.shard));
-  differs("armguard_version", previous.version, now.version);
-  if (const std::string d = BaseScenarioDifference(previous.base_scenario, now.base_scenario);
-      !d.empty()) {
-    throw OutputFolderError(flag + "the campaign in " + dir.string() + " has another base " +
-                            "scenario (" + d + " in this command's); accepted: the same --base " +
-                            "as the interrupted campaign");
-  }
-  if (!previous.interrupted) {
-    throw OutputFolderError(flag + "the campaign in " + dir.string() + " finished; accepted: " +
-                            "the --out of a campaign that was interrupted");
-  }
-  try {
-    ReadCampaignCsv((dir / "campaign.csv").string(), runs.first,
-                    [&](CampaignRow&& row) { writer->Finished(std::move(row)); });
-  } catch (const std::invalid_argument& e) {
-    throw OutputFolderError(flag + e.what());
-  }
-  std::error_code error;
-  if (fs::exists(dir / "failing", error)) {
-    fs::copy(dir / "failing", fs::path(writing) / "failing", fs::copy_options::recursive, error);
-    if (error) {
-      throw OutputFolderError(flag + "cannot copy " + (dir / "failing").string() + ": " +
-                              error.message());
-    }
-  }
-  return previous.wall_s;
-}
-
 }  // namespace
 
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
@@ -248,7 +193,14 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   CampaignTotals totals(options.seed);
   CampaignWriter writer(writing + "/campaign.csv", runs.first, &totals);
   const double earlier_wall =
-      options.resume ? TakeOverInterrupted(options, writing, runs, &writer) : 0.0;
+      options.resume
+          ? TakeOverInterruptedCampaign(StateOf(options), options.out_dir, writing,
+                                        [&](const std::string& csv) {
+                                          ReadCampaignCsv(csv, runs.first, [&](CampaignRow&& row) {
+                                            writer.Finished(std::move(row));
+                                          });
+                                        })
+          : 0.0;
   const long long resumed = writer.next();
 
   // Running: workers take the next index until none is left, or until a
@@ -320,6 +272,58 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
         << " --resume\n";
   }
   return status;
+}
+
+double TakeOverInterruptedCampaign(const CampaignState& now, const std::string& out_dir,
+                                   const std::string& writing,
+                                   const std::function<void(const std::string&)>& read_rows) {
+  const std::string flag = "armguard campaign: --resume: ";
+  const fs::path dir = out_dir;
+  CampaignState previous;
+  try {
+    previous = ReadCampaignState(dir.string());
+  } catch (const std::invalid_argument& e) {
+    throw OutputFolderError(flag + e.what() +
+                            "; accepted: the --out of a campaign that was interrupted");
+  }
+  const auto differs = [&](const char* key, const auto& was, const auto& is) {
+    if (was != is) {
+      throw OutputFolderError(flag + "the campaign in " + dir.string() + " has " + key + " = " +
+                              nlohmann::ordered_json(was).dump() + ", this command " +
+                              nlohmann::ordered_json(is).dump() +
+                              "; accepted: the same --count, --seed, --shard and --base (and "
+                              "--chains) as the interrupted campaign, and the same armguard "
+                              "version");
+    }
+  };
+  differs("seed", previous.seed, now.seed);
+  differs("count", previous.count, now.count);
+  differs("shard", ShardName(previous.shard), ShardName(now.shard));
+  differs("armguard_version", previous.version, now.version);
+  if (const std::string d = BaseScenarioDifference(previous.base_scenario, now.base_scenario);
+      !d.empty()) {
+    throw OutputFolderError(flag + "the campaign in " + dir.string() + " has another base " +
+                            "scenario (" + d + " in this command's); accepted: the same --base " +
+                            "(and --chains) as the interrupted campaign");
+  }
+  if (!previous.interrupted) {
+    throw OutputFolderError(flag + "the campaign in " + dir.string() + " finished; accepted: " +
+                            "the --out of a campaign that was interrupted");
+  }
+  try {
+    read_rows((dir / "campaign.csv").string());
+  } catch (const std::invalid_argument& e) {
+    throw OutputFolderError(flag + e.what());
+  }
+  std::error_code error;
+  if (fs::exists(dir / "failing", error)) {
+    fs::copy(dir / "failing", fs::path(writing) / "failing", fs::copy_options::recursive, error);
+    if (error) {
+      throw OutputFolderError(flag + "cannot copy " + (dir / "failing").string() + ": " +
+                              error.message());
+    }
+  }
+  return previous.wall_s;
 }
 
 int ReportCampaign(const std::string& what, const CampaignTotals& totals, double wall_s,

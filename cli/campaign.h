@@ -7,6 +7,7 @@
 /// merged back (campaign_merge.h) into what the whole campaign writes.
 
 #include <cstdint>
+#include <functional>
 #include <ostream>
 #include <string>
 
@@ -43,6 +44,16 @@ struct CampaignOptions {
 /// range, and OutputFolderError when out_dir cannot be used or holds no
 /// campaign to resume.
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err);
+
+/// --resume, for two-joint and chain campaigns: takes over the
+/// interrupted campaign in `out_dir`, which must be the campaign `now`
+/// describes (same seed, count, shard, armguard version and base scenario):
+/// `read_rows` gets its campaign.csv's path and keeps its rows, and its
+/// failing/ is copied into `writing`. Returns its wall time. Throws
+/// OutputFolderError (bad input) naming what differs, or that it finished.
+double TakeOverInterruptedCampaign(const CampaignState& now, const std::string& out_dir,
+                                   const std::string& writing,
+                                   const std::function<void(const std::string&)>& read_rows);
 
 /// The end of a campaign, a shard or a merge: prints the counts, the worst
 /// cases and where the files are (`folder`) on `out`, and returns the exit

@@ -253,28 +253,8 @@ bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row) {
 
 void ReadCampaignCsv(const std::string& path, long long first,
                      const std::function<void(CampaignRow&&)>& each) {
-  std::ifstream csv(path);
-  if (!csv) throw std::invalid_argument(path + " cannot be read");
-  std::string header;
-  std::getline(csv, header);
-  if (header + "\n" != CampaignCsvHeader()) {
-    throw std::invalid_argument(path + " does not start with campaign.csv's header; accepted: " +
-                                "a campaign.csv this version wrote");
-  }
-  CampaignRow row;
-  long long expected = first;
-  try {
-    while (ReadCampaignCsvRecord(csv, &row)) {
-      if (row.index != expected) {
-        throw std::invalid_argument("record " + std::to_string(row.index) + " where record " +
-                                    std::to_string(expected) + " belongs");
-      }
-      ++expected;
-      each(std::move(row));
-    }
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(path + ": " + e.what());
-  }
+  ReadCampaignCsvInOrder<CampaignRow>(path, first, CampaignCsvHeader(), "a campaign.csv",
+                                      &ReadCampaignCsvRecord, each);
 }
 
 std::string FailingName(long long index) {

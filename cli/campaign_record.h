@@ -9,11 +9,13 @@
 
 #include <array>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,39 @@ std::string CampaignCsvRecord(const CampaignRow& row);
 /// std::invalid_argument naming the record and column when it is not one
 /// CampaignCsvRecord() writes.
 bool ReadCampaignCsvRecord(std::istream& in, CampaignRow* row);
+
+/// Reads a campaign.csv at `path`: its first line must be `header` (else
+/// std::invalid_argument saying `accepted`), then records read by
+/// `read_record` whose indices run from `first` in order, each passed to
+/// `each`. Every error names the file. One reader for the two-joint and the
+/// chain campaign's files (chain_campaign_record.h).
+template <class Row>
+void ReadCampaignCsvInOrder(const std::string& path, long long first, const std::string& header,
+                            const std::string& accepted, bool (*read_record)(std::istream&, Row*),
+                            const std::function<void(Row&&)>& each) {
+  std::ifstream csv(path);
+  if (!csv) throw std::invalid_argument(path + " cannot be read");
+  std::string line;
+  std::getline(csv, line);
+  if (line + "\n" != header) {
+    throw std::invalid_argument(path + " does not start with " + accepted + "'s header; " +
+                                "accepted: " + accepted + " this version wrote");
+  }
+  Row row;
+  long long expected = first;
+  try {
+    while (read_record(csv, &row)) {
+      if (row.index != expected) {
+        throw std::invalid_argument("record " + std::to_string(row.index) + " where record " +
+                                    std::to_string(expected) + " belongs");
+      }
+      ++expected;
+      each(std::move(row));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+}
 
 /// Reads campaign.csv at `path` (its header, then records in index order
 /// from `first`), calling `each` for every record. Throws

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "armguard/cli/campaign.h"
 #include "armguard/cli/campaign_record.h"
 #include "armguard/cli/chain_campaign_record.h"
 #include "armguard/cli/chain_run.h"
@@ -88,63 +89,6 @@ CampaignState StateOf(const ChainCampaignOptions& options) {
   return state;
 }
 
-// The interrupted campaign `options` asks to resume, from its folder: its
-// rows (each to `finished`, in order), its failing scenarios (copied into
-// `writing`); returns its wall time. Throws OutputFolderError (bad input)
-// when the folder holds no interrupted chain campaign of the same seed,
-// count, shard, version and base.
-double TakeOverInterrupted(const ChainCampaignOptions& options, const std::string& writing,
-                           const RunRange& runs,
-                           const std::function<void(ChainCampaignRow&&)>& finished) {
-  const std::string flag = "armguard campaign: --resume: ";
-  const fs::path dir = options.out_dir;
-  CampaignState previous;
-  try {
-    previous = ReadCampaignState(dir.string());
-  } catch (const std::invalid_argument& e) {
-    throw OutputFolderError(flag + e.what() +
-                            "; accepted: the --out of a chain campaign that was interrupted");
-  }
-  const CampaignState now = StateOf(options);
-  const auto differs = [&](const char* key, const auto& was, const auto& is) {
-    if (was != is) {
-      throw OutputFolderError(flag + "the campaign in " + dir.string() + " has " + key + " = " +
-                              json(was).dump() + ", this command " + json(is).dump() +
-                              "; accepted: the same --count, --seed, --shard, --base and "
-                              "--chains as the interrupted campaign, and the same armguard "
-                              "version");
-    }
-  };
-  differs("seed", previous.seed, now.seed);
-  differs("count", previous.count, now.count);
-  differs("shard", ShardName(previous.shard), ShardName(now.shard));
-  differs("armguard_version", previous.version, now.version);
-  if (const std::string d = BaseScenarioDifference(previous.base_scenario, now.base_scenario);
-      !d.empty()) {
-    throw OutputFolderError(flag + "the campaign in " + dir.string() + " has another base " +
-                            "scenario (" + d + " in this command's); accepted: the same --base " +
-                            "and --chains as the interrupted campaign");
-  }
-  if (!previous.interrupted) {
-    throw OutputFolderError(flag + "the campaign in " + dir.string() + " finished; accepted: " +
-                            "the --out of a campaign that was interrupted");
-  }
-  try {
-    ReadChainCampaignCsv((dir / "campaign.csv").string(), runs.first, finished);
-  } catch (const std::invalid_argument& e) {
-    throw OutputFolderError(flag + e.what());
-  }
-  std::error_code error;
-  if (fs::exists(dir / "failing", error)) {
-    fs::copy(dir / "failing", fs::path(writing) / "failing", fs::copy_options::recursive, error);
-    if (error) {
-      throw OutputFolderError(flag + "cannot copy " + (dir / "failing").string() + ": " +
-                              error.message());
-    }
-  }
-  return previous.wall_s;
-}
-
 }  // namespace
 
 ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms arms,
@@ -206,7 +150,11 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
     ++next_to_write;
   };
   const double earlier_wall =
-      options.resume ? TakeOverInterrupted(options, writing, runs, write) : 0.0;
+      options.resume ? TakeOverInterruptedCampaign(StateOf(options), options.out_dir, writing,
+                                                   [&](const std::string& path) {
+                                                     ReadChainCampaignCsv(path, runs.first, write);
+                                                   })
+                     : 0.0;
   const long long resumed = next_to_write;
   // Rows finish out of order; they are written in index order, each as
   // soon as every run before it has finished.

@@ -146,29 +146,9 @@ bool ReadChainCampaignCsvRecord(std::istream& in, ChainCampaignRow* row) {
 
 void ReadChainCampaignCsv(const std::string& path, long long first,
                           const std::function<void(ChainCampaignRow&&)>& each) {
-  std::ifstream csv(path);
-  if (!csv) throw std::invalid_argument(path + " cannot be read");
-  std::string header;
-  std::getline(csv, header);
-  if (header + "\n" != ChainCampaignCsvHeader()) {
-    throw std::invalid_argument(path + " does not start with a chain campaign's campaign.csv " +
-                                "header; accepted: a chain campaign's campaign.csv this version " +
-                                "wrote");
-  }
-  ChainCampaignRow row;
-  long long expected = first;
-  try {
-    while (ReadChainCampaignCsvRecord(csv, &row)) {
-      if (row.index != expected) {
-        throw std::invalid_argument("record " + std::to_string(row.index) + " where record " +
-                                    std::to_string(expected) + " belongs");
-      }
-      ++expected;
-      each(std::move(row));
-    }
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(path + ": " + e.what());
-  }
+  ReadCampaignCsvInOrder<ChainCampaignRow>(path, first, ChainCampaignCsvHeader(),
+                                           "a chain campaign's campaign.csv",
+                                           &ReadChainCampaignCsvRecord, each);
 }
 
 std::string ChainFailingName(long long index) { return "run_" + std::to_string(index) + ".yaml"; }

@@ -154,13 +154,7 @@ ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlle
 }
 
 void RequestChainControlledStop(double time_constant, ChainGuardState* state) {
-  ValidateControlledStopTimeConstant(time_constant);
-  if (state->stopping) return;
-  state->stopping = true;
-  state->controlled_stop.start_time = state->segment.start_time + state->segment.period;
-  state->controlled_stop.q = state->q;
-  state->controlled_stop.v = state->v;
-  state->controlled_stop.time_constant = time_constant;
+  StartControlledStop(time_constant, state);
 }
 
 void ChainGuardStep(const ChainGuardModel& model, double time,

@@ -45,4 +45,20 @@ ControlledStopJoint EvaluateControlledStopJoint(double q0, double v0, double tau
 /// Throws std::invalid_argument unless `time_constant` is finite and > 0.
 void ValidateControlledStopTimeConstant(double time_constant);
 
+/// Starts a controlled stop with time constant `time_constant` in a
+/// guard's state (the two-joint GuardState or the N-joint
+/// ChainGuardState): from the committed state, where the committed segment
+/// ends. Nothing while one is under way. Throws std::invalid_argument for a
+/// time constant that is not finite and > 0.
+template <typename GuardStateType>
+void StartControlledStop(double time_constant, GuardStateType* state) {
+  ValidateControlledStopTimeConstant(time_constant);
+  if (state->stopping) return;
+  state->stopping = true;
+  state->controlled_stop.start_time = state->segment.start_time + state->segment.period;
+  state->controlled_stop.q = state->q;
+  state->controlled_stop.v = state->v;
+  state->controlled_stop.time_constant = time_constant;
+}
+
 }  // namespace armguard::safety

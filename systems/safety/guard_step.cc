@@ -220,13 +220,7 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
 }
 
 void RequestControlledStop(double time_constant, GuardState* state) {
-  ValidateControlledStopTimeConstant(time_constant);
-  if (state->stopping) return;
-  state->stopping = true;
-  state->controlled_stop.start_time = state->segment.start_time + state->segment.period;
-  state->controlled_stop.q = state->q;
-  state->controlled_stop.v = state->v;
-  state->controlled_stop.time_constant = time_constant;
+  StartControlledStop(time_constant, state);
 }
 
 void GuardStep(const GuardModel& model, VelocitySearch* search, double time,
