@@ -200,8 +200,7 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   what << "armguard campaign: " << totals.finished << " runs of "
        << (options.arms == ChainCampaignArms::kBase
                ? options.base.chain.name
-               : std::string("random ") +
-                     (options.arms == ChainCampaignArms::kPlanar ? "planar" : "spatial") + " arms")
+               : std::string("random ") + ToString(options.arms) + " arms")
        << " (seed " << options.seed;
   if (!options.shard.whole()) {
     what << ", shard " << ShardName(options.shard) << ": runs " << runs.first << " to "
@@ -219,8 +218,7 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
         << " --base " << options.base_path
         << (options.arms == ChainCampaignArms::kBase
                 ? ""
-                : std::string(" --chains ") +
-                      (options.arms == ChainCampaignArms::kPlanar ? "planar" : "spatial"))
+                : std::string(" --chains ") + ToString(options.arms))
         << " --out " << folder.final() << " --resume\n";
   }
   return status;

@@ -110,14 +110,25 @@ void DrawLimits(RunRandom& rng, double heaviest_payload, multibody::SerialChain*
 
 }  // namespace
 
+const char* ToString(ChainCampaignArms arms) {
+  switch (arms) {
+    case ChainCampaignArms::kBase:
+      return "base";
+    case ChainCampaignArms::kPlanar:
+      return "planar";
+    case ChainCampaignArms::kSpatial:
+      return "spatial";
+  }
+  return "?";
+}
+
 multibody::SerialChain DrawCampaignArm(RunRandom& rng, ChainCampaignArms kind,
                                        double heaviest_payload) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int joints = rng.Integer(2, 7);
     multibody::SerialChain chain =
         kind == ChainCampaignArms::kPlanar ? PlanarArm(rng, joints) : SpatialArm(rng, joints);
-    chain.name = std::string(kind == ChainCampaignArms::kPlanar ? "planar" : "spatial") +
-                 std::to_string(joints);
+    chain.name = std::string(ToString(kind)) + std::to_string(joints);
     DrawLimits(rng, heaviest_payload, &chain);
     try {
       multibody::Validate(chain);

@@ -33,6 +33,9 @@ enum class ChainCampaignArms {
   kSpatial,  ///< random spatial chains
 };
 
+/// "base", "planar", "spatial": as --chains takes them.
+const char* ToString(ChainCampaignArms arms);
+
 /// A random arm of `kind` (not kBase) with the payload interval's upper end
 /// `heaviest_payload` (kg) for the torque limits.
 multibody::SerialChain DrawCampaignArm(RunRandom& rng, ChainCampaignArms kind,

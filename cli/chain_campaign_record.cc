@@ -186,9 +186,7 @@ void ChainCampaignTotals::Add(const ChainCampaignRow& row) {
 
 json ChainBaseScenarioJson(const ChainScenario& base, ChainCampaignArms arms) {
   json scenario = YamlToJson(YAML::Load(ChainScenarioToYaml(base)));
-  scenario["campaign_arms"] = arms == ChainCampaignArms::kBase     ? "base"
-                              : arms == ChainCampaignArms::kPlanar ? "planar"
-                                                                   : "spatial";
+  scenario["campaign_arms"] = ToString(arms);
   return scenario;
 }
 
