@@ -206,7 +206,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   // Running: workers take the next index until none is left, or until a
   // SIGINT / SIGTERM, after which the runs in progress finish (so that the
   // finished runs are exactly first .. next - 1).
-  const StopSignals signals;
+  const StopSignals signals(kCampaignStopMessages);
   std::atomic<long long> next{resumed};
   std::mutex files;
   CampaignProgress progress;

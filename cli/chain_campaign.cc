@@ -161,7 +161,7 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
   std::map<long long, ChainCampaignRow> pending;
   std::mutex mutex, files;
   std::atomic<long long> next{resumed};
-  const StopSignals signals;
+  const StopSignals signals(kCampaignStopMessages);
   const auto start = std::chrono::steady_clock::now();
   long long reported = totals.finished;
   auto worker = [&] {

@@ -63,7 +63,7 @@ int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& s
       log.flush();
       if (!log) throw std::runtime_error("cannot write " + log_csv);
     };
-    const StopSignals signals;
+    const StopSignals signals(kSimulationStopMessages);
     summary = RunChainScenario(scenario, write_row, [] { return StopSignals::count() > 0; });
     WriteJsonFile(folder.writing() + "/summary.json", ChainSummaryJson(scenario, summary));
     const std::string title = std::string("status ") + ToString(summary.status) + ", guard " +

@@ -511,7 +511,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   diagrams::HardwareResult run;
   try {
     // From here a signal stops the arm instead of killing the process.
-    const StopSignals signals;
+    const StopSignals signals(kHardwareStopMessages);
     hardware.stop_requested = [] { return StopSignals::count() >= 1; };
     hardware.driver.power_off_requested = [] { return StopSignals::count() >= 2; };
     run = diagrams::RunHardware(hardware);

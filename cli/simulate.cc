@@ -52,7 +52,7 @@ SimulateFiles SimulateInto(const Scenario& scenario, const std::string& dir,
   {
     // From here a SIGINT or SIGTERM ends the run at the next step, with its
     // log, summary and plots, instead of killing the process.
-    const StopSignals signals;
+    const StopSignals signals(kSimulationStopMessages);
     RunOutputs outputs;
     outputs.log_csv = files.log_csv;
     outputs.stop_requested = [] { return StopSignals::count() > 0; };

@@ -130,6 +130,9 @@ TEST_F(ChainSimulate, CtrlCEndsTheRunWithItsLogUpToThere) {
   kill(pid, SIGINT);
   const Outcome o = Wait(pid);
   EXPECT_EQ(o.status, 4) << o.out << o.err;
+  // What the interrupt does in a simulation, not on hardware.
+  EXPECT_NE(o.err.find("the run ends at the next sample"), std::string::npos) << o.err;
+  EXPECT_EQ(o.err.find("motors"), std::string::npos) << o.err;
   const json summary = json::parse(ReadFile(dir_ / "out/summary.json"));
   EXPECT_EQ(summary["status"], "interrupted");
   const double reached = summary["simulation"]["simulated_s"].get<double>();
