@@ -115,10 +115,11 @@ void ReadCampaignCsvInOrder(const std::string& path, long long first, const std:
     throw std::invalid_argument(path + " does not start with " + accepted + "'s header; " +
                                 "accepted: " + accepted + " this version wrote");
   }
-  Row row;
   long long expected = first;
   try {
-    while (read_record(csv, &row)) {
+    while (true) {
+      Row row;
+      if (!read_record(csv, &row)) break;
       if (row.index != expected) {
         throw std::invalid_argument("record " + std::to_string(row.index) + " where record " +
                                     std::to_string(expected) + " belongs");

@@ -48,7 +48,7 @@ json YamlToJson(const YAML::Node& node) {
     return array;
   }
   if (!node.IsScalar()) return nullptr;
-  const std::string text = node.Scalar();
+  const std::string& text = node.Scalar();
   double x = 0.0;
   const auto end = text.data() + text.size();
   const auto result = std::from_chars(text.data(), end, x);

@@ -202,9 +202,9 @@ class BasicGuardPlannerRecord {
       : model_(other.model_),
         execution_(other.execution_),
         planner_(std::make_unique<BasicGuardPlanner<Planning>>(*model_, execution_)) {}
-  BasicGuardPlannerRecord(BasicGuardPlannerRecord&&) = default;
+  BasicGuardPlannerRecord(BasicGuardPlannerRecord&&) noexcept = default;
   BasicGuardPlannerRecord& operator=(const BasicGuardPlannerRecord&) = delete;
-  BasicGuardPlannerRecord& operator=(BasicGuardPlannerRecord&&) = default;
+  BasicGuardPlannerRecord& operator=(BasicGuardPlannerRecord&&) noexcept = default;
   ~BasicGuardPlannerRecord() = default;
   /// The planner (null only in the model value).
   BasicGuardPlanner<Planning>* get() const { return planner_.get(); }
