@@ -253,14 +253,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   folder.Commit();
 
   std::ostringstream what;
-  what << "armguard campaign: " << state.finished << " runs (seed " << options.seed;
-  if (!options.shard.whole()) {
-    what << ", shard " << ShardName(options.shard) << ": runs " << runs.first << " to "
-         << runs.end - 1 << " of " << options.count;
-  }
-  what << ", " << threads << (threads == 1 ? " thread" : " threads");
-  if (resumed > runs.first) what << "; " << resumed - runs.first << " kept from before --resume";
-  what << ")";
+  what << "armguard campaign: " << state.finished << " runs (seed " << options.seed
+       << HowTheCampaignRan(options.count, options.shard, runs, threads, resumed) << ")";
   const int status =
       ReportCampaign(what.str(), totals, state.wall_s, folder.final(), state.interrupted, out);
   if (state.interrupted) {
@@ -324,6 +318,18 @@ double TakeOverInterruptedCampaign(const CampaignState& now, const std::string& 
     }
   }
   return previous.wall_s;
+}
+
+std::string HowTheCampaignRan(long long count, const CampaignShard& shard, const RunRange& runs,
+                              int threads, long long resumed) {
+  std::ostringstream how;
+  if (!shard.whole()) {
+    how << ", shard " << ShardName(shard) << ": runs " << runs.first << " to " << runs.end - 1
+        << " of " << count;
+  }
+  how << ", " << threads << (threads == 1 ? " thread" : " threads");
+  if (resumed > runs.first) how << "; " << resumed - runs.first << " kept from before --resume";
+  return how.str();
 }
 
 int ReportCampaign(const std::string& what, const CampaignTotals& totals, double wall_s,

@@ -55,6 +55,12 @@ double TakeOverInterruptedCampaign(const CampaignState& now, const std::string& 
                                    const std::string& writing,
                                    const std::function<void(const std::string&)>& read_rows);
 
+/// What a campaign's report says of how it ran, after its seed:
+/// ", shard I/K: runs a to b of N" (a shard only), ", J thread(s)", and
+/// "; k kept from before --resume" when it resumed with k runs finished.
+std::string HowTheCampaignRan(long long count, const CampaignShard& shard, const RunRange& runs,
+                              int threads, long long resumed);
+
 /// The end of a campaign, a shard or a merge: prints the counts, the worst
 /// cases and where the files are (`folder`) on `out`, and returns the exit
 /// status (0 all safe, 1 any unsafe, 3 a run failed and none was unsafe, 4

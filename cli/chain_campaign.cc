@@ -201,14 +201,8 @@ int RunChainCampaign(const ChainCampaignOptions& options, std::ostream& out, std
        << (options.arms == ChainCampaignArms::kBase
                ? options.base.chain.name
                : std::string("random ") + ToString(options.arms) + " arms")
-       << " (seed " << options.seed;
-  if (!options.shard.whole()) {
-    what << ", shard " << ShardName(options.shard) << ": runs " << runs.first << " to "
-         << runs.end - 1 << " of " << options.count;
-  }
-  what << ", " << threads << (threads == 1 ? " thread" : " threads");
-  if (resumed > runs.first) what << "; " << resumed - runs.first << " kept from before --resume";
-  what << ")";
+       << " (seed " << options.seed
+       << HowTheCampaignRan(options.count, options.shard, runs, threads, resumed) << ")";
   const int status =
       ReportChainCampaign(what.str(), totals, state.wall_s, folder.final(), state.interrupted, out);
   if (state.interrupted) {

@@ -325,6 +325,10 @@ TEST(ChainGuardPlanner, AnUpdateDoesNotAllocate) {
     EXPECT_EQ(g_mallocs.load(), 0);
     ChainGuardStatistics statistics;
     StateOf(g, simulator, &statistics);
+    // Not vacuous: the counted samples end in a search (joints 1-2 at
+    // their limits), not on the reference.
+    EXPECT_NE(statistics.mode, GuardMode::kTrack);
+    EXPECT_GT(statistics.torque_enclosures, 0);
     const PlannerStatistics planner = g.guard->GetPlannerStatistics(
         g.diagram->GetSubsystemContext(*g.guard, simulator.get_context()));
     if (scheduling != GuardScheduling::kAtSample) EXPECT_GT(planner.samples_planned, 150);
