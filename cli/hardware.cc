@@ -22,6 +22,7 @@
 #include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
 #include "armguard/diagrams/galil_brake_condition.h"
+#include "armguard/drivers/galil/per_joint.h"
 
 namespace armguard::cli {
 namespace {
@@ -206,7 +207,7 @@ void ParseAddress(const std::string& address, std::string* host, std::uint16_t* 
 
 drivers::GalilArmDriverOptions DriverSettingsOf(const HardwareSpec& h) {
   drivers::GalilArmDriverOptions d;
-  d.axes = h.axes;
+  d.axes = drivers::PerJoint(h.axes);
   d.period = h.period;
   // Rounded up, so that a positive timeout stays positive.
   const auto ns = [](double ms) {

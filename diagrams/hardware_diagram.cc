@@ -12,6 +12,8 @@
 #include <string>
 
 #include "armguard/diagrams/run_instruments.h"
+#include "armguard/diagrams/still_window.h"
+#include "armguard/drivers/galil/per_joint.h"
 #include "armguard/systems/framework/configuration_error.h"
 #include "armguard/systems/framework/diagram_builder.h"
 #include "armguard/systems/primitives/reference_trajectories.h"
@@ -34,11 +36,11 @@ drivers::GalilArmDriverOptions DriverOptionsOf(const HardwareOptions& options) {
     ReferenceOf(run)->Eval(0.0, 0, value);
     driver.initial_position = {value[0], value[1]};
   } else {
-    driver.initial_position = run.initial_position;
+    driver.initial_position = drivers::PerJoint(run.initial_position);
   }
-  driver.position_lower = run.limits.position_lower;
-  driver.position_upper = run.limits.position_upper;
-  driver.max_speed = run.limits.velocity;
+  driver.position_lower = drivers::PerJoint(run.limits.position_lower);
+  driver.position_upper = drivers::PerJoint(run.limits.position_upper);
+  driver.max_speed = drivers::PerJoint(run.limits.velocity);
   // A little beyond the limits: the guard keeps the plan inside them, the
   // arm follows it within the tracking error (docs/method.md section 5); the
   // driver stops a run that has clearly left them.
@@ -130,29 +132,22 @@ const char* ToString(HardwareEnd end) {
 
 namespace {
 
-std::string FormatSpeeds(const std::array<double, 4>& x) {
+std::string FormatSpeeds(const Eigen::VectorXd& x) {
   char text[64];
   const double speed1 = std::abs(x[2]), speed2 = std::abs(x[3]);
   std::snprintf(text, sizeof(text), "|q'| = (%.4f, %.4f) rad/s", speed1, speed2);
   return text;
 }
 
-// How long the arm must have stood still: its measured speed is the mean
-// over this window. Positions differentiated over one 1 ms cycle resolve
-// only one encoder count per cycle (0.04 rad/s at 160000 counts per turn),
-// so a single cycle's "0" says little; 0.1 s resolves 0.0004 rad/s.
-constexpr double kSettleWindow = 0.1;
-
 // After the run: the guard's controlled stop until the arm is at rest (or
 // the timeout), period by period, so that the motors go off on an arm
-// that is not moving. At rest: the plan's speed and the arm's mean speed
-// over the last kSettleWindow below stop_speed.
+// that is not moving (still_window.h says when it is at rest).
 void StopTheArm(const HardwareDiagram& diagram, const HardwareOptions& options,
                 systems::Simulator* simulator, HardwareResult* result) {
   const drivers::GalilArmDriver& driver = *diagram.driver;
   const safety::IntervalGuard* guard = GetGuard(*diagram.controller);
   if (guard == nullptr) {
-    const auto x = driver.last_measurement();
+    const Eigen::VectorXd& x = driver.last_measurement();
     result->speed_at_motors_off = {std::abs(x[2]), std::abs(x[3])};
     result->stopped_at_rest =
         std::abs(x[2]) < options.stop_speed && std::abs(x[3]) < options.stop_speed;
@@ -172,33 +167,20 @@ void StopTheArm(const HardwareDiagram& diagram, const HardwareOptions& options,
   safety::GuardStatistics statistics;
   const double end = start + options.stop_timeout;
   // Until a window is measured (and with a zero timeout): one cycle's speeds.
-  const auto first = driver.last_measurement();
-  result->speed_at_motors_off = {std::abs(first[2]), std::abs(first[3])};
-  // The start of the current still window (time and measured position).
-  double window_time = start;
-  std::array<double, 4> window_state = driver.last_measurement();
+  StillWindow still(2, options.stop_speed);
+  still.Start(start, driver.last_measurement());
   for (double t = start; t < end;) {
     t = std::min(end, t + guard->period());
     simulator->AdvanceTo(t);
     guard->GetGuardState(context, &plan, &statistics);
-    const auto x = driver.last_measurement();
     const bool plan_at_rest =
         std::abs(plan.v[0]) < options.stop_speed && std::abs(plan.v[1]) < options.stop_speed;
-    bool still = plan_at_rest;
-    for (int j = 0; j < 2; ++j) {
-      const double travelled = std::abs(x[j] - window_state[j]);
-      still = still && travelled < options.stop_speed * std::max(t - window_time, kSettleWindow);
-      result->speed_at_motors_off[j] =
-          t > window_time ? travelled / (t - window_time) : std::abs(x[2 + j]);
-    }
-    if (!still) {
-      window_time = t;
-      window_state = x;
-    } else if (t - window_time >= kSettleWindow - 1e-9) {
+    if (still.Update(t, driver.last_measurement(), plan_at_rest)) {
       result->stopped_at_rest = true;
       break;
     }
   }
+  result->speed_at_motors_off = {still.mean_speed()[0], still.mean_speed()[1]};
   result->stop_seconds = simulator->get_context().get_time() - start;
   result->stop_wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -210,9 +192,9 @@ void StopTheArm(const HardwareDiagram& diagram, const HardwareOptions& options,
   std::snprintf(text + std::strlen(text), sizeof(text) - std::strlen(text),
                 "mean |q'| over the last %.3f s = (%.4f, %.4f) rad/s; the stop took %.3f s of "
                 "wall time, %ld late cycles",
-                simulator->get_context().get_time() - window_time, result->speed_at_motors_off[0],
-                result->speed_at_motors_off[1], result->stop_wall_seconds,
-                result->stop_deadline_misses);
+                simulator->get_context().get_time() - still.window_start(),
+                result->speed_at_motors_off[0], result->speed_at_motors_off[1],
+                result->stop_wall_seconds, result->stop_deadline_misses);
   driver.Log("shutdown: " + std::string(text));
 }
 
@@ -295,7 +277,8 @@ HardwareResult RunHardware(const HardwareOptions& run_options) {
   try {
     // Start the arm first: the guard must plan from the state it is in.
     diagram.driver->StartUp();
-    result.start_state = diagram.driver->last_measurement();
+    const Eigen::VectorXd& start = diagram.driver->last_measurement();
+    result.start_state = {start[0], start[1], start[2], start[3]};
     if (const safety::IntervalGuard* guard = GetGuard(*diagram.controller)) {
       const auto& x = result.start_state;
       guard->SetCommittedState(

@@ -25,6 +25,7 @@
 #include "armguard/diagrams/controller_diagram.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/drivers/galil/per_joint.h"
 #include "armguard/multibody/arm_presets.h"
 #include "armguard/systems/analysis/simulator.h"
 #include "armguard/systems/framework/diagram_builder.h"
@@ -41,9 +42,9 @@ int main() {
 
   ag::drivers::GalilEmulatorOptions emulated;
   emulated.arm = arm;
-  emulated.initial_position = start;
-  emulated.stop_lower = limits.position_lower;
-  emulated.stop_upper = limits.position_upper;
+  emulated.initial_position = ag::drivers::PerJoint(start);
+  emulated.stop_lower = ag::drivers::PerJoint(limits.position_lower);
+  emulated.stop_upper = ag::drivers::PerJoint(limits.position_upper);
   emulated.controller.watchdog_timeout_ms = 300.0;  // a shared test machine stalls
   emulated.log = quiet;
   ag::drivers::GalilEmulator emulator(emulated);
@@ -63,9 +64,9 @@ int main() {
 
   ag::drivers::GalilArmDriverOptions link;
   link.port = emulator.port();
-  link.initial_position = start;                // DP: the encoders count from this pose
-  link.position_lower = limits.position_lower;  // measured beyond: a fault
-  link.position_upper = limits.position_upper;
+  link.initial_position = ag::drivers::PerJoint(start);  // DP: the encoders count from this pose
+  link.position_lower = ag::drivers::PerJoint(limits.position_lower);  // measured beyond: a fault
+  link.position_upper = ag::drivers::PerJoint(limits.position_upper);
   // A shared test machine stalls threads for tens of ms; on hardware keep
   // the defaults (10 ms per reply, 10 late cycles in a row).
   link.cycle_timeout = std::chrono::milliseconds(50);

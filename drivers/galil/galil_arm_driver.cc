@@ -20,10 +20,10 @@ using Clock = std::chrono::steady_clock;
 
 // Latency histogram: 1 us bins up to 100 ms (beyond: the last bin).
 constexpr int kHistogramBins = 100000;
-// Fields of the cycle's MG: TIME, TP x2, TV x2, MO x2 (and BRKON when the
-// controller runs the brake program).
-constexpr int kMeasurementFields = 7;
-constexpr int kBrakeField = 7;
+// Fields of the cycle's MG for N joints: TIME, TP x N, TV x N, MO x N (and
+// BRKON when the controller runs the brake program, after them).
+constexpr int MeasurementFields(int joints) { return 1 + 3 * joints; }
+constexpr int kMostMeasurementFields = MeasurementFields(kGalilMaxJoints) + 1;
 
 // Numbers in log lines and fault messages: 6 significant digits, for people
 // (configuration errors show values exactly, systems::FormatValue).
@@ -39,7 +39,8 @@ double Microseconds(Clock::duration d) {
 
 // Appends to a fixed buffer; the cycle's commands are built with these.
 struct CommandBuffer {
-  std::array<char, 128> text{};
+  // "DP" with eight 10-digit counts, or "OF" with eight volts, fits.
+  std::array<char, 160> text{};
   std::size_t size = 0;
   void Clear() { size = 0; }
   void Append(std::string_view part) {
@@ -61,12 +62,12 @@ struct CommandBuffer {
   // The operands of an axis command ("OF 1.5000,,-0.2500"): each joint's
   // value at its axis's position among A..H (axis_index: 0 for A), the axes
   // between them left empty (unchanged), as integers or with 4 decimals.
-  void AppendAxisValues(const std::array<int, 2>& axis_index, const std::array<double, 2>& values,
+  void AppendAxisValues(std::span<const int> axis_index, std::span<const double> values,
                         bool integer) {
-    const int last = std::max(axis_index[0], axis_index[1]);
+    const int last = *std::max_element(axis_index.begin(), axis_index.end());
     for (int i = 0; i <= last; ++i) {
       if (i > 0) Append(',');
-      for (int j = 0; j < 2; ++j) {
+      for (std::size_t j = 0; j < axis_index.size(); ++j) {
         if (i != axis_index[j]) continue;
         if (integer) {
           AppendInteger(std::llround(values[j]));
@@ -80,11 +81,22 @@ struct CommandBuffer {
 };
 
 // "OF 0,0" on the joints' axes: no torque.
-CommandBuffer ZeroTorqueCommand(const std::array<int, 2>& axis_index) {
+CommandBuffer ZeroTorqueCommand(std::span<const int> axis_index) {
+  const std::array<double, kGalilMaxJoints> zeros{};
   CommandBuffer zero;
   zero.Append("OF ");
-  zero.AppendAxisValues(axis_index, {0.0, 0.0}, true);
+  zero.AppendAxisValues(axis_index, std::span<const double>(zeros.data(), axis_index.size()), true);
   return zero;
+}
+
+// "(0.1, -0.2, 0.3)": a joint vector in a log line or a message.
+std::string FormatJoints(std::span<const double> values) {
+  std::string text = "(";
+  for (std::size_t j = 0; j < values.size(); ++j) {
+    if (j > 0) text += ", ";
+    text += Format(values[j]);
+  }
+  return text + ")";
 }
 
 DriverFaultKind KindOf(const GalilError& error) {
@@ -96,10 +108,10 @@ DriverFaultKind KindOf(const GalilError& error) {
 
 // Why a measured state (q, v) is outside the driver's limits, or "" when
 // it is not: the same check at start-up and at every cycle.
-std::string OutsideLimits(const GalilArmDriverOptions& o, const std::array<double, 2>& q,
-                          const std::array<double, 2>& v) {
+std::string OutsideLimits(const GalilArmDriverOptions& o, std::span<const double> q,
+                          std::span<const double> v) {
   // Strings only on the way out: the cycle must not allocate.
-  for (int j = 0; j < 2; ++j) {
+  for (std::size_t j = 0; j < q.size(); ++j) {
     if (!(q[j] >= o.position_lower[j] && q[j] <= o.position_upper[j])) {
       return "joint " + std::to_string(j + 1) + " measured at q = " + Format(q[j]) +
              " rad, outside its limits [" + Format(o.position_lower[j]) + ", " +
@@ -161,7 +173,27 @@ void Validate(const GalilArmDriverOptions& o) {
     throw systems::ConfigurationError("GalilArmDriverOptions", field, value, accepted);
   };
   using systems::FormatValue;
-  for (int j = 0; j < 2; ++j) {
+  const std::size_t joints = o.axes.size();
+  if (joints < 1 || joints > static_cast<std::size_t>(kGalilMaxJoints)) {
+    reject("axes", std::to_string(joints) + " entries",
+           "1 to 8 (one per joint, on the controller's axes A to H)");
+  }
+  for (const auto& [name, size] :
+       {std::pair<const char*, std::size_t>{"initial_position", o.initial_position.size()},
+        {"position_lower", o.position_lower.size()},
+        {"position_upper", o.position_upper.size()},
+        {"max_speed", o.max_speed.size()}}) {
+    if (size != joints) {
+      reject(name, std::to_string(size) + " entries",
+             std::to_string(joints) + ", one per joint (as many as axes)");
+    }
+  }
+  if (o.expected_brake && joints != 2) {
+    reject("expected_brake", "set for " + std::to_string(joints) + " joints",
+           "only for two joints: the controller's brake program (watchdog.dmc) brakes the "
+           "two-link arm; leave it unset for another arm");
+  }
+  for (std::size_t j = 0; j < joints; ++j) {
     const std::string index = "[" + std::to_string(j) + "]";
     Validate(o.axes[j], ("axes" + index).c_str());
     if (!(o.position_lower[j] < o.position_upper[j])) {
@@ -175,9 +207,13 @@ void Validate(const GalilArmDriverOptions& o) {
              "within [position_lower, position_upper]" + index);
     }
   }
-  if (o.axes[0].axis == o.axes[1].axis) {
-    reject("axes[1].axis", std::string("'") + o.axes[1].axis + "'",
-           "must differ from axes[0].axis: one axis per joint");
+  for (std::size_t j = 0; j < joints; ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (o.axes[i].axis == o.axes[j].axis) {
+        reject("axes[" + std::to_string(j) + "].axis", std::string("'") + o.axes[j].axis + "'",
+               "must differ from axes[" + std::to_string(i) + "].axis: one axis per joint");
+      }
+    }
   }
   if (!(o.period > 0.0 && std::isfinite(o.period))) {
     reject("period", FormatValue(o.period), "finite and > 0 (s)");
@@ -223,7 +259,7 @@ void Validate(const GalilArmDriverOptions& o) {
   if (!(o.start_pose_tolerance > 0.0 && std::isfinite(o.start_pose_tolerance))) {
     reject("start_pose_tolerance", FormatValue(o.start_pose_tolerance), "finite and > 0 (rad)");
   }
-  for (int j = 0; j < 2; ++j) {
+  for (std::size_t j = 0; j < joints; ++j) {
     // The speed check must resolve its limit: one count over the interval
     // (an encoder sitting on a count's edge) at most half of it.
     const double count = 1.0 / o.axes[j].counts_per_radian;
@@ -264,7 +300,8 @@ struct GalilArmDriver::Runtime {
   std::string identity;
   double tick_seconds = 0.0;
   double watchdog_timeout_ms = std::numeric_limits<double>::quiet_NaN();
-  std::array<int, 2> axis_index{};
+  int joints = 0;
+  std::array<int, kGalilMaxJoints> axis_index{};
   std::string measure_command;  // built once
   CommandBuffer command;        // the cycle's OF / heartbeat
   long heartbeat = 0;
@@ -272,13 +309,27 @@ struct GalilArmDriver::Runtime {
   Clock::time_point last_heartbeat{};
 
   // The latest measurement.
-  std::array<double, kMeasurementFields + 1> fields{};
-  int measure_fields = kMeasurementFields;
+  std::array<double, kMostMeasurementFields> fields{};
+  int measure_fields = 0;
   // The controller runs drivers/galil/watchdog.dmc's brake (BRKON defined):
   // a fault hands the stop to it (BRK=1) instead of turning the motors off.
   bool controller_brake = false;
-  std::array<double, 2> q{}, v{}, tv{};
-  std::array<bool, 2> motor_off{};
+  std::array<double, kGalilMaxJoints> q{}, v{}, tv{};
+  std::array<bool, kGalilMaxJoints> motor_off{};
+  Eigen::VectorXd measurement;  // q1..qN v1..vN, allocated once
+  std::span<const int> axes() const {
+    return {axis_index.data(), static_cast<std::size_t>(joints)};
+  }
+  std::span<const double> positions() const { return {q.data(), static_cast<std::size_t>(joints)}; }
+  std::span<const double> speeds() const { return {v.data(), static_cast<std::size_t>(joints)}; }
+  // The field of BRKON in the cycle's MG (after TIME, TP, TV and MO).
+  int brake_field() const { return MeasurementFields(joints); }
+  void StoreMeasurement() {
+    for (int j = 0; j < joints; ++j) {
+      measurement[j] = q[j];
+      measurement[joints + j] = v[j];
+    }
+  }
   double ticks = 0.0;
   bool have_previous = false;
 
@@ -315,15 +366,20 @@ GalilArmDriver::GalilArmDriver(GalilArmDriverOptions options)
     : options_(std::move(options)), runtime_(std::make_unique<Runtime>()) {
   Validate(options_);
   Runtime& r = *runtime_;
-  for (int j = 0; j < 2; ++j) r.axis_index[j] = options_.axes[j].axis - 'A';
-  const char a = options_.axes[0].axis;
-  const char b = options_.axes[1].axis;
-  r.measure_command = std::string("MG TIME,_TP") + a + ",_TP" + b + ",_TV" + a + ",_TV" + b +
-                      ",_MO" + a + ",_MO" + b;
+  const int n = num_joints();
+  r.joints = n;
+  for (int j = 0; j < n; ++j) r.axis_index[j] = options_.axes[j].axis - 'A';
+  r.measure_command = "MG TIME";
+  for (const char* operand : {",_TP", ",_TV", ",_MO"}) {
+    for (int j = 0; j < n; ++j)
+      r.measure_command += operand + std::string(1, options_.axes[j].axis);
+  }
+  r.measure_fields = MeasurementFields(n);
+  r.measurement = Eigen::VectorXd::Zero(2 * n);
   set_name("galil_arm_driver");
-  DeclareVectorInputPort("torque", 2);
-  DeclareVectorOutputPort("state", 4, &GalilArmDriver::CalcState, systems::kNoInputs);
-  DeclareDiscreteState(Eigen::VectorXd::Zero(4));
+  DeclareVectorInputPort("torque", n);
+  DeclareVectorOutputPort("state", 2 * n, &GalilArmDriver::CalcState, systems::kNoInputs);
+  DeclareDiscreteState(Eigen::VectorXd::Zero(2 * n));
   DeclareInitializationEvent([this](systems::Context* context) { Initialize(context); });
   DeclarePeriodicDiscreteUpdateEvent(options_.period, 0.0, &GalilArmDriver::Cycle);
 }
@@ -336,10 +392,7 @@ bool GalilArmDriver::started() const { return runtime_->started; }
 
 std::string GalilArmDriver::controller_identity() const { return runtime_->identity; }
 
-std::array<double, 4> GalilArmDriver::last_measurement() const {
-  const Runtime& r = *runtime_;
-  return {r.q[0], r.q[1], r.v[0], r.v[1]};
-}
+const Eigen::VectorXd& GalilArmDriver::last_measurement() const { return runtime_->measurement; }
 
 double GalilArmDriver::last_measurement_time() const {
   return runtime_->ticks * runtime_->tick_seconds;
@@ -406,7 +459,7 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
     }
   } else if (r.connection.is_open()) {
     try {
-      const CommandBuffer zero = ZeroTorqueCommand(r.axis_index);
+      const CommandBuffer zero = ZeroTorqueCommand(r.axes());
       r.connection.CommandAccepted(zero.view(), options_.fault_timeout);
       r.connection.CommandAccepted("MO", options_.fault_timeout);
       confirmed = true;
@@ -436,14 +489,18 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
 
 bool GalilArmDriver::WaitForControllerBrake() const {
   Runtime& r = *runtime_;
-  const std::string ask =
-      std::string("MG _MO") + options_.axes[0].axis + ",_MO" + options_.axes[1].axis + ",BRKON";
+  std::string ask = "MG ";
+  for (int j = 0; j < r.joints; ++j) ask += std::string("_MO") + options_.axes[j].axis + ",";
+  ask += "BRKON";
   const auto start = Clock::now();
   const auto deadline = start + options_.controller_brake_wait;
-  std::array<double, 3> state{};
+  std::array<double, kGalilMaxJoints + 1> state{};
+  const std::span<double> read(state.data(), static_cast<std::size_t>(r.joints) + 1);
   while (Clock::now() < deadline) {
-    r.connection.CommandNumbers(ask, state, options_.fault_timeout);
-    if (state[0] != 0.0 && state[1] != 0.0 && state[2] == 0.0) {
+    r.connection.CommandNumbers(ask, read, options_.fault_timeout);
+    const bool all_off =
+        std::all_of(read.begin(), read.end() - 1, [](double mo) { return mo != 0.0; });
+    if (all_off && read.back() == 0.0) {
       Log("fault: the controller's brake brought the arm to rest and turned the motors off after " +
           Format(std::chrono::duration<double>(Clock::now() - start).count()) + " s");
       return true;
@@ -463,9 +520,10 @@ void GalilArmDriver::Measure(std::chrono::nanoseconds timeout) const {
       r.measure_command,
       std::span<double>(r.fields.data(), static_cast<std::size_t>(r.measure_fields)), timeout);
   const double ticks = r.fields[0];
-  for (int j = 0; j < 2; ++j) {
+  const int n = r.joints;
+  for (int j = 0; j < n; ++j) {
     const double q = JointAngle(options_.axes[j], r.fields[1 + j]);
-    r.tv[j] = JointVelocity(options_.axes[j], r.fields[3 + j]);
+    r.tv[j] = JointVelocity(options_.axes[j], r.fields[1 + n + j]);
     if (options_.velocity_source == GalilVelocitySource::kControllerTV || !r.have_previous) {
       r.v[j] = r.tv[j];
     } else if (ticks > r.ticks) {
@@ -473,7 +531,7 @@ void GalilArmDriver::Measure(std::chrono::nanoseconds timeout) const {
       r.v[j] = (q - r.q[j]) / ((ticks - r.ticks) * r.tick_seconds);
     }  // same servo tick as the last read: the same sample, keep v
     r.q[j] = q;
-    r.motor_off[j] = r.fields[5 + j] != 0.0;
+    r.motor_off[j] = r.fields[1 + 2 * n + j] != 0.0;
   }
   if (r.have_previous && ticks < r.ticks) {
     throw GalilProtocolError("the controller's clock went backwards (TIME " + Format(r.ticks) +
@@ -481,6 +539,7 @@ void GalilArmDriver::Measure(std::chrono::nanoseconds timeout) const {
   }
   r.ticks = ticks;
   r.have_previous = true;
+  r.StoreMeasurement();
 }
 
 void GalilArmDriver::CheckSoleClient(std::string* step) const {
@@ -614,7 +673,10 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
   // The speed from two position reads a known interval apart on the
   // controller's own clock (TIME): TV alone averages over about 0.25 s and
   // lags a motion that has just begun, so both must be below the limit.
-  std::array<double, kMeasurementFields> first{}, second{};
+  const int n = r.joints;
+  std::array<double, kMostMeasurementFields> first_fields{}, second_fields{};
+  const auto fields = static_cast<std::size_t>(MeasurementFields(n));
+  const std::span<double> first(first_fields.data(), fields), second(second_fields.data(), fields);
   *step = "measure the speed with the motors off (" + r.measure_command + ", twice)";
   r.connection.CommandNumbers(r.measure_command, first, o.setup_timeout);
   std::this_thread::sleep_for(std::chrono::duration<double>(o.start_speed_interval));
@@ -626,18 +688,17 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
               Format(o.start_speed_interval * 1e3) + " ms apart (TIME " + Format(first[0]) +
               " -> " + Format(second[0]) + "), so the arm's speed cannot be measured");
   }
-  std::array<double, 2> speed{}, tv{}, q{};
-  for (int j = 0; j < 2; ++j) {
+  std::vector<double> speed(n), tv(n), q(n);
+  for (int j = 0; j < n; ++j) {
     speed[j] =
         (JointAngle(o.axes[j], second[1 + j]) - JointAngle(o.axes[j], first[1 + j])) / elapsed;
-    tv[j] = JointVelocity(o.axes[j], second[3 + j]);
+    tv[j] = JointVelocity(o.axes[j], second[1 + n + j]);
     q[j] = JointAngle(o.axes[j], second[1 + j]);
   }
-  Log("start-up: at rest: q' = (" + Format(speed[0]) + ", " + Format(speed[1]) +
-      ") rad/s from the positions over " + Format(elapsed * 1e3) +
-      " ms of the controller's clock, TV (" + Format(tv[0]) + ", " + Format(tv[1]) +
-      ") rad/s; accepted: at most " + Format(o.start_speed_limit) + " rad/s");
-  for (int j = 0; j < 2; ++j) {
+  Log("start-up: at rest: q' = " + FormatJoints(speed) + " rad/s from the positions over " +
+      Format(elapsed * 1e3) + " ms of the controller's clock, TV " + FormatJoints(tv) +
+      " rad/s; accepted: at most " + Format(o.start_speed_limit) + " rad/s");
+  for (int j = 0; j < n; ++j) {
     if (!(std::abs(speed[j]) <= o.start_speed_limit && std::abs(tv[j]) <= o.start_speed_limit)) {
       Fault(DriverFaultKind::kStartUp, nan,
             "the arm is moving with the motors off: joint " + std::to_string(j + 1) +
@@ -663,11 +724,10 @@ void GalilArmDriver::CheckAtRestAndPose(std::string* step) const {
                               ? "start_pose_check is 'required': the encoders were referenced "
                                 "before, DP only re-asserts the pose"
                               : "define_positions is off: the counts are the pose";
-  Log("start-up: the encoders read q = (" + Format(q[0]) + ", " + Format(q[1]) +
-      ") rad, the start pose is (" + Format(o.initial_position[0]) + ", " +
-      Format(o.initial_position[1]) + ") rad; accepted: within " + Format(o.start_pose_tolerance) +
-      " rad (" + why + ")");
-  for (int j = 0; j < 2; ++j) {
+  Log("start-up: the encoders read q = " + FormatJoints(q) + " rad, the start pose is " +
+      FormatJoints(o.initial_position) + " rad; accepted: within " +
+      Format(o.start_pose_tolerance) + " rad (" + why + ")");
+  for (int j = 0; j < n; ++j) {
     const double off = q[j] - o.initial_position[j];
     if (!(std::abs(off) <= o.start_pose_tolerance)) {
       Fault(DriverFaultKind::kStartUp, nan,
@@ -691,16 +751,21 @@ void GalilArmDriver::StartUp() const {
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto timeout = options_.setup_timeout;
-  const char a = options_.axes[0].axis;
-  const char b = options_.axes[1].axis;
-  // "KP 0,0" with the joints' axes at their positions among A..H.
-  auto axis_command = [&](const char* name, double value_a, double value_b, bool integer) {
+  const int n = r.joints;
+  // "KP 0,0" with the joints' axes at their positions among A..H, each
+  // joint's value from `value_of(j)`.
+  auto axis_command = [&](const char* name, const auto& value_of, bool integer) {
+    std::array<double, kGalilMaxJoints> values{};
+    for (int j = 0; j < n; ++j) values[j] = value_of(j);
     CommandBuffer c;
     c.Append(name);
     c.Append(' ');
-    c.AppendAxisValues(r.axis_index, {value_a, value_b}, integer);
+    c.AppendAxisValues(r.axes(), std::span<const double>(values.data(), n), integer);
     return std::string(c.view());
   };
+  const auto zero = [](int) { return 0.0; };
+  std::string axis_letters;
+  for (int j = 0; j < n; ++j) axis_letters += options_.axes[j].axis;
   std::string step = "connect";
   auto send = [&](const std::string& what, const std::string& command) {
     step = what + " (" + command + ")";
@@ -736,13 +801,14 @@ void GalilArmDriver::StartUp() const {
         Format(r.tick_seconds * 1e6) + " us)");
 
     send("motors off", "MO");
-    send("zero command", axis_command("OF", 0.0, 0.0, false));
-    send("proportional gain to zero", axis_command("KP", 0.0, 0.0, false));
-    send("integral gain to zero", axis_command("KI", 0.0, 0.0, false));
-    send("derivative gain to zero", axis_command("KD", 0.0, 0.0, false));
-    send("off-on-error off (no position loop)", axis_command("OE", 0.0, 0.0, true));
+    send("zero command", axis_command("OF", zero, false));
+    send("proportional gain to zero", axis_command("KP", zero, false));
+    send("integral gain to zero", axis_command("KI", zero, false));
+    send("derivative gain to zero", axis_command("KD", zero, false));
+    send("off-on-error off (no position loop)", axis_command("OE", zero, true));
     send("torque (voltage) limits",
-         axis_command("TL", options_.axes[0].voltage_limit, options_.axes[1].voltage_limit, false));
+         axis_command(
+             "TL", [&](int j) { return options_.axes[j].voltage_limit; }, false));
 
     step = "check the heartbeat watchdog (MG " + options_.watchdog_timeout_variable + ")";
     try {
@@ -778,7 +844,7 @@ void GalilArmDriver::StartUp() const {
         r.connection.CommandNumbers("MG BRKON", braking, timeout);
         r.controller_brake = true;
         r.measure_command += ",BRKON";
-        r.measure_fields = kMeasurementFields + 1;
+        r.measure_fields = MeasurementFields(n) + 1;
         Log("start-up: the controller's brake program is present (BRKON): a fault the host "
             "cannot stop the arm from hands the stop to it (BRK=1)");
       } catch (const GalilCommandRejected&) {
@@ -793,16 +859,18 @@ void GalilArmDriver::StartUp() const {
 
     if (options_.define_positions) {
       send("define positions from the initial pose",
-           axis_command("DP", EncoderCounts(options_.axes[0], options_.initial_position[0]),
-                        EncoderCounts(options_.axes[1], options_.initial_position[1]), true));
+           axis_command(
+               "DP",
+               [&](int j) { return EncoderCounts(options_.axes[j], options_.initial_position[j]); },
+               true));
     }
     step = "first measurement (" + r.measure_command + ")";
     Measure(timeout);
-    Log("start-up: q = (" + Format(r.q[0]) + ", " + Format(r.q[1]) + ") rad, TV q' = (" +
-        Format(r.v[0]) + ", " + Format(r.v[1]) + ") rad/s");
-    const std::string outside = OutsideLimits(options_, r.q, r.v);
+    Log("start-up: q = " + FormatJoints(r.positions()) +
+        " rad, TV q' = " + FormatJoints(r.speeds()) + " rad/s");
+    const std::string outside = OutsideLimits(options_, r.positions(), r.speeds());
     if (!outside.empty()) Fault(DriverFaultKind::kLimits, nan, outside + " before servo on");
-    send("servo on", std::string("SH ") + a + b);
+    send("servo on", "SH " + axis_letters);
     r.heartbeat = 1;
     send("arm the heartbeat", options_.heartbeat_variable + "=1");
     r.last_heartbeat = Clock::now();
@@ -822,7 +890,7 @@ bool GalilArmDriver::Shutdown() const {
   }
   bool ok = true;
   try {
-    const CommandBuffer zero = ZeroTorqueCommand(r.axis_index);
+    const CommandBuffer zero = ZeroTorqueCommand(r.axes());
     r.connection.CommandAccepted(zero.view(), options_.setup_timeout);
     Log("shutdown: zero command: " + std::string(zero.view()));
   } catch (const GalilError& e) {
@@ -844,9 +912,7 @@ bool GalilArmDriver::Shutdown() const {
 
 void GalilArmDriver::Initialize(systems::Context* context) const {
   StartUp();
-  const Runtime& r = *runtime_;
-  auto x = context->get_mutable_discrete_state();
-  x << r.q[0], r.q[1], r.v[0], r.v[1];
+  context->get_mutable_discrete_state() = runtime_->measurement;
 }
 
 void GalilArmDriver::Cycle(const systems::Context& context,
@@ -876,15 +942,17 @@ void GalilArmDriver::Cycle(const systems::Context& context,
           "power off requested (category 0 stop: motors off at once, the arm is not braked)");
   }
   const Eigen::VectorXd& torque = EvalInput(context, 0);
-  if (!std::isfinite(torque[0]) || !std::isfinite(torque[1])) {
+  const int n = r.joints;
+  if (!torque.allFinite()) {
     Fault(DriverFaultKind::kInput, t,
-          "the torque input is not finite (" + Format(torque[0]) + ", " + Format(torque[1]) + ")");
+          "the torque input is not finite " +
+              FormatJoints(std::span<const double>(torque.data(), n)));
   }
   try {
     // 1. Torque as volts.
-    std::array<double, 2> volts{};
+    std::array<double, kGalilMaxJoints> volts{};
     bool any_clamped = false;
-    for (int j = 0; j < 2; ++j) {
+    for (int j = 0; j < n; ++j) {
       bool clamped = false;
       volts[j] = CommandVolts(options_.axes[j], torque[j], &clamped);
       any_clamped = any_clamped || clamped;
@@ -892,7 +960,7 @@ void GalilArmDriver::Cycle(const systems::Context& context,
     if (any_clamped) ++r.clamps;
     r.command.Clear();
     r.command.Append("OF ");
-    r.command.AppendAxisValues(r.axis_index, volts, false);
+    r.command.AppendAxisValues(r.axes(), std::span<const double>(volts.data(), n), false);
     // After a survived fault the stop runs at whatever rate the link allows.
     const auto timeout = r.pending ? options_.stop_cycle_timeout : options_.cycle_timeout;
     r.connection.CommandAccepted(r.command.view(), timeout);
@@ -964,12 +1032,12 @@ void GalilArmDriver::Cycle(const systems::Context& context,
     r.consecutive_misses = 0;
   }
   // Safety checks on what was measured.
-  if (r.controller_brake && r.fields[kBrakeField] != 0.0) {
+  if (r.controller_brake && r.fields[r.brake_field()] != 0.0) {
     Fault(DriverFaultKind::kControllerBrake, t,
           "the controller's brake program took over (the heartbeat was late by more than its "
           "timeout): it brings the arm to rest, then turns the motors off");
   }
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < n; ++j) {
     if (r.motor_off[j]) {
       Fault(DriverFaultKind::kMotorOff, t,
             std::string("the controller turned motor ") + options_.axes[j].axis + " (joint " +
@@ -977,7 +1045,7 @@ void GalilArmDriver::Cycle(const systems::Context& context,
                 ") off by itself (heartbeat watchdog, off-on-error or an amplifier fault)");
     }
   }
-  const std::string outside = OutsideLimits(options_, r.q, r.v);
+  const std::string outside = OutsideLimits(options_, r.positions(), r.speeds());
   if (!outside.empty()) Fault(DriverFaultKind::kLimits, t, outside);
 
   // The loop's own timing, after what the controller reported (a brake or
@@ -1013,7 +1081,7 @@ void GalilArmDriver::Cycle(const systems::Context& context,
     if (r.controller_brake) Fault(DriverFaultKind::kDeadlines, t, why);
     NotePendingFault(DriverFaultKind::kDeadlines, t, why);
   }
-  next << r.q[0], r.q[1], r.v[0], r.v[1];
+  next = r.measurement;
 }
 
 GalilLoopStatistics GalilArmDriver::statistics() const {

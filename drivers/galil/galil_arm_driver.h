@@ -5,17 +5,21 @@
 /// drives the hardware unchanged.
 ///
 ///                 +----------------+
-///   torque (2) -->| GalilArmDriver |--> state (4: q1 q2 v1 v2)
+///   torque (N) -->| GalilArmDriver |--> state (2N: q1..qN v1..vN)
 ///      Nm         +----------------+      rad, rad/s
 ///
-/// Discrete state: the latest measurement [q1 q2 v1 v2]; the output is that
-/// state (no direct feedthrough). Periodic discrete update every `period`
-/// (1 ms by default), one cycle over the link:
+/// N joints, 1 to 8 (the DMC-40x0's axes A to H), joint j on axes[j]; the
+/// two-link arm is N = 2 (the default axes A and B). Discrete state: the
+/// latest measurement [q1..qN v1..vN]; the output is that state (no direct
+/// feedthrough). Periodic discrete update every `period` (1 ms by default),
+/// one cycle over the link:
 ///   1. the torque input becomes volts through each axis's scaling
 ///      (CommandVolts: sign, Nm/V, offset, clamp) and is written with "OF";
 ///   2. every `heartbeat_every` cycles the heartbeat variable is incremented;
-///   3. one "MG TIME,_TPA,_TPB,_TVA,_TVB,_MOA,_MOB" reads the servo tick, the
-///      positions, the controller's velocities and the motor-off flags;
+///   3. one "MG TIME,_TPA,_TPB,_TVA,_TVB,_MOA,_MOB" (for N = 2 on A and B;
+///      TIME, then _TP, _TV and _MO of each joint's axis in joint order)
+///      reads the servo tick, the positions, the controller's velocities
+///      and the motor-off flags;
 ///   4. q from the counts; q' from the positions differentiated over the
 ///      controller's own servo ticks (TIME), or from TV (a 0.25 s average on
 ///      the DMC-40x0, so lagging) when asked.
@@ -132,12 +136,19 @@ const char* ToString(GalilStartPoseCheck check);
 /// and the controller's (4 decimals, stored as 1/65536 fixed point).
 inline constexpr double kBrakeConstantTolerance = 1e-3;
 
+/// The most joints one controller drives: its axes A to H.
+inline constexpr int kGalilMaxJoints = 8;
+
 /// How the driver reaches and drives the controller (Validate() checks it).
+/// The per-joint fields (axes, initial_position, position_lower,
+/// position_upper, max_speed) have one entry per joint, 1 to
+/// kGalilMaxJoints of them; the defaults are the two-link arm's.
 struct GalilArmDriverOptions {
   std::string host = "127.0.0.1";  ///< controller's IP address or host name
   std::uint16_t port = 23;         ///< Galil's command port
-  /// Joint j on axes[j]; the scaling is the driver's belief about the hardware.
-  std::array<GalilAxisScaling, 2> axes = DefaultGalilAxes();
+  /// Joint j on axes[j] (distinct axis letters); the scaling is the
+  /// driver's belief about the hardware. Its size is the number of joints.
+  std::vector<GalilAxisScaling> axes = {DefaultGalilAxes()[0], DefaultGalilAxes()[1]};
   double period = 0.001;  ///< s, > 0
 
   std::chrono::nanoseconds connect_timeout = std::chrono::seconds(2);  ///< TCP connect
@@ -157,18 +168,18 @@ struct GalilArmDriverOptions {
   /// DP at start-up so that the counts read `initial_position` (the arm's
   /// known pose, e.g. after homing); off when the encoders are absolute.
   bool define_positions = true;
-  std::array<double, 2> initial_position{};  ///< rad
+  std::vector<double> initial_position = {0.0, 0.0};  ///< rad, per joint
 
   /// A measured position outside [lower, upper] or a speed above max_speed
   /// is a fault. Lower position limits, rad (also checked at start-up).
-  std::array<double, 2> position_lower{-std::numeric_limits<double>::infinity(),
-                                       -std::numeric_limits<double>::infinity()};
+  std::vector<double> position_lower = {-std::numeric_limits<double>::infinity(),
+                                        -std::numeric_limits<double>::infinity()};
   /// Upper position limits, rad.
-  std::array<double, 2> position_upper{std::numeric_limits<double>::infinity(),
-                                       std::numeric_limits<double>::infinity()};
+  std::vector<double> position_upper = {std::numeric_limits<double>::infinity(),
+                                        std::numeric_limits<double>::infinity()};
   /// Largest |q'| per joint, rad/s (> 0); checked every cycle.
-  std::array<double, 2> max_speed{std::numeric_limits<double>::infinity(),
-                                  std::numeric_limits<double>::infinity()};
+  std::vector<double> max_speed = {std::numeric_limits<double>::infinity(),
+                                   std::numeric_limits<double>::infinity()};
 
   /// Where the velocity outputs come from.
   GalilVelocitySource velocity_source = GalilVelocitySource::kDifferentiatedPositions;
@@ -330,9 +341,11 @@ class GalilArmDriver final : public systems::LeafSystem {
   /// Shutdown() nor a fault has done it.
   ~GalilArmDriver() override;
 
-  /// Input "torque" (2), Nm; index 0.
+  /// Number of joints N (options().axes.size()).
+  int num_joints() const { return static_cast<int>(options_.axes.size()); }
+  /// Input "torque" (N), Nm; index 0.
   const systems::InputPort& get_torque_input_port() const { return get_input_port(0); }
-  /// Output "state" (4: q1 q2 v1 v2), rad and rad/s; index 0.
+  /// Output "state" (2N: q1..qN v1..vN), rad and rad/s; index 0.
   const systems::OutputPort& get_state_output_port() const { return get_output_port(0); }
   /// The validated options.
   const GalilArmDriverOptions& options() const { return options_; }
@@ -359,9 +372,11 @@ class GalilArmDriver final : public systems::LeafSystem {
   /// Its message, with the simulated time it happened.
   std::string pending_fault() const;
 
-  /// The latest measurement (q1 q2 v1 v2; after StartUp(), the start-up
-  /// one), e.g. to start a guard from the state the arm is in.
-  std::array<double, 4> last_measurement() const;
+  /// The latest measurement (q1..qN v1..vN; after StartUp(), the start-up
+  /// one), e.g. to start a guard from the state the arm is in. The
+  /// reference stays valid (and current) for the driver's lifetime, so that
+  /// a loop can watch it without copying.
+  const Eigen::VectorXd& last_measurement() const;
   /// The controller's clock at that measurement: TIME x its servo tick, s.
   double last_measurement_time() const;
 

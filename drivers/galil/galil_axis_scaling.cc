@@ -34,6 +34,26 @@ std::array<GalilAxisScaling, 2> DefaultGalilAxes() {
   return axes;
 }
 
+std::vector<GalilAxisScaling> GalilAxesForTorques(std::span<const double> torque_limits) {
+  if (torque_limits.empty() || torque_limits.size() > 8) {
+    throw systems::ConfigurationError("GalilAxesForTorques", "torque_limits",
+                                      std::to_string(torque_limits.size()) + " entries",
+                                      "1 to 8, one per joint (the axes A to H)");
+  }
+  std::vector<GalilAxisScaling> axes(torque_limits.size());
+  for (std::size_t j = 0; j < axes.size(); ++j) {
+    if (!(std::isfinite(torque_limits[j]) && torque_limits[j] > 0.0)) {
+      throw systems::ConfigurationError("GalilAxesForTorques",
+                                        "torque_limits[" + std::to_string(j) + "]",
+                                        FormatValue(torque_limits[j]), "finite and > 0 (N m)");
+    }
+    axes[j].axis = static_cast<char>('A' + j);
+    // 10 % more than the limit at the largest command, as DefaultGalilAxes().
+    axes[j].torque_constant = 1.1 * torque_limits[j] / (kGalilMaxVolts * axes[j].amplifier_gain);
+  }
+  return axes;
+}
+
 void Validate(const GalilAxisScaling& s, const char* field) {
   if (s.axis < 'A' || s.axis > 'H') {
     Reject(field, "axis", std::string("'") + s.axis + "'", "an axis letter 'A' to 'H'");

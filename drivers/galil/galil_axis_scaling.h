@@ -14,6 +14,8 @@
 ///            (what an ideal amplifier and motor make of `volts`)
 
 #include <array>
+#include <span>
+#include <vector>
 
 namespace armguard::drivers {
 
@@ -45,6 +47,13 @@ struct GalilAxisScaling {
 /// limits (2.5, 1.0 Nm) with 10 % to spare, so that the amplifier makes every
 /// torque within the limits.
 std::array<GalilAxisScaling, 2> DefaultGalilAxes();
+
+/// The scaling of an arm of N joints (1 to 8) with these torque limits (N m):
+/// joint j on axis 'A' + j, the encoders and amplifiers of
+/// DefaultGalilAxes(), and the torque constant that makes 10 % more than
+/// the limit at the largest command (9.998 V), as DefaultGalilAxes() does
+/// for the paper's arm. Throws std::invalid_argument naming the joint.
+std::vector<GalilAxisScaling> GalilAxesForTorques(std::span<const double> torque_limits);
 
 /// Throws std::invalid_argument naming `field` (e.g. "axes[1]") and the
 /// member, the value and what is accepted.

@@ -155,6 +155,7 @@ void Validate(const GalilControllerModelOptions& o) {
   if (!(o.program_loop_ms > 0.0 && o.program_loop_ms <= 100.0)) {
     reject("program_loop_ms", std::to_string(o.program_loop_ms), "must be in (0, 100] ms");
   }
+  if (!o.brake_program) return;  // the motors-off watchdog needs no constants
   Validate(o.brake);
   for (const char axis : o.brake.axes) {
     if (axis - 'A' >= o.axes) {
@@ -573,6 +574,10 @@ void GalilControllerModel::Set(const char* name, double value) {
 }
 
 void GalilControllerModel::RunAutoSection() {
+  if (!options_.brake_program) {
+    RunMotorsOffAutoSection();
+    return;
+  }
   const GalilBrakeConstants& c = options_.brake;
   // Constants as the program's literals (4 decimals), stored as variables.
   auto constant = [this](const char* name, double value) {
@@ -625,6 +630,10 @@ void GalilControllerModel::RunAutoSection() {
 }
 
 void GalilControllerModel::RunProgramLoop() {
+  if (!options_.brake_program) {
+    RunMotorsOffLoop();
+    return;
+  }
   const GalilBrakeConstants& c = options_.brake;
   Axis& axis1 = axes_[c.axes[0] - 'A'];
   Axis& axis2 = axes_[c.axes[1] - 'A'];
@@ -869,6 +878,51 @@ void GalilControllerModel::RunBrake(double ms_per_tick) {
                     "motors off (MO)",
                     elapsed_ms, Var("BTMX"), v1, v2);
     }
+    Event(text);
+  }
+}
+
+// ---- the program of watchdog_motors_off.dmc --------------------------------------
+
+void GalilControllerModel::RunMotorsOffAutoSection() {
+  Set(options_.timeout_variable.c_str(), std::round(options_.watchdog_timeout_ms * 1e4) / 1e4);
+  Set(options_.heartbeat_variable.c_str(), 0.0);
+  Set("HBL", Var(options_.heartbeat_variable.c_str()));
+  Set("WDTRIP", 0.0);
+  Set("T0", static_cast<double>(ticks_));
+}
+
+void GalilControllerModel::RunMotorsOffLoop() {
+  // #WDOG
+  Set("TNW", static_cast<double>(ticks_));
+  const char* hb = options_.heartbeat_variable.c_str();
+  if (Var(hb) != Var("HBL")) {
+    Set("HBL", Var(hb));
+    Set("T0", Var("TNW"));
+  }
+  // IF ((_MOA=1)&(_MOB=1)&...) over the controller's axes: silence with
+  // every motor off is no fault.
+  bool all_off = true;
+  for (int i = 0; i < options_.axes; ++i) all_off = all_off && !axes_[i].servo;
+  if (all_off) Set("T0", Var("TNW"));
+  Set("SIL", ((Var("TNW") - Var("T0")) * options_.servo_period_us) * 0.0009765625);
+  if (Var("SIL") > Var(options_.timeout_variable.c_str())) {
+    // MO; WDTRIP=WDTRIP+1; T0=TNW
+    for (int i = 0; i < options_.axes; ++i) {
+      Axis& axis = axes_[i];
+      axis.servo = false;
+      axis.of = 0.0;
+      axis.integral = axis.previous_error = 0.0;
+    }
+    Set("WDTRIP", Var("WDTRIP") + 1.0);
+    ++watchdog_trips_;
+    Set("T0", Var("TNW"));
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  "watchdog: heartbeat %s unchanged for %.1f ms (> %s = %.1f ms): motors off (MO), "
+                  "no brake program",
+                  hb, Var("SIL"), options_.timeout_variable.c_str(),
+                  Var(options_.timeout_variable.c_str()));
     Event(text);
   }
 }

@@ -52,6 +52,13 @@
 /// fixed-point variables (1/65536) at every assignment, and logs an event
 /// when a brake starts, when each joint comes to rest and at MO.
 ///
+/// For an arm other than the two-link one there is no brake program yet
+/// (its law is the two-link computed torque): with brake_program off the
+/// model runs drivers/galil/watchdog_motors_off.dmc instead, whose
+/// watchdog turns every motor off (MO) when the heartbeat has not changed
+/// for WDT ms; BRKON and BRK are then undefined, so the driver knows there
+/// is no brake to hand a stop to (docs/drivers.md, "Stops").
+///
 /// Servo loop: every tick, with the motor on, the output is
 ///   volts = OF + (KP e + KD (e - e_prev) + KI sum(e) / 8) * 10 / 2048,
 ///   e = commanded - actual position (counts), clamped to +-TL,
@@ -88,6 +95,10 @@ struct GalilControllerModelOptions {
   std::string heartbeat_variable = "HB";  ///< the variable it watches
   std::string timeout_variable = "WDT";   ///< the variable it defines
   int max_variables = 510;                ///< DMC-40x0 variable space (VF/DM share it)
+  /// The program run from #AUTO: watchdog.dmc (heartbeat watchdog and the
+  /// two-link brake, with `brake`'s constants) when true,
+  /// watchdog_motors_off.dmc (heartbeat watchdog, motors off) when false.
+  bool brake_program = true;
   /// The brake program's constants (the #AUTO section of watchdog.dmc).
   GalilBrakeConstants brake = DefaultGalilBrakeConstants();
   /// One pass of the program's loop, ms: its WT (brake.loop_wait_ms) plus
@@ -223,6 +234,9 @@ class GalilControllerModel {
   void RunProgramLoop();
   /// The #BRAKE subroutine (watchdog.dmc).
   void RunBrake(double now_ticks);
+  /// #AUTO and one pass of #WDOG of watchdog_motors_off.dmc.
+  void RunMotorsOffAutoSection();
+  void RunMotorsOffLoop();
   /// Variable `name` of the program (defined as 0 when missing).
   double& Var(const char* name);
   /// name = value, as the controller stores it (1/65536).

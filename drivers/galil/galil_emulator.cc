@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
 
 #include <boost/asio.hpp>
@@ -15,7 +16,9 @@
 #include "armguard/drivers/galil/galil_servo_amplifier.h"
 #include "armguard/drivers/galil/realtime_priority.h"
 #include "armguard/multibody/analytic_arm_plant.h"
+#include "armguard/multibody/analytic_chain_plant.h"
 #include "armguard/multibody/simbody_arm_plant.h"
+#include "armguard/multibody/simbody_chain_plant.h"
 #include "armguard/systems/analysis/simulator.h"
 #include "armguard/systems/framework/diagram_builder.h"
 
@@ -29,7 +32,108 @@ constexpr std::size_t kMaxCommandLine = 256;
 // Simulated time between looks at the model's events and the plant's records.
 constexpr double kHousekeepingPeriod = 0.01;
 
+// "0.0010, 0.0004": joint speeds in a log line, `separator` between them.
+std::string FormatSpeeds(const std::vector<double>& speeds, const char* separator = ", ") {
+  std::string text;
+  for (std::size_t j = 0; j < speeds.size(); ++j) {
+    char value[32];
+    std::snprintf(value, sizeof(value), "%s%.4f", j > 0 ? separator : "", speeds[j]);
+    text += value;
+  }
+  return text;
+}
+
+bool AtRest(const std::vector<double>& speeds, double rest_speed) {
+  return std::all_of(speeds.begin(), speeds.end(),
+                     [&](double v) { return std::abs(v) < rest_speed; });
+}
+
+// The emulated arm in the diagram: its ports, its initial state and its
+// contact record, for the two-link arm and for a chain alike.
+struct EmulatedPlant {
+  const systems::System* system = nullptr;
+  const systems::OutputPort* state = nullptr;
+  const systems::InputPort* torque = nullptr;
+  std::function<void(systems::Context*)> set_state;
+  std::function<const std::vector<multibody::CollisionEvent>&(const systems::Context&)> collisions;
+};
+
+template <class Plant>
+EmulatedPlant Describe(const Plant* plant, Eigen::VectorXd q0, Eigen::VectorXd v0) {
+  EmulatedPlant described;
+  described.system = plant;
+  described.state = &plant->get_state_output_port();
+  described.torque = &plant->get_torque_input_port();
+  described.set_state = [plant, q0 = std::move(q0), v0 = std::move(v0)](systems::Context* c) {
+    if constexpr (std::is_base_of_v<multibody::ChainPlantBase, Plant>) {
+      plant->SetState(c, q0, v0);
+    } else {
+      plant->SetState(c, {q0[0], q0[1]}, {v0[0], v0[1]});
+    }
+  };
+  described.collisions =
+      [plant](const systems::Context& c) -> const std::vector<multibody::CollisionEvent>& {
+    return plant->GetCollisions(c);
+  };
+  return described;
+}
+
+// The plant of `options`, its joint limits the hard stops, and its torque
+// limits what each amplifier delivers at full output.
+EmulatedPlant AddEmulatedPlant(const GalilEmulatorOptions& options,
+                               systems::DiagramBuilder* builder) {
+  const int n = EmulatedJoints(options);
+  const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(options.initial_position.data(), n);
+  const Eigen::VectorXd v0 = Eigen::Map<const Eigen::VectorXd>(options.initial_velocity.data(), n);
+  auto amplifier_torque = [&](int j) {
+    return (kGalilMaxVolts + std::abs(options.amplifier_bias[j])) *
+           options.axes[j].torque_per_volt();
+  };
+  const bool simbody = options.plant == GalilEmulatedPlant::kSimbody;
+  if (options.chain) {
+    multibody::SerialChain chain = *options.chain;
+    for (int j = 0; j < n; ++j) {
+      chain.limits[j].position_lower = options.stop_lower[j];
+      chain.limits[j].position_upper = options.stop_upper[j];
+      chain.limits[j].velocity = 1e3;  // not a physical limit: only the plant's bookkeeping
+      chain.limits[j].torque = amplifier_torque(j);
+    }
+    if (simbody) {
+      return Describe(builder->AddSystem(std::make_unique<multibody::SimbodyChainPlant>(chain)), q0,
+                      v0);
+    }
+    return Describe(builder->AddSystem(std::make_unique<multibody::AnalyticChainPlant>(chain)), q0,
+                    v0);
+  }
+  multibody::ArmLimits limits;
+  for (int j = 0; j < 2; ++j) {
+    limits.position_lower[j] = options.stop_lower[j];
+    limits.position_upper[j] = options.stop_upper[j];
+    limits.velocity[j] = 1e3;  // not a physical limit: only the plant's bookkeeping
+    limits.torque[j] = amplifier_torque(j);
+  }
+  if (simbody) {
+    return Describe(
+        builder->AddSystem(std::make_unique<multibody::SimbodyArmPlant>(options.arm, limits)), q0,
+        v0);
+  }
+  return Describe(
+      builder->AddSystem(std::make_unique<multibody::AnalyticArmPlant>(options.arm, limits)), q0,
+      v0);
+}
+
+// The two entries of a two-link arm's per-joint field, for the brake
+// program's constants.
+template <class T>
+std::array<T, 2> TwoJoints(const std::vector<T>& values) {
+  return {values.at(0), values.at(1)};
+}
+
 }  // namespace
+
+int EmulatedJoints(const GalilEmulatorOptions& options) {
+  return options.chain ? options.chain->size() : 2;
+}
 
 void Validate(const GalilEmulatorOptions& o) {
   auto reject = [](const std::string& field, const std::string& value,
@@ -42,7 +146,36 @@ void Validate(const GalilEmulatorOptions& o) {
            "must be 1 to 8 (a DMC-40x0 has the 8 handles A-H)");
   }
   Validate(o.controller);
-  for (int j = 0; j < 2; ++j) {
+  const int joints = EmulatedJoints(o);
+  if (o.chain) multibody::Validate(*o.chain);
+  if (joints > o.controller.axes) {
+    reject("controller.axes", std::to_string(o.controller.axes),
+           "at least the arm's " + std::to_string(joints) + " joints (one axis each)");
+  }
+  for (const auto& [name, size] : {std::pair<const char*, std::size_t>{"axes", o.axes.size()},
+                                   {"amplifier_bias", o.amplifier_bias.size()},
+                                   {"stop_lower", o.stop_lower.size()},
+                                   {"stop_upper", o.stop_upper.size()},
+                                   {"initial_position", o.initial_position.size()},
+                                   {"initial_velocity", o.initial_velocity.size()}}) {
+    if (size != static_cast<std::size_t>(joints)) {
+      reject(name, std::to_string(size) + " entries",
+             "one per joint of the emulated arm (" + std::to_string(joints) + ")");
+    }
+  }
+  if (!o.holding_brake.empty() && o.holding_brake.size() != static_cast<std::size_t>(joints)) {
+    reject("holding_brake", std::to_string(o.holding_brake.size()) + " entries",
+           "empty (no brakes) or one per joint (" + std::to_string(joints) + ")");
+  }
+  for (double capacity : o.holding_brake) {
+    if (!(std::isfinite(capacity) && capacity >= 0.0)) {
+      reject("holding_brake", std::to_string(capacity), "capacities finite and >= 0 (N m)");
+    }
+  }
+  if (!(std::isfinite(o.brake_slip_speed) && o.brake_slip_speed > 0.0)) {
+    reject("brake_slip_speed", std::to_string(o.brake_slip_speed), "finite and > 0 (rad/s)");
+  }
+  for (int j = 0; j < joints; ++j) {
     const std::string index = "[" + std::to_string(j) + "]";
     Validate(o.axes[j], ("axes" + index).c_str());
     if (!(std::abs(o.amplifier_bias[j]) < 1.0)) {
@@ -60,7 +193,7 @@ void Validate(const GalilEmulatorOptions& o) {
       reject("initial_velocity" + index, std::to_string(o.initial_velocity[j]), "must be finite");
     }
   }
-  multibody::Validate(o.arm);
+  if (!o.chain) multibody::Validate(o.arm);
   if (!(o.realtime_rate > 0.0 && std::isfinite(o.realtime_rate))) {
     reject("realtime_rate", std::to_string(o.realtime_rate), "must be finite and > 0");
   }
@@ -349,13 +482,19 @@ class GalilEmulator::Server {
 
 GalilEmulator::GalilEmulator(GalilEmulatorOptions options) : options_(std::move(options)) {
   Validate(options_);
-  if (options_.brake_from_arm) {
+  if (options_.chain) {
+    // The brake program brakes the two-link arm: a chain's controller runs
+    // the motors-off watchdog (watchdog_motors_off.dmc).
+    options_.controller.brake_program = false;
+  } else if (options_.brake_from_arm) {
     multibody::ArmParameters believed = options_.arm;
     if (options_.brake_payload >= 0.0) believed.payload = options_.brake_payload;
-    options_.controller.brake = MakeGalilBrakeConstants(
-        believed, options_.axes, options_.stop_lower, options_.stop_upper, options_.brake_margin);
+    options_.controller.brake =
+        MakeGalilBrakeConstants(believed, TwoJoints(options_.axes), TwoJoints(options_.stop_lower),
+                                TwoJoints(options_.stop_upper), options_.brake_margin);
   }
-  controller_ = std::make_shared<SharedGalilController>(options_.controller);
+  controller_ =
+      std::make_shared<SharedGalilController>(options_.controller, EmulatedJoints(options_));
 }
 
 GalilEmulator::~GalilEmulator() { Stop(); }
@@ -443,34 +582,18 @@ void GalilEmulator::RunSimulation() {
     Log("simulation thread: " + priority_error);
   }
   try {
-    multibody::ArmLimits limits;
-    for (int j = 0; j < 2; ++j) {
-      limits.position_lower[j] = options_.stop_lower[j];
-      limits.position_upper[j] = options_.stop_upper[j];
-      limits.velocity[j] = 1e3;  // not a physical limit: only the plant's bookkeeping
-      // What the amplifier can deliver at full output.
-      limits.torque[j] = (kGalilMaxVolts + std::abs(options_.amplifier_bias[j])) *
-                         options_.axes[j].torque_per_volt();
-    }
     systems::DiagramBuilder builder;
-    multibody::ArmPlantBase* plant = nullptr;
-    if (options_.plant == GalilEmulatedPlant::kSimbody) {
-      plant = builder.AddSystem(std::make_unique<multibody::SimbodyArmPlant>(options_.arm, limits));
-    } else {
-      plant =
-          builder.AddSystem(std::make_unique<multibody::AnalyticArmPlant>(options_.arm, limits));
-    }
+    const EmulatedPlant plant = AddEmulatedPlant(options_, &builder);
     const double tick =
         options_.controller.servo_period_us * 1e-6 * (options_.galil_clock ? 1000.0 / 1024.0 : 1.0);
     auto* amplifier = builder.AddSystem(std::make_unique<GalilServoAmplifier>(
-        controller_, options_.axes, options_.amplifier_bias, options_.initial_position, tick));
-    builder.Connect(plant->get_state_output_port(), amplifier->get_state_input_port());
-    builder.Connect(amplifier->get_torque_output_port(), plant->get_torque_input_port());
+        controller_, options_.axes, options_.amplifier_bias, options_.initial_position, tick,
+        options_.holding_brake, options_.brake_slip_speed));
+    builder.Connect(*plant.state, amplifier->get_state_input_port());
+    builder.Connect(amplifier->get_torque_output_port(), *plant.torque);
     auto diagram = builder.Build("galil_emulator");
     auto context = diagram->CreateDefaultContext();
-    plant->SetState(&diagram->GetMutableSubsystemContext(*plant, context.get()),
-                    {options_.initial_position[0], options_.initial_position[1]},
-                    {options_.initial_velocity[0], options_.initial_velocity[1]});
+    plant.set_state(&diagram->GetMutableSubsystemContext(*plant.system, context.get()));
     systems::Simulator simulator(*diagram, std::move(context));
     simulator.set_integrator(options_.integrator, options_.integrator_settings);
     simulator.set_target_realtime_rate(options_.realtime_rate);
@@ -493,17 +616,15 @@ void GalilEmulator::RunSimulation() {
               }
             }
             for (const auto& off : fresh) {
-              const bool rest = std::abs(off.speed[0]) < options_.rest_speed &&
-                                std::abs(off.speed[1]) < options_.rest_speed;
-              char text[160];
-              std::snprintf(text, sizeof(text),
-                            "motors off at t = %.3f s: arm speed %.4f, %.4f rad/s (%s)", off.time,
-                            off.speed[0], off.speed[1], rest ? "at rest" : "MOVING");
-              Log(text);
+              char text[64];
+              std::snprintf(text, sizeof(text), "motors off at t = %.3f s: arm speed ", off.time);
+              Log(text + FormatSpeeds(off.speed) + " rad/s (" +
+                  (AtRest(off.speed, options_.rest_speed) ? "at rest" : "MOVING") + ")");
             }
           }
           const systems::Context& root = simulator.get_context();
-          const auto& collisions = plant->GetCollisions(diagram->GetSubsystemContext(*plant, root));
+          const auto& collisions =
+              plant.collisions(diagram->GetSubsystemContext(*plant.system, root));
           for (; logged_collisions < collisions.size(); ++logged_collisions) {
             const auto& c = collisions[logged_collisions];
             char text[160];
@@ -540,7 +661,7 @@ void GalilEmulator::RunSimulation() {
   }
 }
 
-std::array<double, 4> GalilEmulator::arm_state(double* time) const {
+std::vector<double> GalilEmulator::arm_state(double* time) const {
   std::lock_guard<std::mutex> lock(controller_->mutex);
   if (time != nullptr) *time = controller_->time;
   return controller_->arm_state;
@@ -584,12 +705,13 @@ std::vector<GalilMotorsOffRecord> GalilEmulator::motors_off_records() const {
 std::string GalilEmulator::StopReport() const {
   const auto offs = motors_off_records();
   const auto brakes = this->brakes();
-  std::array<double, 2> largest{};
+  std::vector<double> largest(EmulatedJoints(options_), 0.0);
   bool all_at_rest = true;
   for (const auto& off : offs) {
-    for (int j = 0; j < 2; ++j) largest[j] = std::max(largest[j], std::abs(off.speed[j]));
-    all_at_rest = all_at_rest && std::abs(off.speed[0]) < options_.rest_speed &&
-                  std::abs(off.speed[1]) < options_.rest_speed;
+    for (std::size_t j = 0; j < largest.size(); ++j) {
+      largest[j] = std::max(largest[j], std::abs(off.speed[j]));
+    }
+    all_at_rest = all_at_rest && AtRest(off.speed, options_.rest_speed);
   }
   double longest_ms = 0.0;
   int timed_out = 0, unfinished = 0;
@@ -602,14 +724,15 @@ std::string GalilEmulator::StopReport() const {
       ++unfinished;
     }
   }
-  char text[320];
-  std::snprintf(text, sizeof(text),
-                "%zu motors-off events (largest speed at motors off %.4f,%.4f rad/s, at rest: "
-                "%s), %zu brakes started (at rest after %.1f ms at most, %d timed out, %d "
-                "unfinished)",
-                offs.size(), largest[0], largest[1], all_at_rest ? "yes" : "no", brakes.size(),
-                longest_ms, timed_out, unfinished);
-  return text;
+  char head[64];
+  std::snprintf(head, sizeof(head), "%zu motors-off events (largest speed at motors off ",
+                offs.size());
+  char tail[200];
+  std::snprintf(tail, sizeof(tail),
+                " rad/s, at rest: %s), %zu brakes started (at rest after %.1f ms at most, %d timed "
+                "out, %d unfinished)",
+                all_at_rest ? "yes" : "no", brakes.size(), longest_ms, timed_out, unfinished);
+  return head + FormatSpeeds(largest, ",") + tail;
 }
 
 std::vector<multibody::CollisionEvent> GalilEmulator::collisions() const {

@@ -21,6 +21,11 @@
 ///   |    (servo loop, amplifiers)        AnalyticArmPlant, hard stops) --+
 ///   +------------------------------ state <--------------------------------+
 ///
+/// The arm is the two-link `arm` by default, or a serial chain of up to 8
+/// joints (`chain`: SimbodyChainPlant or AnalyticChainPlant), joint j on
+/// axes[j]. The controller behind a chain runs watchdog_motors_off.dmc
+/// (galil_controller_model.h): the brake program is the two-link arm's.
+///
 /// with the servo tick at TM (1000 us by default; as on the controller,
 /// "TM1000 actually specifies a servo update rate of 976 us", DMC-40x0
 /// command reference TM, unless galil_clock is off), encoders quantised to
@@ -53,6 +58,7 @@
 #include "armguard/multibody/arm_parameters.h"
 #include "armguard/multibody/arm_plant_base.h"
 #include "armguard/multibody/arm_presets.h"
+#include "armguard/multibody/serial_chain.h"
 #include "armguard/systems/analysis/integrator.h"
 
 namespace armguard::drivers {
@@ -72,19 +78,34 @@ struct GalilEmulatorOptions {
   int handle_limit = 8;                    ///< DMC-40x0: 8 Ethernet handles
   GalilControllerModelOptions controller;  ///< the emulated controller's firmware
 
-  std::array<GalilAxisScaling, 2> axes = DefaultGalilAxes();  ///< the true scaling
-  std::array<double, 2> amplifier_bias{};                     ///< volts each amplifier adds
+  // Per joint, one entry each (two by default, the paper's arm; a chain
+  // needs as many as its joints): axes, amplifier_bias, stop_lower,
+  // stop_upper, initial_position, initial_velocity.
+  /// The true scaling, joint j on axes[j].
+  std::vector<GalilAxisScaling> axes = {DefaultGalilAxes()[0], DefaultGalilAxes()[1]};
+  std::vector<double> amplifier_bias = {0.0, 0.0};  ///< volts each amplifier adds
   bool galil_clock = true;  ///< servo tick = TM x 1000/1024 (976.5625 us at TM 1000)
 
   /// The paper's arm (horizontal plane) by default.
   multibody::ArmParameters arm = multibody::PaperArmParameters();
+  /// Set: the emulated arm is this chain instead of `arm` (its payload is
+  /// carried; its joint limits are replaced by the hard stops and the
+  /// amplifiers' torque), and the controller runs watchdog_motors_off.dmc
+  /// (controller.brake_program and brake_from_arm do not apply).
+  std::optional<multibody::SerialChain> chain;
   /// Mechanical hard stops (rad), outside the guard's limits (+-2 pi / 3).
   /// Lower stops.
-  std::array<double, 2> stop_lower{-2.3, -2.3};
+  std::vector<double> stop_lower = {-2.3, -2.3};
   /// Upper stops, rad (> stop_lower).
-  std::array<double, 2> stop_upper{2.3, 2.3};
-  std::array<double, 2> initial_position{};                 ///< rad; the encoders read 0 here
-  std::array<double, 2> initial_velocity{};                 ///< rad/s
+  std::vector<double> stop_upper = {2.3, 2.3};
+  std::vector<double> initial_position = {0.0, 0.0};  ///< rad; the encoders read 0 here
+  std::vector<double> initial_velocity = {0.0, 0.0};  ///< rad/s
+  /// Each joint's holding brake, engaged while its motor is off
+  /// (galil_servo_amplifier.h): its capacity, N m (empty: no brakes, as the
+  /// paper's horizontal arm needs none; an arm that carries its weight
+  /// falls without them).
+  std::vector<double> holding_brake;
+  double brake_slip_speed = 0.05;                           ///< rad/s at which a brake slips (> 0)
   GalilEmulatedPlant plant = GalilEmulatedPlant::kSimbody;  ///< which plant
   /// The plant's integrator.
   systems::IntegratorKind integrator = systems::IntegratorKind::kArkodeDormandPrince;
@@ -122,6 +143,9 @@ struct GalilEmulatorOptions {
   std::function<void(const std::string&)> log;
 };
 
+/// Number of joints of the emulated arm: the chain's, or 2.
+int EmulatedJoints(const GalilEmulatorOptions& options);
+
 /// Throws std::invalid_argument naming the field.
 void Validate(const GalilEmulatorOptions& options);
 
@@ -149,9 +173,9 @@ class GalilEmulator {
   const GalilEmulatorOptions& options() const { return options_; }
 
   // ---- observations (thread-safe) ------------------------------------------
-  /// The arm's state (q1 q2 v1 v2) at the latest servo tick, and that time.
-  std::array<double, 4> arm_state(double* time = nullptr) const;
-  /// The motor of joint `joint` (0 or 1, on its axis) is off.
+  /// The arm's state (q1..qN v1..vN) at the latest servo tick, and that time.
+  std::vector<double> arm_state(double* time = nullptr) const;
+  /// The motor of joint `joint` (0-based, on its axis) is off.
   bool motor_off(int joint) const;
   /// Times the controller's watchdog turned the motors off.
   long watchdog_trips() const;
@@ -167,7 +191,7 @@ class GalilEmulator {
   long reset_clients() const { return reset_clients_.load(); }
   /// The brakes the controller's program started (stale heartbeat or BRK=1).
   std::vector<GalilBrakeRecord> brakes() const;
-  /// Every time both motors went off, with the arm's speed then.
+  /// Every time all motors went off, with the arm's speed then.
   std::vector<GalilMotorsOffRecord> motors_off_records() const;
   /// One line for the final statistics: the motors-off events (largest
   /// speed per joint, whether the arm was at rest each time) and the

@@ -6,6 +6,7 @@
 #include "armguard/diagrams/hardware_diagram.h"
 #include "armguard/diagrams/paper_scenario.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/drivers/galil/per_joint.h"
 #include "armguard/tests/common/log_lines.h"
 
 namespace armguard::test {
@@ -40,10 +41,10 @@ inline diagrams::SimulationOptions HardwareScenario(double duration) {
 inline drivers::GalilEmulatorOptions EmulatorOptionsFor(const diagrams::SimulationOptions& run,
                                                         LogLines* log) {
   drivers::GalilEmulatorOptions options;
-  options.initial_position = run.initial_position;
+  options.initial_position = drivers::PerJoint(run.initial_position);
   options.arm = run.arm;
-  options.stop_lower = run.limits.position_lower;
-  options.stop_upper = run.limits.position_upper;
+  options.stop_lower = drivers::PerJoint(run.limits.position_lower);
+  options.stop_upper = drivers::PerJoint(run.limits.position_upper);
   options.controller.watchdog_timeout_ms = 300.0;
   options.log = log->Sink();
   return options;

@@ -60,7 +60,7 @@ TEST(HardwareDiagram, PaperScenarioOnTheEmulatorIsSafeAndFollowsTheSimulation) {
   EXPECT_TRUE(emulator.motor_off(0) && emulator.motor_off(1));  // shut down
   // The emulated arm's own state: at rest with its motors off (it would
   // coast on otherwise: the paper's arm moves in a horizontal plane).
-  const std::array<double, 4> arm_at_end = emulator.arm_state();
+  const std::vector<double> arm_at_end = emulator.arm_state();
   for (int j = 0; j < 2; ++j) EXPECT_LT(std::abs(arm_at_end[2 + j]), 0.01) << "joint " << j + 1;
   ASSERT_FALSE(emulator.failed());
 

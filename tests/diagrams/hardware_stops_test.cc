@@ -72,7 +72,7 @@ void ExpectStoppedSafely(const HardwareResult& result, const drivers::GalilEmula
   // the mean measured speed over its last 0.1 s below stop_speed (0.01
   // rad/s), so the speed at the end of that window may be up to about twice
   // that (a joint still settling).
-  const std::array<double, 4> arm = emulator.arm_state();
+  const std::vector<double> arm = emulator.arm_state();
   for (int j = 0; j < 2; ++j) {
     EXPECT_LT(std::abs(arm[2 + j]), 0.02) << "joint " << j + 1 << ": " << arm[2 + j] << " rad/s";
   }
@@ -189,7 +189,8 @@ HardwareResult RunWithLateReplies(double watchdog_ms,
   hardware.driver.require_watchdog = watchdog_ms > 0.0;
   const HardwareResult result = RunHardware(hardware);
   *brakes = emulator.brakes();
-  *arm_at_end = emulator.arm_state();
+  const std::vector<double> arm = emulator.arm_state();
+  std::copy(arm.begin(), arm.end(), arm_at_end->begin());
   *contacts = emulator.collisions();
   EXPECT_TRUE(emulator.motor_off(0) && emulator.motor_off(1));
   return result;

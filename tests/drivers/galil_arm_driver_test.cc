@@ -233,7 +233,8 @@ TEST(GalilArmDriver, TorqueCommandsProduceTheExpectedMotion) {
     // Physics: with q - q0 ~ t^2 and v ~ t, an onset offset d shifts them
     // by about 2 d / T and d / T; under 2 % for d < 4 ms over T > 0.4 s.
     ASSERT_GT(te1 - te0, 0.4);
-    const auto expected = Integrate(emulator_options.arm, x0, {torque[0], torque[1]}, te1 - te0);
+    const auto expected = Integrate(emulator_options.arm, {x0[0], x0[1], x0[2], x0[3]},
+                                    {torque[0], torque[1]}, te1 - te0);
     for (int j = 0; j < 2; ++j) {
       const double expected_moved = expected[j] - x0[j];
       EXPECT_GT(std::abs(expected_moved), 0.1) << "joint " << j;

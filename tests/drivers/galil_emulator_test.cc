@@ -94,7 +94,7 @@ TEST(GalilEmulator, TorqueFromOffsetVoltsMovesTheArmAsTheModelSays) {
     ASSERT_GT(t1 - t0, 0.15);
     // Volts x Nm/V of the default axes (0.5 A/V x 0.55 and 0.22 Nm/A).
     const multibody::Vec2<double> tau = {2.0 * 0.275, -1.5 * 0.11};
-    const auto expected = Integrate(options.arm, x0, tau, t1 - t0);
+    const auto expected = Integrate(options.arm, {x0[0], x0[1], x0[2], x0[3]}, tau, t1 - t0);
     for (int j = 0; j < 4; ++j) EXPECT_NEAR(x1[j], expected[j], 1e-6) << "state " << j;
     EXPECT_GT(std::abs(x1[0] - x0[0]), 0.01);  // it did move
     // TP is the encoder: whole counts of the angle since power-up. The arm
@@ -105,7 +105,7 @@ TEST(GalilEmulator, TorqueFromOffsetVoltsMovesTheArmAsTheModelSays) {
     c.CommandNumbers("TP", tp, 500ms);
     const auto after = emulator->arm_state();
     for (int j = 0; j < 2; ++j) {
-      auto counts = [&](const std::array<double, 4>& x) {
+      auto counts = [&](const std::vector<double>& x) {
         return EncoderCounts(options.axes[j], x[j]) -
                std::floor(EncoderCounts(options.axes[j], options.initial_position[j]));
       };

@@ -18,6 +18,7 @@
 
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/drivers/galil/per_joint.h"
 #include "armguard/drivers/galil/realtime_priority.h"
 #include "armguard/systems/analysis/simulator.h"
 #include "armguard/systems/framework/diagram_builder.h"
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const auto q0 = ParsePair(q0_text, "q0");
-    driver.initial_position = q0;
+    driver.initial_position = drivers::PerJoint(q0);
     driver.cycle_timeout = std::chrono::nanoseconds(static_cast<long long>(cycle_timeout_ms * 1e6));
     const double limit = 2.0 * M_PI / 3.0;
     driver.position_lower = {-limit, -limit};
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
       if (plant != "analytic" && plant != "simbody") {
         throw std::invalid_argument("--plant '" + plant + "' is not accepted: simbody or analytic");
       }
-      options.initial_position = q0;
+      options.initial_position = drivers::PerJoint(q0);
       options.realtime_priority = priority;
       options.controller.watchdog_timeout_ms = watchdog_ms;
       options.log = [](const std::string& line) { std::cout << "emulator: " << line << "\n"; };

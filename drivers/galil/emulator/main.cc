@@ -29,6 +29,7 @@
 #include "armguard/cli/scenario.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/drivers/galil/per_joint.h"
 
 namespace {
 
@@ -156,14 +157,14 @@ int main(int argc, char** argv) {
       if (given("gravity")) options.arm.gravity = flags_arm.gravity;
       // The brake program's model assumes what the controller's model does.
       options.brake_payload = scenario.controller.payload;
-      options.stop_lower = scenario.limits.position_lower;
-      options.stop_upper = scenario.limits.position_upper;
+      options.stop_lower = armguard::drivers::PerJoint(scenario.limits.position_lower);
+      options.stop_upper = armguard::drivers::PerJoint(scenario.limits.position_upper);
       const armguard::cli::JointState start = armguard::cli::InitialState(scenario);
-      options.initial_position = start.q;
+      options.initial_position = armguard::drivers::PerJoint(start.q);
       // A hardware run starts at rest at the start pose; a given state as written.
-      options.initial_velocity =
-          scenario.initial_state.on_reference ? std::array<double, 2>{0.0, 0.0} : start.v;
-      options.axes = scenario.hardware.axes;
+      options.initial_velocity = armguard::drivers::PerJoint(
+          scenario.initial_state.on_reference ? std::array<double, 2>{0.0, 0.0} : start.v);
+      options.axes = armguard::drivers::PerJoint(scenario.hardware.axes);
       // The brake program as the scenario's guard assumes it
       // (hardware.controller_brake): its targets' margin, its heartbeat
       // timeout and its loop.
@@ -189,9 +190,11 @@ int main(int argc, char** argv) {
                                   " is not accepted: 0 to 65535");
     }
     options.port = static_cast<std::uint16_t>(port);
-    if (!from_scenario || given("q0")) options.initial_position = ParsePair(q0, "q0");
-    if (!from_scenario || given("v0")) options.initial_velocity = ParsePair(v0, "v0");
-    options.amplifier_bias = ParsePair(bias, "amplifier-bias");
+    if (!from_scenario || given("q0"))
+      options.initial_position = armguard::drivers::PerJoint(ParsePair(q0, "q0"));
+    if (!from_scenario || given("v0"))
+      options.initial_velocity = armguard::drivers::PerJoint(ParsePair(v0, "v0"));
+    options.amplifier_bias = armguard::drivers::PerJoint(ParsePair(bias, "amplifier-bias"));
     if (axis_letters.size() != 2) {
       throw std::invalid_argument("--axes '" + axis_letters +
                                   "' is not accepted: expected two axis letters, e.g. 'AB'");

@@ -1,0 +1,345 @@
+#include "armguard/diagrams/chain_hardware.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "armguard/diagrams/still_window.h"
+#include "armguard/systems/analysis/simulator.h"
+#include "armguard/systems/controllers/chain_computed_torque_controller.h"
+#include "armguard/systems/framework/configuration_error.h"
+#include "armguard/systems/framework/diagram_builder.h"
+#include "armguard/systems/primitives/trajectory_source.h"
+#include "armguard/systems/safety/chain_interval_guard.h"
+
+namespace armguard::diagrams {
+namespace {
+
+void Validate(const ChainHardwareOptions& options) {
+  multibody::Validate(options.chain);
+  auto reject = [](const char* field, double value, const char* accepted) {
+    systems::RejectValue("ChainHardwareOptions", field, value, accepted);
+  };
+  if (!options.reference) {
+    throw systems::ConfigurationError("ChainHardwareOptions", "reference", "null",
+                                      "a trajectory of the chain's joints");
+  }
+  if (!(std::isfinite(options.duration) && options.duration > 0.0)) {
+    reject("duration", options.duration, "finite and > 0 (s)");
+  }
+  if (!(std::isfinite(options.stop_time_constant) && options.stop_time_constant > 0.0)) {
+    reject("stop_time_constant", options.stop_time_constant, "finite and > 0 (s)");
+  }
+  if (!(std::isfinite(options.stop_speed) && options.stop_speed > 0.0)) {
+    reject("stop_speed", options.stop_speed, "finite and > 0 (rad/s)");
+  }
+  if (!(std::isfinite(options.stop_timeout) && options.stop_timeout >= 0.0 &&
+        options.stop_timeout <= 60.0)) {
+    reject("stop_timeout", options.stop_timeout, "in [0, 60] (s)");
+  }
+  const std::size_t n = options.chain.joints.size();
+  if (!options.initial_position.empty() && options.initial_position.size() != n) {
+    throw systems::ConfigurationError(
+        "ChainHardwareOptions", "initial_position",
+        std::to_string(options.initial_position.size()) + " entries",
+        "empty (from the reference) or one per joint (" + std::to_string(n) + ")");
+  }
+  if (options.driver.axes.size() != n) {
+    throw systems::ConfigurationError("ChainHardwareOptions", "driver.axes",
+                                      std::to_string(options.driver.axes.size()) + " axes",
+                                      "one per joint of the chain (" + std::to_string(n) + ")");
+  }
+}
+
+// Every joint's planned speed below `speed`.
+bool PlanAtRest(const multibody::JointVector<double>& plan_v, int joints, double speed) {
+  return std::all_of(plan_v.begin(), plan_v.begin() + joints,
+                     [&](double v) { return std::abs(v) < speed; });
+}
+
+// Each entry of a measured joint position into the region outside its
+// limits, joint by joint in time order.
+std::vector<multibody::CollisionEvent> CrossingsOf(const std::vector<ChainSample>& samples,
+                                                   const multibody::SerialChain& chain) {
+  std::vector<multibody::CollisionEvent> crossings;
+  for (int j = 0; j < chain.size(); ++j) {
+    const multibody::ChainJointLimits& limits = chain.limits[j];
+    bool outside = false;
+    for (const ChainSample& sample : samples) {
+      const bool below = sample.q[j] < limits.position_lower;
+      const bool above = sample.q[j] > limits.position_upper;
+      if ((below || above) && !outside) {
+        multibody::CollisionEvent event;
+        event.joint = j;
+        event.limit = below ? multibody::JointLimitSide::kLower : multibody::JointLimitSide::kUpper;
+        event.time = sample.time;
+        event.speed = std::abs(sample.v[j]);
+        event.position = sample.q[j];
+        crossings.push_back(event);
+      }
+      outside = below || above;
+    }
+  }
+  return crossings;
+}
+
+// The built diagram and the blocks a run reads.
+struct ChainHardwareDiagram {
+  std::unique_ptr<systems::Diagram> diagram;
+  const systems::TrajectorySource* source = nullptr;
+  const safety::ChainIntervalGuard* guard = nullptr;  // null when unguarded
+  const controllers::ChainComputedTorqueController* controller = nullptr;
+  const drivers::GalilArmDriver* driver = nullptr;
+};
+
+ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& options) {
+  ChainHardwareDiagram built;
+  const multibody::SerialChain& chain = options.chain;
+  systems::DiagramBuilder builder;
+  auto* source = builder.AddSystem(
+      std::make_unique<systems::TrajectorySource>(options.reference, options.guard.period));
+  auto* controller = builder.AddSystem(std::make_unique<controllers::ChainComputedTorqueController>(
+      chain, chain.payload, options.kv));
+  auto* driver =
+      builder.AddSystem(std::make_unique<drivers::GalilArmDriver>(ChainDriverOptionsOf(options)));
+  driver->set_name("driver");
+  if (options.guarded) {
+    auto* guard = builder.AddSystem(std::make_unique<safety::ChainIntervalGuard>(
+        chain, options.guard, multibody::JointVector<double>{}, multibody::JointVector<double>{},
+        options.guard_execution));
+    builder.Connect(source->get_stacked_output(), guard->get_reference_input_port());
+    builder.Connect(source->get_preview_output(), guard->get_reference_preview_input_port());
+    if (guard->plans_ahead()) {
+      builder.Connect(source->get_far_preview_output(),
+                      guard->get_reference_far_preview_input_port());
+    }
+    builder.Connect(guard->get_desired_output_port(), controller->get_desired_input_port());
+    built.guard = guard;
+  } else {
+    builder.Connect(source->get_stacked_output(), controller->get_desired_input_port());
+  }
+  builder.Connect(driver->get_state_output_port(), controller->get_measured_input_port());
+  builder.Connect(controller->get_torque_output_port(), driver->get_torque_input_port());
+  built.diagram = builder.Build("chain_hardware");
+  built.source = source;
+  built.controller = controller;
+  built.driver = driver;
+  return built;
+}
+
+// Reads one sample of the run at the context's time into `sample`.
+class ChainSampler {
+ public:
+  ChainSampler(const ChainHardwareDiagram& built, const ChainHardwareOptions& options)
+      : built_(built), options_(options), reference_(options.chain.size()) {}
+
+  void Read(const systems::Context& root, ChainSample* sample) {
+    const int n = options_.chain.size();
+    const auto output = [&](const systems::LeafSystem& system,
+                            const systems::OutputPort& port) -> const Eigen::VectorXd& {
+      return system.EvalOutput(built_.diagram->GetSubsystemContext(system, root), port.get_index());
+    };
+    const Eigen::VectorXd& x = built_.driver->last_measurement();
+    const Eigen::VectorXd& plan =
+        built_.guard != nullptr ? output(*built_.guard, built_.guard->get_desired_output_port())
+                                : output(*built_.source, built_.source->get_stacked_output());
+    const Eigen::VectorXd& torque =
+        output(*built_.controller, built_.controller->get_torque_output_port());
+    const double t = root.get_time();
+    options_.reference->Eval(t, 0, reference_);
+    sample->time = t;
+    for (int i = 0; i < n; ++i) {
+      sample->q[i] = x[i];
+      sample->v[i] = x[n + i];
+      sample->reference[i] = reference_[i];
+      sample->plan_q[i] = plan[i];
+      sample->plan_v[i] = plan[n + i];
+      sample->plan_a[i] = plan[2 * n + i];
+      sample->torque[i] = torque[i];
+    }
+    sample->mode = 0;
+    if (built_.guard != nullptr) {
+      sample->mode =
+          static_cast<int>(output(*built_.guard, built_.guard->get_mode_output_port())[0]);
+      built_.guard->GetGuardState(built_.diagram->GetSubsystemContext(*built_.guard, root), &state_,
+                                  &statistics_);
+      sample->torque_enclosures = statistics_.torque_enclosures;
+      sample->budget_cut = statistics_.budget_cut;
+    }
+  }
+
+  const safety::ChainGuardStatistics& statistics() const { return statistics_; }
+
+ private:
+  const ChainHardwareDiagram& built_;
+  const ChainHardwareOptions& options_;
+  Eigen::VectorXd reference_;
+  safety::ChainGuardState state_;
+  safety::ChainGuardStatistics statistics_;
+};
+
+}  // namespace
+
+const char* ToString(ChainHardwareEnd end) {
+  switch (end) {
+    case ChainHardwareEnd::kCompleted:
+      return "completed";
+    case ChainHardwareEnd::kInterrupted:
+      return "interrupted";
+    case ChainHardwareEnd::kSurvivedFault:
+      return "driver fault (survived)";
+    case ChainHardwareEnd::kGuardFault:
+      return "guard fault";
+    case ChainHardwareEnd::kDriverFault:
+      return "driver fault";
+  }
+  return "unknown";
+}
+
+drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& options) {
+  drivers::GalilArmDriverOptions driver = options.driver;
+  const multibody::SerialChain& chain = options.chain;
+  const int n = chain.size();
+  driver.initial_position = options.initial_position;
+  if (driver.initial_position.empty()) {
+    Eigen::VectorXd start(n);
+    options.reference->Eval(0.0, 0, start);
+    driver.initial_position.resize(n);
+    for (int j = 0; j < n; ++j) {
+      const multibody::ChainJointLimits& l = chain.limits[j];
+      driver.initial_position[j] =
+          std::clamp(start[j], l.position_lower + 0.2, l.position_upper - 0.2);
+    }
+  }
+  if (!options.driver_limits_from_chain) return driver;
+  driver.position_lower.resize(n);
+  driver.position_upper.resize(n);
+  driver.max_speed.resize(n);
+  // A little beyond the limits, as for two joints (hardware_diagram.cc):
+  // the arm follows the guard's plan within the tracking error; the driver
+  // stops a run that has clearly left them.
+  for (int j = 0; j < n; ++j) {
+    const multibody::ChainJointLimits& l = chain.limits[j];
+    const double range = l.position_upper - l.position_lower;
+    driver.position_lower[j] = l.position_lower - 0.02 * range;
+    driver.position_upper[j] = l.position_upper + 0.02 * range;
+    driver.max_speed[j] = 1.5 * l.velocity;
+  }
+  return driver;
+}
+
+ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
+  Validate(options);
+  const ChainHardwareDiagram built = MakeChainHardwareDiagram(options);
+  const int n = options.chain.size();
+  const double period = options.guard.period;
+  systems::Simulator simulator(*built.diagram);
+  simulator.set_target_realtime_rate(1.0);
+  ChainHardwareResult result;
+  ChainSampler sampler(built, options);
+  ChainSample sample;
+  // One sample at the context's time: kept, streamed, and its torque ratio.
+  const auto take_sample = [&] {
+    sampler.Read(simulator.get_context(), &sample);
+    for (int j = 0; j < n; ++j) {
+      result.peak_torque_ratio = std::max(
+          result.peak_torque_ratio, std::abs(sample.torque[j]) / options.chain.limits[j].torque);
+    }
+    result.samples.push_back(sample);
+    if (options.on_sample) options.on_sample(sample);
+  };
+  const drivers::GalilArmDriver& driver = *built.driver;
+  try {
+    driver.StartUp();
+    const Eigen::VectorXd& start = driver.last_measurement();
+    result.start_state.assign(start.data(), start.data() + start.size());
+    if (built.guard != nullptr) {
+      multibody::JointVector<double> q{}, v{};
+      for (int j = 0; j < n; ++j) {
+        q[j] = start[j];
+        v[j] = start[n + j];
+      }
+      built.guard->SetCommittedState(&built.diagram->GetMutableSubsystemContext(
+                                         *built.guard, &simulator.get_mutable_context()),
+                                     q, v, 0.0);
+    }
+    // The run proper, a guard period at a time.
+    const long samples = std::lround(options.duration / period);
+    for (long k = 1; k <= samples; ++k) {
+      simulator.AdvanceTo(static_cast<double>(k) * period);
+      take_sample();
+      if (options.stop_requested && options.stop_requested()) {
+        result.end = ChainHardwareEnd::kInterrupted;
+        result.end_cause = "stop requested (interrupt)";
+      } else if (driver.has_pending_fault()) {
+        result.end = ChainHardwareEnd::kSurvivedFault;
+        result.end_cause = driver.pending_fault();
+      } else if (built.guard != nullptr && sampler.statistics().fault != safety::kFaultNone) {
+        result.end = ChainHardwareEnd::kGuardFault;
+        result.end_cause = "guard fault flags " + std::to_string(sampler.statistics().fault) +
+                           " (safety/guard_statistics.h)";
+      }
+      if (result.end != ChainHardwareEnd::kCompleted) {
+        result.end_time = simulator.get_context().get_time();
+        driver.Log("run ended early at t = " + std::to_string(result.end_time) + " s (" +
+                   ToString(result.end) + "): " + result.end_cause +
+                   "; stopping the arm under control");
+        break;
+      }
+    }
+    // The controlled stop, then motors off on an arm at rest.
+    const double stop_start = simulator.get_context().get_time();
+    StillWindow still(n, options.stop_speed);
+    still.Start(stop_start, driver.last_measurement());
+    if (built.guard != nullptr) {
+      built.guard->RequestStop(&built.diagram->GetMutableSubsystemContext(
+                                   *built.guard, &simulator.get_mutable_context()),
+                               options.stop_time_constant);
+      driver.Log("shutdown: controlled stop (time constant " +
+                 std::to_string(options.stop_time_constant) + " s)");
+      for (double t = stop_start; t < stop_start + options.stop_timeout - 1e-9;) {
+        t += period;
+        simulator.AdvanceTo(t);
+        take_sample();
+        if (still.Update(t, driver.last_measurement(),
+                         PlanAtRest(sample.plan_v, n, options.stop_speed))) {
+          result.stopped_at_rest = true;
+          break;
+        }
+      }
+    } else {
+      driver.Log("shutdown: the guard is off, no controlled stop");
+    }
+    result.stop_seconds = simulator.get_context().get_time() - stop_start;
+    result.speed_at_motors_off = still.mean_speed();
+    char text[160];
+    std::snprintf(text, sizeof(text), "shutdown: %s after %.3f s",
+                  result.stopped_at_rest ? "at rest" : "NOT at rest", result.stop_seconds);
+    driver.Log(text);
+    result.shutdown_confirmed = driver.Shutdown();
+  } catch (const drivers::DriverFault& fault) {
+    result.faulted = true;
+    result.end = ChainHardwareEnd::kDriverFault;
+    result.end_cause = fault.what();
+    result.end_time = simulator.get_context().get_time();
+    result.fault = fault.what();
+    result.motors_off_confirmed = fault.motors_off_confirmed();
+  } catch (...) {
+    // Not a driver fault: the arm must not be left running on its last command.
+    driver.Shutdown();
+    throw;
+  }
+  result.simulated_s = simulator.get_context().get_time();
+  result.limit_crossings = CrossingsOf(result.samples, options.chain);
+  result.loop = driver.statistics();
+  if (built.guard != nullptr) {
+    result.planner = built.guard->GetPlannerStatistics(
+        built.diagram->GetSubsystemContext(*built.guard, simulator.get_context()));
+  }
+  result.driver_log = driver.log_lines();
+  return result;
+}
+
+}  // namespace armguard::diagrams

@@ -1,0 +1,129 @@
+#pragma once
+/// @file
+/// The hardware run for serial chains of N joints (issue 13): the chain
+/// simulation's diagram (chain_simulation.h) with the Galil driver in place
+/// of the plant, its N joints on N axes of one controller.
+///
+///   +-----------+ reference (3N)  +-------+ desired +----------+ torque +----------------+
+///   | reference |---------------->| chain |-------->| computed |------->| GalilArmDriver |--+
+///   | (T, 2T    |---------------->| guard |         | torque   |<-------| (N axes, over  |  |
+///   |  ahead)   |---------------->|       |         +----------+measured|  Ethernet)     |  |
+///   +-----------+ previews        +-------+                             +----------------+  |
+///                                                                              state (2N) <-+
+///
+/// As the two-joint hardware run (hardware_diagram.h): the driver starts up
+/// first and the guard's committed state is set to the measured state, so
+/// the guard plans from where the arm is; the guard plans on a planner
+/// thread by default (a late plan is replaced by the committed state's
+/// verified stop, and counted); the run ends after its duration, on a stop
+/// request (an interrupt), on a fault the driver survived or on a guard
+/// fault, and every such end is the guard's controlled stop
+/// (ChainIntervalGuard::RequestStop) until the arm is at rest
+/// (still_window.h), then motors off. A DriverFault ends the run at once
+/// (the link is gone or the controller took over); everything recorded
+/// until then is kept.
+///
+/// The controller behind an N-joint arm runs no brake program
+/// (drivers/galil/watchdog_motors_off.dmc): a lost link ends with the
+/// controller's watchdog turning the motors off (docs/drivers.md, "Stops").
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armguard/diagrams/chain_simulation.h"
+#include "armguard/drivers/galil/galil_arm_driver.h"
+#include "armguard/systems/safety/basic_guard_planner.h"
+#include "armguard/systems/safety/chain_guard_model.h"
+
+namespace armguard::diagrams {
+
+/// What to run on the hardware.
+struct ChainHardwareOptions {
+  /// The arm: its joint limits are the guard's, and its payload the one the
+  /// computed-torque controller assumes.
+  multibody::SerialChain chain;
+  safety::ChainGuardSettings guard;  ///< the guard's settings (period: the sample rate)
+  bool guarded = true;               ///< false: the controller tracks the reference
+  std::vector<double> kv;            ///< controller gains per joint, 1/s (kp = kv^2 / 4)
+  std::shared_ptr<const systems::Trajectory> reference;  ///< N positions and their derivatives
+  double duration = 8.0;                                 ///< s
+  /// The start pose, rad (the driver defines the encoders from it). Empty:
+  /// the reference at t = 0, each joint pulled 0.2 rad inside its limits,
+  /// as the chain simulation starts.
+  std::vector<double> initial_position;
+  /// Host, port, axes (one per joint), timeouts, ... The driver's start
+  /// pose and joint limits are set from the fields above (ChainDriverOptionsOf).
+  drivers::GalilArmDriverOptions driver;
+  /// True: the driver faults on a measured state a little beyond the
+  /// chain's limits (ChainDriverOptionsOf). False: on driver's own
+  /// position_lower, position_upper and max_speed as given (one per joint).
+  bool driver_limits_from_chain = true;
+  /// The controlled stop before the motors go off: its time constant, s
+  /// (> 0)...
+  double stop_time_constant = 0.1;
+  /// ...until the plan and the arm are at rest below this, rad/s (> 0)...
+  double stop_speed = 0.01;
+  /// ...or for at most this long, s (>= 0).
+  double stop_timeout = 2.0;
+  /// How the guard plans: on a planner thread by default.
+  safety::GuardExecution guard_execution{safety::GuardScheduling::kPlannerThread, {}, {}, 0.0};
+  /// Polled once per guard period: true ends the run with the controlled stop.
+  std::function<bool()> stop_requested;
+  /// Called at every sample, in order (the CLI streams its log from here).
+  std::function<void(const ChainSample&)> on_sample;
+};
+
+/// Why a hardware run ended (as HardwareEnd for two joints).
+enum class ChainHardwareEnd {
+  kCompleted,      ///< the duration ran out
+  kInterrupted,    ///< stop_requested()
+  kSurvivedFault,  ///< the driver survived a fault
+  kGuardFault,     ///< the guard reported a fault
+  kDriverFault,    ///< a DriverFault ended the run at once
+};
+
+/// "completed", "interrupted", "driver fault (survived)", "guard fault",
+/// "driver fault".
+const char* ToString(ChainHardwareEnd end);
+
+/// What a run produced.
+struct ChainHardwareResult {
+  /// One entry per guard sample (measured q, v; plan; torque; mode), the
+  /// stop's samples included.
+  std::vector<ChainSample> samples;
+  /// Each time a measured joint position went outside its limit (from the
+  /// samples: the first sample outside, its speed there).
+  std::vector<multibody::CollisionEvent> limit_crossings;
+  std::vector<double> start_state;                      ///< measured at start-up (q1..qN v1..vN)
+  drivers::GalilLoopStatistics loop;                    ///< the driver's cycle statistics
+  std::vector<std::string> driver_log;                  ///< start-up, shutdown, fault
+  safety::PlannerStatistics planner;                    ///< late samples, longest planning time
+  ChainHardwareEnd end = ChainHardwareEnd::kCompleted;  ///< why the run ended
+  std::string end_cause;                                ///< "" when completed
+  double end_time = 0.0;                                ///< s, when an early end was decided
+  bool faulted = false;                                 ///< a DriverFault ended the run
+  std::string fault;                                    ///< its message
+  bool motors_off_confirmed = false;                    ///< after a fault
+  bool shutdown_confirmed = false;          ///< zero command and MO acknowledged after the stop
+  double stop_seconds = 0.0;                ///< the controlled stop's duration, s
+  bool stopped_at_rest = false;             ///< at rest before stop_timeout
+  std::vector<double> speed_at_motors_off;  ///< each joint's mean |q'| over the last window
+  /// Largest |tau_i| / tau_max_i the controller commanded.
+  double peak_torque_ratio = 0.0;
+  double simulated_s = 0.0;  ///< time the run reached
+};
+
+/// The driver options `options` amount to: the start pose, and (with
+/// driver_limits_from_chain) the limits a little beyond the guard's (2 % of
+/// each range, 1.5 x the speeds).
+drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& options);
+
+/// Builds and runs the diagram of the file comment in real time, stops the
+/// arm, shuts the driver down. Bad options throw (std::invalid_argument);
+/// a DriverFault is caught and reported in the result.
+ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options);
+
+}  // namespace armguard::diagrams

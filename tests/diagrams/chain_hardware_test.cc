@@ -1,0 +1,248 @@
+// The N-joint hardware run (issue 13) against the Galil emulator, in real
+// time: the planar3 arm on three axes (A-C) and the PUMA 560 on six (A-F),
+// the emulator integrating the Simbody chain with hard stops at the joint
+// limits, the reference's first two joints leaving both limits
+// (testing/chain_sinusoid.h). The oracles are the emulator's own record of
+// hard-stop contacts and of the speed at which the motors went off: none
+// with the guard and the motors off on an arm at rest; contacts without it.
+#include "armguard/diagrams/chain_hardware.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/multibody/chain_presets.h"
+#include "armguard/systems/primitives/sinusoid_trajectory.h"
+#include "armguard/systems/safety/chain_guard_step.h"
+#include "armguard/testing/chain_sinusoid.h"
+#include "armguard/tests/common/log_lines.h"
+
+namespace armguard::diagrams {
+namespace {
+
+using multibody::SerialChain;
+
+SerialChain Arm(const SerialChain& preset) {
+  SerialChain chain = preset;
+  chain.payload = chain.name == "planar3" ? 0.3 : 1.0;
+  return chain;
+}
+
+std::shared_ptr<const systems::Trajectory> Reference(const SerialChain& chain) {
+  std::mt19937_64 rng(20261224);
+  const testing::ChainSinusoid s = testing::MakeChainSinusoid(chain, rng);
+  std::vector<systems::SinusoidComponent> components;
+  for (int i = 0; i < chain.size(); ++i) {
+    components.push_back({s.centre[i], s.amplitude[i], s.omega[i] / (2 * M_PI), s.phase[i]});
+  }
+  return std::make_shared<systems::SinusoidTrajectory>(components);
+}
+
+std::vector<double> TorqueLimits(const SerialChain& chain) {
+  std::vector<double> limits;
+  for (const auto& l : chain.limits) limits.push_back(l.torque);
+  return limits;
+}
+
+// The guard, controller and driver for `chain`, tolerant of a shared
+// machine's late cycles (as the two-joint hardware tests are): the margin
+// and torque reserve leave room for what the 1 kHz loop adds to the
+// tracking error (a cycle of delay, held torque, encoder counts), and the
+// work bound fits the 10 ms period (docs/method.md section 8, "The work
+// bound and the period").
+ChainHardwareOptions RunOptions(const SerialChain& chain, bool guarded, double duration,
+                                test::LogLines* log) {
+  ChainHardwareOptions options;
+  options.chain = chain;
+  options.guard.period = 0.01;
+  options.guard.margin = 0.05;
+  options.guard.torque_reserve = 0.2;
+  options.guard.payload_lower = std::max(0.0, chain.payload - 0.5);
+  options.guard.payload_upper = chain.payload + 0.5;
+  options.guard.max_enclosures = 300;
+  options.guarded = guarded;
+  options.kv.assign(chain.size(), 20.0);
+  options.reference = Reference(chain);
+  options.duration = duration;
+  options.driver.axes = drivers::GalilAxesForTorques(TorqueLimits(chain));
+  options.driver.max_consecutive_deadline_misses = 1000;
+  options.driver.log = log->Sink();
+  if (!guarded) {
+    // Without the guard the arm is meant to reach its hard stops, and its
+    // start (the reference's speed from rest) overshoots: the driver's
+    // limit faults would end the run before it does.
+    options.driver_limits_from_chain = false;
+    const double inf = std::numeric_limits<double>::infinity();
+    options.driver.position_lower.assign(chain.size(), -inf);
+    options.driver.position_upper.assign(chain.size(), inf);
+    options.driver.max_speed.assign(chain.size(), inf);
+  }
+  return options;
+}
+
+// The emulated controller (one axis per joint) and arm: the chain with its
+// real payload, hard stops at the guard's limits (touching one is a
+// contact), at rest at the run's start pose; the watchdog's timeout for a
+// shared machine; holding brakes.
+drivers::GalilEmulatorOptions EmulatorFor(const ChainHardwareOptions& run, test::LogLines* log) {
+  const int n = run.chain.size();
+  drivers::GalilEmulatorOptions options;
+  options.chain = run.chain;
+  options.controller.axes = n;
+  options.controller.model = "DMC40" + std::to_string(n) + "0";
+  options.controller.watchdog_timeout_ms = 300.0;
+  options.axes = run.driver.axes;
+  options.amplifier_bias.assign(n, 0.0);
+  options.stop_lower.clear();
+  options.stop_upper.clear();
+  for (const auto& l : run.chain.limits) {
+    options.stop_lower.push_back(l.position_lower);
+    options.stop_upper.push_back(l.position_upper);
+  }
+  options.initial_position = ChainDriverOptionsOf(run).initial_position;
+  options.initial_velocity.assign(n, 0.0);
+  // Holding brakes of twice the motors' torque hold the arm with its motors
+  // off (the PUMA's shoulder carries its weight).
+  // Engaged, they are stiff (a wrist's small inertia against a brake that
+  // slips at 0.01 rad/s): an implicit integrator.
+  for (const auto& l : run.chain.limits) options.holding_brake.push_back(2.0 * l.torque);
+  options.brake_slip_speed = 0.01;
+  options.integrator = systems::IntegratorKind::kCvodeBdf;
+  options.log = log->Sink();
+  return options;
+}
+
+struct Outcome {
+  ChainHardwareResult result;
+  std::vector<multibody::CollisionEvent> contacts;
+  std::vector<drivers::GalilMotorsOffRecord> motors_off;
+  long watchdog_trips = 0;
+};
+
+Outcome RunAgainstEmulator(ChainHardwareOptions options, drivers::GalilEmulatorOptions emulated) {
+  drivers::GalilEmulator emulator(std::move(emulated));
+  emulator.Start();
+  options.driver.port = emulator.port();
+  Outcome outcome;
+  outcome.result = RunChainHardware(options);
+  // The servo tick after the driver's MO records the motors going off.
+  for (int wait = 0; wait < 100 && emulator.motors_off_records().empty(); ++wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  outcome.contacts = emulator.collisions();
+  outcome.motors_off = emulator.motors_off_records();
+  outcome.watchdog_trips = emulator.watchdog_trips();
+  EXPECT_FALSE(emulator.failed());
+  return outcome;
+}
+
+long Count(const ChainHardwareResult& result, safety::GuardMode mode) {
+  return std::count_if(result.samples.begin(), result.samples.end(),
+                       [&](const ChainSample& s) { return s.mode == static_cast<int>(mode); });
+}
+
+void ExpectMotorsOffAtRest(const Outcome& outcome, const std::string& name) {
+  ASSERT_FALSE(outcome.motors_off.empty()) << name;
+  for (double speed : outcome.motors_off.back().speed) {
+    // The stop ends when the mean speed over 0.1 s is below 0.01 rad/s; the
+    // speed at that instant may be up to about twice that (still settling).
+    EXPECT_LT(std::abs(speed), 0.02) << name;
+  }
+}
+
+TEST(ChainHardware, TheGuardKeepsEveryJointOffItsHardStopsOnThreeAndSixAxes) {
+  for (const SerialChain& preset : {multibody::Planar3Chain(), multibody::Puma560Chain()}) {
+    const SerialChain chain = Arm(preset);
+    test::LogLines log;
+    const ChainHardwareOptions guarded = RunOptions(chain, true, 6.0, &log);
+    const Outcome with = RunAgainstEmulator(guarded, EmulatorFor(guarded, &log));
+    const ChainHardwareOptions unguarded = RunOptions(chain, false, 6.0, &log);
+    const Outcome without = RunAgainstEmulator(unguarded, EmulatorFor(unguarded, &log));
+    const ChainHardwareResult& r = with.result;
+    std::printf(
+        "%s on %d axes: guarded %zu contacts, %zu limit crossings, TRACK/LIMIT/BRAKE %ld/%ld/%ld, "
+        "%ld late plans, peak torque %.3f tau_max, at rest after a %.2f s stop; loop %s; "
+        "unguarded %zu contacts\n",
+        chain.name.c_str(), chain.size(), with.contacts.size(), r.limit_crossings.size(),
+        Count(r, safety::GuardMode::kTrack), Count(r, safety::GuardMode::kLimit),
+        Count(r, safety::GuardMode::kBrake), r.planner.late_samples, r.peak_torque_ratio,
+        r.stop_seconds, r.loop.Summary().c_str(), without.contacts.size());
+    EXPECT_FALSE(r.faulted) << chain.name << ": " << r.fault;
+    EXPECT_EQ(r.end, ChainHardwareEnd::kCompleted) << chain.name << ": " << r.end_cause;
+    EXPECT_EQ(with.contacts.size(), 0u) << chain.name;
+    EXPECT_EQ(r.limit_crossings.size(), 0u) << chain.name;
+    EXPECT_GT(Count(r, safety::GuardMode::kLimit) + Count(r, safety::GuardMode::kBrake), 0)
+        << chain.name << ": the reference never pressed on a limit";
+    EXPECT_TRUE(r.stopped_at_rest) << chain.name;
+    EXPECT_TRUE(r.shutdown_confirmed) << chain.name;
+    ExpectMotorsOffAtRest(with, chain.name);
+    EXPECT_EQ(with.watchdog_trips, 0) << chain.name;
+    EXPECT_GT(without.contacts.size(), 0u) << chain.name;
+  }
+}
+
+TEST(ChainHardware, AnInterruptStopsTheSixAxisArmUnderControl) {
+  const SerialChain chain = Arm(multibody::Puma560Chain());
+  test::LogLines log;
+  ChainHardwareOptions options = RunOptions(chain, true, 6.0, &log);
+  long polls = 0;
+  options.stop_requested = [&polls] { return ++polls >= 150; };  // 1.5 s in, the arm moving
+  const Outcome outcome = RunAgainstEmulator(options, EmulatorFor(options, &log));
+  const ChainHardwareResult& r = outcome.result;
+  EXPECT_EQ(r.end, ChainHardwareEnd::kInterrupted) << r.end_cause;
+  EXPECT_NEAR(r.end_time, 1.5, 1e-9);
+  // It was moving when the stop began.
+  const ChainSample& at_request =
+      *std::find_if(r.samples.begin(), r.samples.end(),
+                    [&](const ChainSample& s) { return s.time >= r.end_time - 1e-9; });
+  double fastest = 0.0;
+  for (int j = 0; j < chain.size(); ++j) fastest = std::max(fastest, std::abs(at_request.v[j]));
+  EXPECT_GT(fastest, 0.1);
+  EXPECT_TRUE(r.stopped_at_rest);
+  EXPECT_LT(r.stop_seconds, 2.0);
+  EXPECT_EQ(outcome.contacts.size(), 0u);
+  EXPECT_EQ(r.limit_crossings.size(), 0u);
+  ExpectMotorsOffAtRest(outcome, chain.name);
+}
+
+TEST(ChainHardware, ALostLinkOnTheSixAxisArmEndsWithTheWatchdogsMotorsOff) {
+  // No brake program drives an N-joint arm yet (watchdog_motors_off.dmc):
+  // the host's stop needs the link, so a lost link leaves the controller's
+  // watchdog to turn the motors off (IEC 60204-1 category 0). This test
+  // holds the emulated controller to that: the driver reports the fault,
+  // and the watchdog trips and turns every motor off.
+  const SerialChain chain = Arm(multibody::Puma560Chain());
+  test::LogLines log;
+  const ChainHardwareOptions options = RunOptions(chain, true, 4.0, &log);
+  drivers::GalilEmulatorOptions emulated = EmulatorFor(options, &log);
+  emulated.drop_after_commands = 1500;  // about 0.5 s into the run
+  drivers::GalilEmulator emulator(std::move(emulated));
+  emulator.Start();
+  ChainHardwareOptions connected = options;
+  connected.driver.port = emulator.port();
+  const ChainHardwareResult r = RunChainHardware(connected);
+  EXPECT_TRUE(r.faulted);
+  EXPECT_EQ(r.end, ChainHardwareEnd::kDriverFault);
+  EXPECT_NE(r.fault.find("connection"), std::string::npos) << r.fault;
+  EXPECT_FALSE(r.motors_off_confirmed);
+  // The watchdog's timeout (300 ms here) later, every motor is off.
+  for (int wait = 0; wait < 200 && emulator.watchdog_trips() == 0; ++wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(emulator.watchdog_trips(), 1);
+  for (int j = 0; j < chain.size(); ++j) EXPECT_TRUE(emulator.motor_off(j)) << "joint " << j + 1;
+  EXPECT_TRUE(log.Contains("no brake program"));
+}
+
+}  // namespace
+}  // namespace armguard::diagrams
