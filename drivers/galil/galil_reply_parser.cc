@@ -91,7 +91,7 @@ GalilReplyFramer::Status GalilReplyFramer::Consume(std::span<const char> input,
         }
         if (!IsPrintable(byte)) return Fail("not printable ASCII and not CR", byte);
         if (line_size_ >= kGalilMaxLineLength) {
-          return Fail("data line longer than the 256-byte limit", byte);
+          return Fail("data line longer than the 512-byte limit", byte);
         }
         // One byte stays free for the '\n' that ends the line.
         if (data_size_ + 1 >= data_.size()) {

@@ -36,10 +36,13 @@
 
 namespace armguard::drivers {
 
-/// Longest data line accepted in a reply, in bytes without the CR LF. Galil's
-/// longest replies here are MG of a few operands (tens of characters) and TC1
-/// texts; 256 leaves room while catching a stream that never ends a line.
-inline constexpr std::size_t kGalilMaxLineLength = 256;
+/// Longest data line accepted in a reply, in bytes without the CR LF. The
+/// longest reply here is the driver's measurement of eight joints: MG of 25
+/// operands (TIME, then _TP, _TV and _MO of each axis), up to about 13 + 8 x
+/// (11 + 12 + 7) = 253 characters with their separators after an hour's
+/// TIME and at full speed; 512 leaves room while catching a stream that
+/// never ends a line.
+inline constexpr std::size_t kGalilMaxLineLength = 512;
 /// Longest reply accepted, all data lines with their separators.
 inline constexpr std::size_t kGalilMaxReplyLength = 1024;
 

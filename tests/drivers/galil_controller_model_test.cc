@@ -361,6 +361,44 @@ TEST(GalilControllerModel, WatchdogCountsOnlyWhileServoedAndFollowsWdt) {
   EXPECT_EQ(Send(model, "XQ #OTHER"), "?");
 }
 
+TEST(GalilControllerModel, TheMotorsOffWatchdogOfASixAxisArmTurnsEveryMotorOff) {
+  // watchdog_motors_off.dmc: no brake, every motor off after WDT of silence.
+  GalilControllerModelOptions options;
+  options.axes = 6;
+  options.brake_program = false;
+  options.watchdog_timeout_ms = 20.5;
+  GalilControllerModel model(options);
+  Counts raw{};
+  for (int k = 1; k <= 1000; ++k) model.ServoTick(0.001 * k, raw);  // motors off: no trip
+  EXPECT_EQ(model.watchdog_trips(), 0);
+  // No brake to hand a stop to: BRKON and BRK are undefined.
+  EXPECT_EQ(Send(model, "MG BRKON").back(), '?');
+  EXPECT_EQ(Send(model, "SH ABCDEF;OF 1,1,1,1,1,1"), "::");
+  // A live heartbeat (every 8 ticks) keeps the motors on.
+  for (int k = 1; k <= 400; ++k) {
+    if (k % 8 == 0) Send(model, "HB=" + std::to_string(k));
+    model.ServoTick(1.0 + 0.001 * k, raw);
+  }
+  for (int axis = 0; axis < 6; ++axis) EXPECT_FALSE(model.motor_off(axis)) << axis;
+  // Then silence: the first program pass (every 4 ticks) with more than
+  // 20.5 ms of it (24 ticks of 0.9765625 ms after the last heartbeat, at
+  // tick 400) turns every motor off at once, and zeroes the outputs.
+  int off_after = -1;
+  for (int k = 1; k <= 100 && off_after < 0; ++k) {
+    model.ServoTick(2.0 + 0.001 * k, raw);
+    if (model.motor_off(0)) off_after = k;
+  }
+  EXPECT_EQ(off_after, 24);
+  for (int axis = 0; axis < 6; ++axis) EXPECT_TRUE(model.motor_off(axis)) << axis;
+  EXPECT_EQ(Send(model, "MG _OFF"), " 0.0000\r\n:");
+  EXPECT_EQ(model.watchdog_trips(), 1);
+  EXPECT_TRUE(model.brakes().empty());
+  // With every motor off the silence is no fault: no second trip.
+  for (int k = 1; k <= 200; ++k) model.ServoTick(3.0 + 0.001 * k, raw);
+  EXPECT_EQ(model.watchdog_trips(), 1);
+  EXPECT_EQ(CountEvents(model.TakeEvents(), "no brake program"), 1);
+}
+
 TEST(GalilControllerModel, ThListsTheEthernetHandles) {
   GalilControllerModel model;
   model.ethernet().address = "192.168.0.2";

@@ -147,7 +147,7 @@ TEST(GalilReplyFramer, RejectsGarbage) {
 
 TEST(GalilReplyFramer, RejectsOverlongLinesAndReplies) {
   EXPECT_EQ(FrameError(std::string(kGalilMaxLineLength, '1') + "\r\n:"), "");
-  EXPECT_NE(FrameError(std::string(kGalilMaxLineLength + 1, '1')).find("256-byte"),
+  EXPECT_NE(FrameError(std::string(kGalilMaxLineLength + 1, '1')).find("512-byte"),
             std::string::npos);
   std::string many_lines;
   for (int i = 0; i < 5; ++i) many_lines += std::string(250, '2') + "\r\n";
