@@ -35,52 +35,69 @@ long Percentile(const std::map<long, long>& counts, double fraction) {
 
 }  // namespace
 
-ChainRunSummary RunChainScenario(const ChainScenario& scenario,
-                                 const std::function<void(const diagrams::ChainSample&)>& on_sample,
-                                 const std::function<bool()>& stop_requested) {
-  const int n = scenario.chain.size();
+ChainRunAccumulator::ChainRunAccumulator(const ChainScenario& scenario) : scenario_(scenario) {
+  min_limit_distance_.fill(INFINITY);
+}
+
+void ChainRunAccumulator::Add(const diagrams::ChainSample& s) {
+  for (int i = 0; i < scenario_.chain.size(); ++i) {
+    const multibody::ChainJointLimits& l = scenario_.chain.limits[i];
+    min_limit_distance_[i] = std::min(
+        min_limit_distance_[i], std::min(s.q[i] - l.position_lower, l.position_upper - s.q[i]));
+    squared_error_ += (s.q[i] - s.plan_q[i]) * (s.q[i] - s.plan_q[i]);
+  }
+  ++samples_;
+  if (scenario_.guarded) {
+    track_ += s.mode == static_cast<int>(safety::GuardMode::kTrack);
+    limit_ += s.mode == static_cast<int>(safety::GuardMode::kLimit);
+    brake_ += s.mode == static_cast<int>(safety::GuardMode::kBrake);
+    ++enclosures_[s.torque_enclosures];
+    budget_cut_samples_ += s.budget_cut;
+  }
+}
+
+ChainRunSummary ChainRunAccumulator::Finish(diagrams::ChainSimulationResult result,
+                                            double wall_s) const {
+  const int n = scenario_.chain.size();
   ChainRunSummary summary;
-  summary.min_limit_distance.fill(INFINITY);
-  double squared_error = 0.0;
-  // Per-sample enclosure counts, value -> samples: at most max_enclosures
-  // + 1 entries however long the run.
-  std::map<long, long> enclosures;
-  diagrams::ChainSimulationOptions options = ChainSimulationOptionsOf(scenario);
-  options.keep_samples = false;
-  options.stop_requested = stop_requested;
-  options.on_sample = [&](const diagrams::ChainSample& s) {
-    for (int i = 0; i < n; ++i) {
-      const multibody::ChainJointLimits& l = scenario.chain.limits[i];
-      summary.min_limit_distance[i] =
-          std::min(summary.min_limit_distance[i],
-                   std::min(s.q[i] - l.position_lower, l.position_upper - s.q[i]));
-      squared_error += (s.q[i] - s.plan_q[i]) * (s.q[i] - s.plan_q[i]);
-    }
-    if (scenario.guarded) {
-      summary.track += s.mode == static_cast<int>(safety::GuardMode::kTrack);
-      summary.limit += s.mode == static_cast<int>(safety::GuardMode::kLimit);
-      summary.brake += s.mode == static_cast<int>(safety::GuardMode::kBrake);
-      ++enclosures[s.torque_enclosures];
-      summary.budget_cut_samples += s.budget_cut;
-    }
-    if (on_sample) on_sample(s);
-  };
-  const auto start = std::chrono::steady_clock::now();
-  summary.result = diagrams::RunChainSimulation(options);
-  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.result = std::move(result);
+  summary.wall_s = wall_s;
+  summary.min_limit_distance = min_limit_distance_;
+  summary.track = track_;
+  summary.limit = limit_;
+  summary.brake = brake_;
+  summary.budget_cut_samples = budget_cut_samples_;
   const diagrams::ChainSimulationResult& r = summary.result;
   for (int i = 0; i < n; ++i) {
-    summary.max_torque_ratio[i] = r.peak_torque[i] / scenario.chain.limits[i].torque;
+    summary.max_torque_ratio[i] = r.peak_torque[i] / scenario_.chain.limits[i].torque;
   }
-  summary.rms_tracking_error = r.samples > 0 ? std::sqrt(squared_error / (r.samples * n)) : 0.0;
-  summary.enclosures_median = Percentile(enclosures, 0.5);
-  summary.enclosures_p99 = Percentile(enclosures, 0.99);
-  summary.enclosures_max = enclosures.empty() ? 0 : enclosures.rbegin()->first;
+  summary.rms_tracking_error = samples_ > 0 ? std::sqrt(squared_error_ / (samples_ * n)) : 0.0;
+  summary.enclosures_median = Percentile(enclosures_, 0.5);
+  summary.enclosures_p99 = Percentile(enclosures_, 0.99);
+  summary.enclosures_max = enclosures_.empty() ? 0 : enclosures_.rbegin()->first;
   summary.status = !r.collisions.empty()       ? RunStatus::kCollision
                    : r.peak_torque_ratio > 1.0 ? RunStatus::kTorqueExceeded
                    : r.interrupted             ? RunStatus::kInterrupted
                                                : RunStatus::kSafe;
   return summary;
+}
+
+ChainRunSummary RunChainScenario(const ChainScenario& scenario,
+                                 const std::function<void(const diagrams::ChainSample&)>& on_sample,
+                                 const std::function<bool()>& stop_requested) {
+  ChainRunAccumulator accumulator(scenario);
+  diagrams::ChainSimulationOptions options = ChainSimulationOptionsOf(scenario);
+  options.keep_samples = false;
+  options.stop_requested = stop_requested;
+  options.on_sample = [&](const diagrams::ChainSample& s) {
+    accumulator.Add(s);
+    if (on_sample) on_sample(s);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  diagrams::ChainSimulationResult result = diagrams::RunChainSimulation(options);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return accumulator.Finish(std::move(result), wall_s);
 }
 
 json ChainSummaryJson(const ChainScenario& scenario, const ChainRunSummary& s) {

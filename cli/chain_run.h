@@ -30,6 +30,29 @@ struct ChainRunSummary {
   double wall_s = 0.0;          ///< the run's wall time, s
 };
 
+/// Gathers a ChainRunSummary sample by sample, in bounded memory: the
+/// simulation's samples (RunChainScenario) or a hardware run's
+/// (chain_hardware_command.h).
+class ChainRunAccumulator {
+ public:
+  explicit ChainRunAccumulator(const ChainScenario& scenario);
+  /// One sample, in time order.
+  void Add(const diagrams::ChainSample& sample);
+  /// The summary of the samples added, with `result` (collisions, peaks,
+  /// samples, simulated time, interrupted) and the run's wall time.
+  ChainRunSummary Finish(diagrams::ChainSimulationResult result, double wall_s) const;
+
+ private:
+  const ChainScenario& scenario_;
+  multibody::JointVector<double> min_limit_distance_{};
+  double squared_error_ = 0.0;
+  long samples_ = 0;
+  long track_ = 0, limit_ = 0, brake_ = 0, budget_cut_samples_ = 0;
+  // Per-sample enclosure counts, value -> samples: at most max_enclosures
+  // + 1 entries however long the run.
+  std::map<long, long> enclosures_;
+};
+
 /// Runs `scenario`, calling `on_sample` (may be empty) at every sample and
 /// ending early when `stop_requested` (may be empty) says so.
 ChainRunSummary RunChainScenario(const ChainScenario& scenario,

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/scenario_sections.h"
 #include "armguard/systems/primitives/reference_trajectories.h"
 #include "armguard/systems/primitives/sinusoid_trajectory.h"
 
@@ -85,6 +86,7 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
     out << "initial_state:\n  q: " << List(s.initial_state.q)
         << "\n  v: " << List(s.initial_state.v) << "\n";
   }
+  WriteHardware(s.hardware, false, out);
   return out.str();
 }
 

@@ -17,10 +17,15 @@
 ///   controller:     kv (N)
 ///   simulation:     duration, plant simbody | analytic, rtol, atol
 ///   initial_state:  reference | {q (N), v (N)}
+///   hardware:       the Galil controller for `armguard hardware`: the
+///                   two-joint file's section (scenario.h, HardwareSpec)
+///                   with one axis per joint and no controller_brake (the
+///                   brake program is the two-link arm's)
 
 #include <string>
 #include <vector>
 
+#include "armguard/cli/scenario.h"
 #include "armguard/diagrams/chain_simulation.h"
 #include "armguard/multibody/serial_chain.h"
 #include "armguard/systems/safety/chain_guard_model.h"
@@ -56,6 +61,9 @@ struct ChainScenario {
   double duration = 8.0;            ///< s, > 0
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   ChainInitialState initial_state;
+  /// The Galil controller (hardware runs); its axes default to
+  /// drivers::GalilAxesForTorques() of the chain's torque limits.
+  HardwareSpec hardware;
 };
 
 /// Reads, resolves and validates a chain scenario from `text` (a YAML map

@@ -10,6 +10,7 @@
 #include "armguard/cli/chain_scenario.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/scenario_reader.h"
+#include "armguard/cli/scenario_sections.h"
 #include "armguard/multibody/chain_presets.h"
 #include "armguard/systems/framework/configuration_error.h"
 
@@ -17,7 +18,8 @@ namespace armguard::cli {
 namespace {
 
 const char* const kChainSections =
-    "a map with the sections chain, reference, guard, controller, simulation, initial_state";
+    "a map with the sections chain, reference, guard, controller, simulation, initial_state, "
+    "hardware";
 
 // Where a section is written with content ("guard:" alone means its defaults).
 YAML::Node Present(const YAML::Node& root, const char* name) {
@@ -364,6 +366,31 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
   }
 }
 
+std::vector<double> TorqueLimitsOf(const multibody::SerialChain& chain) {
+  std::vector<double> limits;
+  for (const multibody::ChainJointLimits& l : chain.limits) limits.push_back(l.torque);
+  return limits;
+}
+
+// The hardware section, its axes defaulting to ones that make each joint's
+// torque limit.
+void ReadChainHardware(Reader& r, const YAML::Node& root, ChainScenario* s) {
+  HardwareSpec& h = s->hardware;
+  h.axes = drivers::GalilAxesForTorques(TorqueLimitsOf(s->chain));
+  h.given = root["hardware"].IsDefined();
+  ReadHardware(r, Present(root, "hardware"), s->chain.size(), false, &h);
+}
+
+void CheckChainHardware(const Reader& r, const ChainScenario& s) {
+  CheckHardwareSection(r, s.hardware);
+  if (!s.hardware.given) return;
+  const int n = s.chain.size();
+  CheckHardwareAgainstArm(
+      r, s.hardware, TorqueLimitsOf(s.chain),
+      [](int j) { return Index("chain.joints", j) + ".torque"; }, s.guard.period,
+      s.initial_state.on_reference ? std::vector<double>(n, 0.0) : s.initial_state.v);
+}
+
 // The libraries' own checks (the chain, the guard's settings and model),
 // their fields turned into the file's keys.
 void CheckWithLibraries(Reader& r, const ChainScenario& s) {
@@ -393,14 +420,16 @@ ChainScenario ParseChainScenarioText(const std::string& text, const std::string&
   const YAML::Node root = LoadScenarioDocument(text, reader, kChainSections);
   ChainScenario scenario;
   if (!root.IsMap()) reader.FailNode(root, "(document)", "is not a map", kChainSections);
-  reader.ExpectMap(root, "",
-                   {"chain", "reference", "guard", "controller", "simulation", "initial_state"});
+  reader.ExpectMap(
+      root, "",
+      {"chain", "reference", "guard", "controller", "simulation", "initial_state", "hardware"});
   reader.RememberKeys(root, "");
   try {
     ReadChain(reader, Present(root, "chain"), &scenario);
     ReadReference(reader, Present(root, "reference"), &scenario);
     ReadGuard(reader, Present(root, "guard"), &scenario);
     ReadRest(reader, root, &scenario);
+    ReadChainHardware(reader, root, &scenario);
   } catch (const ScenarioError&) {
     throw;
   } catch (const YAML::Exception& e) {
@@ -408,6 +437,7 @@ ChainScenario ParseChainScenarioText(const std::string& text, const std::string&
                 kChainSections);
   }
   CheckWithLibraries(reader, scenario);
+  CheckChainHardware(reader, scenario);
   return scenario;
 }
 

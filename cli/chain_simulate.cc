@@ -25,6 +25,18 @@ std::string ChainLogHeader(int joints) {
   return header + ",mode";
 }
 
+void WriteChainLogRow(std::ostream& log, const diagrams::ChainSample& s, int joints, bool guarded) {
+  log << s.time;
+  for (const multibody::JointVector<double>* x :
+       {&s.q, &s.v, &s.reference, &s.plan_q, &s.plan_v, &s.plan_a, &s.torque}) {
+    for (int i = 0; i < joints; ++i) log << ',' << (*x)[i];
+  }
+  // The two-joint log's mode names (log_csv.h): LogMode's codes are GuardMode's.
+  log << ',' << ToString(guarded ? static_cast<LogMode>(s.mode) : LogMode::kOff) << '\n';
+  // Row by row: an interrupted or killed run keeps its log to there.
+  log.flush();
+}
+
 ChainScenario LoadChainScenarioFile(const std::string& path) {
   return ParseChainScenarioText(ReadScenarioFileText(path), path);
 }
@@ -51,16 +63,7 @@ int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& s
     log.precision(17);
     log << ChainLogHeader(n) << "\n";
     const auto write_row = [&](const diagrams::ChainSample& s) {
-      log << s.time;
-      for (const multibody::JointVector<double>* x :
-           {&s.q, &s.v, &s.reference, &s.plan_q, &s.plan_v, &s.plan_a, &s.torque}) {
-        for (int i = 0; i < n; ++i) log << ',' << (*x)[i];
-      }
-      // The two-joint log's mode names (log_csv.h): LogMode's codes are GuardMode's.
-      log << ',' << ToString(scenario.guarded ? static_cast<LogMode>(s.mode) : LogMode::kOff)
-          << '\n';
-      // Row by row: an interrupted or killed run keeps its log to there.
-      log.flush();
+      WriteChainLogRow(log, s, n, scenario.guarded);
       if (!log) throw std::runtime_error("cannot write " + log_csv);
     };
     const StopSignals signals(kSimulationStopMessages);

@@ -26,6 +26,11 @@ std::string ChainLogHeader(int joints);
 /// Reads and validates the chain scenario file at `path` (ScenarioError).
 ChainScenario LoadChainScenarioFile(const std::string& path);
 
+/// One row of a chain log.csv (ChainLogHeader's columns) for `sample`,
+/// flushed (an interrupted or killed run keeps its log to there).
+void WriteChainLogRow(std::ostream& log, const diagrams::ChainSample& sample, int joints,
+                      bool guarded);
+
 /// Runs `scenario` into a RunFolder for `dir` (run_folder.h), prints a
 /// short report to `out`; returns the exit status (0 safe, 1 collision or
 /// torque excess, 3 failed, 4 interrupted). Throws OutputFolderError when

@@ -11,7 +11,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "armguard/cli/chain_hardware_command.h"
+#include "armguard/cli/chain_simulate.h"
 #include "armguard/cli/commands.h"
+#include "armguard/cli/hardware_json.h"
 #include "armguard/cli/hardware_scheduling.h"
 #include "armguard/cli/printable_text.h"
 #include "armguard/cli/run_folder.h"
@@ -110,34 +113,6 @@ long PositiveInteger(const std::string& name, const std::string& text, long high
   return value;
 }
 
-json LoopJson(const drivers::GalilLoopStatistics& s) {
-  return json{
-      {"cycles", s.cycles},
-      {"achieved_rate_hz", s.achieved_rate_hz},
-      {"latency_us",
-       {{"median", s.latency_median_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
-      {"deadline_misses", s.deadline_misses},
-      {"max_consecutive_misses", s.max_consecutive_misses},
-      {"lateness_max_us", s.lateness_max_us},
-      {"wall_s", s.wall_seconds},
-      {"voltage_clamps", s.voltage_clamps},
-      {"heartbeats", s.heartbeats},
-      {"failed_cycles", s.failed_cycles},
-      {"resynchronizations", s.resynchronizations}};
-}
-
-// The guard's planner thread (null with the guard off).
-json PlannerJson(const diagrams::HardwareResult& r, bool guard_enabled) {
-  if (!guard_enabled) return json(nullptr);
-  const safety::PlannerStatistics& p = r.planner;
-  return json{{"samples_planned", p.samples_planned},
-              {"samples_in_time", p.samples_taken},
-              {"late_samples", p.late_samples},
-              {"busy_at_submit", p.busy_at_submit},
-              {"max_consecutive_late", p.max_consecutive_late},
-              {"max_planning_ms", p.max_planning_seconds * 1e3}};
-}
-
 json DriverJson(const diagrams::HardwareResult& r, const diagrams::HardwareOptions& options) {
   json driver{{"address", options.driver.host + ":" + std::to_string(options.driver.port)},
               {"period", options.driver.period},
@@ -173,18 +148,6 @@ json StopJson(const diagrams::HardwareResult& r) {
       {"speed_at_motors_off", json::array({r.speed_at_motors_off[0], r.speed_at_motors_off[1]})}};
 }
 
-// The hardware section as the run used it (flags folded in).
-json HardwareJson(const HardwareSpec& h) {
-  json hardware{{"given", h.given}};
-  hardware.update(FieldsJson(HardwareFields(), h));
-  hardware["axes"] = json::array();
-  for (const auto& a : h.axes) hardware["axes"].push_back(FieldsJson(AxisFields(), a));
-  hardware["stop"] = FieldsJson(StopFields(), h.stop);
-  hardware["start"] = FieldsJson(StartFields(), h.start);
-  hardware["controller_brake"] = FieldsJson(ControllerBrakeFields(), h.controller_brake);
-  return hardware;
-}
-
 }  // namespace
 
 void ParseAddress(const std::string& address, std::string* host, std::uint16_t* port) {
@@ -207,7 +170,13 @@ void ParseAddress(const std::string& address, std::string* host, std::uint16_t* 
 
 drivers::GalilArmDriverOptions DriverSettingsOf(const HardwareSpec& h) {
   drivers::GalilArmDriverOptions d;
-  d.axes = drivers::PerJoint(h.axes);
+  d.axes = h.axes;
+  // One entry per joint, at the driver's defaults (the run sets them).
+  const std::size_t joints = h.axes.size();
+  d.initial_position.assign(joints, 0.0);
+  d.position_lower.assign(joints, -std::numeric_limits<double>::infinity());
+  d.position_upper.assign(joints, std::numeric_limits<double>::infinity());
+  d.max_speed.assign(joints, std::numeric_limits<double>::infinity());
   d.period = h.period;
   // Rounded up, so that a positive timeout stays positive.
   const auto ns = [](double ms) {
@@ -257,8 +226,9 @@ diagrams::HardwareOptions HardwareOptionsOf(const Scenario& scenario, const RunO
     multibody::ArmParameters program_arm = scenario.arm;
     program_arm.payload = scenario.controller.payload;
     const diagrams::GalilBrakeCondition brake = diagrams::MakeGalilBrakeCondition(
-        program_arm, h.axes, scenario.limits.position_lower, scenario.limits.position_upper,
-        b.margin, b.watchdog_ms, b.loop_ms, b.position_allowance, b.velocity_allowance);
+        program_arm, {h.axes.at(0), h.axes.at(1)}, scenario.limits.position_lower,
+        scenario.limits.position_upper, b.margin, b.watchdog_ms, b.loop_ms, b.position_allowance,
+        b.velocity_allowance);
     safety::ControllerBrakeCondition condition = brake.condition;
     condition.command_payload = scenario.controller.payload;
     const safety::GuardSettings& guard = options.run.guard;
@@ -391,47 +361,73 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     err << PrintableText(e.what()) << "\n";
     return kExitBadInput;
   }
-  // A scenario that does not validate throws ScenarioError (exit 2).
-  scenario = LoadScenarioForRun(path);
-  HardwareSpec& spec = scenario.hardware;
-  if (values.count("address")) {
-    spec.address = values["address"].as<std::string>();
-  } else if (!spec.address.empty()) {
-    ParseAddress(spec.address, &host, &port);  // the parser checked it
-  } else {
-    err << "armguard hardware: no address: give --address HOST:PORT or hardware.address in " << path
-        << " (see 'armguard hardware --help')\n";
-    return kExitBadInput;
-  }
-  try {
-    // The flags override the file (and are recorded in scenario.yaml).
-    if (values.count("period")) {
-      spec.period = PositiveNumber("period", values["period"].as<std::string>(), 1.0);
+  // The address and the flags, folded into the scenario's hardware
+  // section (and recorded in scenario.yaml); false: a message was written.
+  const auto apply_flags = [&](HardwareSpec& spec) -> bool {
+    if (values.count("address")) {
+      spec.address = values["address"].as<std::string>();
+    } else if (!spec.address.empty()) {
+      ParseAddress(spec.address, &host, &port);  // the parser checked it
+    } else {
+      err << "armguard hardware: no address: give --address HOST:PORT or hardware.address in "
+          << path << " (see 'armguard hardware --help')\n";
+      return false;
     }
-    if (values.count("max-late-cycles")) {
-      spec.max_late_cycles = static_cast<int>(
-          PositiveInteger("max-late-cycles", values["max-late-cycles"].as<std::string>(), 1000000));
+    try {
+      // The flags override the file (and are recorded in scenario.yaml).
+      if (values.count("period")) {
+        spec.period = PositiveNumber("period", values["period"].as<std::string>(), 1.0);
+      }
+      if (values.count("max-late-cycles")) {
+        spec.max_late_cycles = static_cast<int>(PositiveInteger(
+            "max-late-cycles", values["max-late-cycles"].as<std::string>(), 1000000));
+      }
+      if (values.count("max-lateness-ms")) {
+        spec.max_lateness_ms =
+            PositiveNumber("max-lateness-ms", values["max-lateness-ms"].as<std::string>(), 60000);
+      }
+      if (values.count("cycle-timeout-ms")) {
+        spec.cycle_timeout_ms =
+            PositiveNumber("cycle-timeout-ms", values["cycle-timeout-ms"].as<std::string>(), 10000);
+      }
+    } catch (const std::invalid_argument& e) {
+      err << PrintableText(e.what()) << "\n";
+      return false;
     }
-    if (values.count("max-lateness-ms")) {
-      spec.max_lateness_ms =
-          PositiveNumber("max-lateness-ms", values["max-lateness-ms"].as<std::string>(), 60000);
-    }
-    if (values.count("cycle-timeout-ms")) {
-      spec.cycle_timeout_ms =
-          PositiveNumber("cycle-timeout-ms", values["cycle-timeout-ms"].as<std::string>(), 10000);
-    }
-  } catch (const std::invalid_argument& e) {
-    err << PrintableText(e.what()) << "\n";
-    return kExitBadInput;
-  }
-  // The scenario with the flags folded in must still be valid (e.g. a
-  // --period longer than guard.period); ScenarioError: exit 2.
-  try {
-    ValidateScenario(scenario);
-  } catch (const ScenarioError& e) {
+    return true;
+  };
+  // The flags folded in, the scenario must still be valid (e.g. a --period
+  // longer than guard.period); ScenarioError: exit 2.
+  const auto report_invalid = [&](const ScenarioError& e) {
     err << "armguard hardware: " << path << " with the command's flags: " << e.key() << " = "
         << e.value() << ": " << e.problem() << "; accepted: " << e.accepted() << "\n";
     return kExitBadInput;
+  };
+  // A scenario that does not validate throws ScenarioError (exit 2).
+  if (IsChainScenarioText(ReadScenarioFileText(path))) {
+    if (AsksForAnything(scheduling)) {
+      err << "armguard hardware: " << path
+          << ": --loop-priority, --loop-cpus, --planner-priority, --planner-cpus and "
+             "--lock-memory are not accepted for a chain scenario yet; accepted: a two-joint "
+             "scenario, or the chain's run without them\n";
+      return kExitBadInput;
+    }
+    ChainScenario chain = LoadChainScenarioFile(path);
+    if (!apply_flags(chain.hardware)) return kExitBadInput;
+    try {
+      ValidateChainScenario(chain);
+    } catch (const ScenarioError& e) {
+      return report_invalid(e);
+    }
+    return ChainHardwareToDirectory(chain, path, host, port, dir, out, err);
+  }
+  scenario = LoadScenarioForRun(path);
+  if (!apply_flags(scenario.hardware)) return kExitBadInput;
+  const HardwareSpec& spec = scenario.hardware;
+  try {
+    ValidateScenario(scenario);
+  } catch (const ScenarioError& e) {
+    return report_invalid(e);
   }
   try {
     // The log's path is the run folder's, known once it exists (below).
@@ -536,10 +532,10 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   try {
     json summary = SummaryJson(scenario, result);
     summary["loop"] = LoopJson(run.loop);
-    summary["loop"]["planner"] = PlannerJson(run, scenario.guard.enabled);
+    summary["loop"]["planner"] = scenario.guard.enabled ? PlannerJson(run.planner) : json(nullptr);
     summary["driver"] = DriverJson(run, hardware);
     summary["stop"] = StopJson(run);
-    summary["scenario"]["hardware"] = HardwareJson(scenario.hardware);
+    summary["scenario"]["hardware"] = HardwareJson(scenario.hardware, true);
     summary["scheduling"] = SchedulingJson(scheduling, granted);
     WriteJsonFile(files.summary_json, summary);
     if (fs::exists(files.log_csv) && run.log.num_samples() > 1) {

@@ -188,8 +188,11 @@ struct HardwareSpec {
   bool define_positions = true;  ///< DP at start-up from the start pose
   bool require_watchdog = true;  ///< start-up fails without the watchdog program
   int heartbeat_every = 10;      ///< cycles between heartbeats, [1, 10^6]
-  /// Joint j on axes[j] (drivers::GalilAxisScaling; DefaultGalilAxes()).
-  std::array<drivers::GalilAxisScaling, 2> axes = drivers::DefaultGalilAxes();
+  /// Joint j on axes[j], one per joint (drivers::GalilAxisScaling;
+  /// DefaultGalilAxes() for two joints, drivers::GalilAxesForTorques() for
+  /// a chain's).
+  std::vector<drivers::GalilAxisScaling> axes = {drivers::DefaultGalilAxes()[0],
+                                                 drivers::DefaultGalilAxes()[1]};
   HardwareStopSpec stop;                         ///< the stop before the motors go off
   HardwareStartSpec start;                       ///< what start-up refuses
   HardwareControllerBrakeSpec controller_brake;  ///< the controller's brake

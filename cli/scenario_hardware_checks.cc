@@ -4,6 +4,7 @@
 // driver's options, diagrams::Validate for the stop) with their errors put
 // on the scenario's keys, and, when the file has the section, the facts
 // that tie it to the rest of the scenario.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -17,8 +18,7 @@
 
 namespace armguard::cli {
 
-void CheckHardware(const Reader& r, const Scenario& s) {
-  const HardwareSpec& h = s.hardware;
+void CheckHardwareSection(const Reader& r, const HardwareSpec& h) {
   if (!h.address.empty()) {
     std::string host;
     std::uint16_t port = 0;
@@ -43,7 +43,7 @@ void CheckHardware(const Reader& r, const Scenario& s) {
     FailOnField(r, Index("hardware.axes", j), AxisFields(), h.axes[j], on_member);
     r.FailKey(Index("hardware.axes", j) + "." + member, e.value(), "is not accepted", e.accepted());
   };
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < static_cast<int>(h.axes.size()); ++j) {
     try {
       drivers::Validate(h.axes[j], "axis");
     } catch (const systems::ConfigurationError& e) {
@@ -73,23 +73,24 @@ void CheckHardware(const Reader& r, const Scenario& s) {
     FailOnField(r, "hardware.stop", StopFields(), h.stop, e);
     r.FailKey("hardware.stop", e.value(), "is not accepted (" + e.field() + ")", e.accepted());
   }
-  const HardwareControllerBrakeSpec& brake = h.controller_brake;
-  CheckBounds(r, "hardware.controller_brake", ControllerBrakeFields(), brake);
-  if (!h.given) return;
+}
 
+void CheckHardwareAgainstArm(const Reader& r, const HardwareSpec& h,
+                             const std::vector<double>& torque_limits,
+                             const std::function<std::string(int)>& torque_key, double guard_period,
+                             const std::vector<double>& start_speed) {
   // A file with a hardware section claims the scenario runs on that
   // hardware: what the guard and the controller assume must be what the
   // amplifiers and the loop can do.
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < static_cast<int>(h.axes.size()); ++j) {
     const drivers::GalilAxisScaling& a = h.axes[j];
     const std::string path = Index("hardware.axes", j);
     // The clamp acts on volts = direction tau / (Nm/V) + voltage_offset, so
     // the torque the axis makes in its weaker direction is (limit - |offset|) Nm/V.
     const double volts = a.voltage_limit - std::abs(a.voltage_offset);
     const double most = volts * a.torque_per_volt();
-    const double needed = s.limits.torque[j];
+    const double needed = torque_limits[j];
     if (!(most >= needed)) {
-      const std::string torque_key = Index("limits.torque", j);
       // Rounded up to 0.1 mV (the DAC's resolution is 0.3 mV).
       const double volts_needed =
           std::ceil((needed / a.torque_per_volt() + std::abs(a.voltage_offset)) * 1e4) / 1e4;
@@ -102,28 +103,44 @@ void CheckHardware(const Reader& r, const Scenario& s) {
               " ((voltage_limit " + FormatNumber(a.voltage_limit) + " V - |voltage_offset| " +
               FormatNumber(std::abs(a.voltage_offset)) + " V) x amplifier_gain " +
               FormatNumber(a.amplifier_gain) + " A/V x torque_constant " +
-              FormatNumber(a.torque_constant) + " Nm/A), less than " + torque_key + " = " +
+              FormatNumber(a.torque_constant) + " Nm/A), less than " + torque_key(j) + " = " +
               FormatNumber(needed) + " Nm: the guard would plan torques the amplifier cannot make",
           "axes that cover the torque limit: " + remedy +
-              "a larger amplifier_gain or torque_constant, or " + torque_key +
+              "a larger amplifier_gain or torque_constant, or " + torque_key(j) +
               " <= " + FormatNumber(most) + " Nm",
           {path + ".voltage_limit", path + ".amplifier_gain", path + ".torque_constant", path,
-           torque_key});
+           torque_key(j)});
     }
   }
-  if (!(h.period <= s.guard.period)) {
+  if (!(h.period <= guard_period)) {
     r.FailCombination("hardware.period", FormatNumber(h.period),
-                      "is longer than guard.period = " + FormatNumber(s.guard.period) +
+                      "is longer than guard.period = " + FormatNumber(guard_period) +
                           " s: the guard would plan from measurements older than its sample",
                       "a servo period <= guard.period", {"hardware.period", "guard.period"});
   }
-  if (!s.initial_state.on_reference &&
-      (s.initial_state.v[0] != 0.0 || s.initial_state.v[1] != 0.0)) {
-    r.FailCombination("initial_state.v", FormatPair(s.initial_state.v),
+  if (std::any_of(start_speed.begin(), start_speed.end(), [](double v) { return v != 0.0; })) {
+    std::string speeds;
+    for (double v : start_speed) speeds += (speeds.empty() ? "" : ", ") + FormatNumber(v);
+    r.FailCombination("initial_state.v", "[" + speeds + "]",
                       "is not at rest, and the scenario has a hardware section",
-                      "[0, 0]: on hardware the arm starts at rest (or no hardware section)",
+                      "all zero: on hardware the arm starts at rest (or no hardware section)",
                       {"initial_state.v", "initial_state", "hardware"});
   }
+}
+
+void CheckHardware(const Reader& r, const Scenario& s) {
+  const HardwareSpec& h = s.hardware;
+  CheckHardwareSection(r, h);
+  const HardwareControllerBrakeSpec& brake = h.controller_brake;
+  CheckBounds(r, "hardware.controller_brake", ControllerBrakeFields(), brake);
+  if (!h.given) return;
+  const std::vector<double> start_speed =
+      s.initial_state.on_reference
+          ? std::vector<double>{0.0, 0.0}
+          : std::vector<double>(s.initial_state.v.begin(), s.initial_state.v.end());
+  CheckHardwareAgainstArm(
+      r, h, std::vector<double>(s.limits.torque.begin(), s.limits.torque.end()),
+      [](int j) { return Index("limits.torque", j); }, s.guard.period, start_speed);
   // The heartbeat must come at under half the brake's timeout (the driver
   // checks the controller's own WDT at start-up the same way).
   const double heartbeat_ms = h.heartbeat_every * h.period * 1e3;

@@ -21,14 +21,16 @@ void ReadSubsection(Reader& r, const YAML::Node& node, const std::string& path,
   ReadFields(r, node, path, fields, section);
 }
 
-void ReadAxes(Reader& r, const YAML::Node& axes, HardwareSpec* h) {
+void ReadAxes(Reader& r, const YAML::Node& axes, int joints, HardwareSpec* h) {
   std::string keys;
   for (const std::string& key : KeysOf(AxisFields())) keys += (keys.empty() ? "" : ", ") + key;
-  if (!axes.IsSequence() || axes.size() != 2) {
-    r.FailNode(axes, "hardware.axes", "is not a list of two axes",
-               "a list of two maps (joint 1, joint 2) with " + keys);
+  if (!axes.IsSequence() || axes.size() != static_cast<std::size_t>(joints)) {
+    r.FailNode(axes, "hardware.axes",
+               "is not a list of " + std::to_string(joints) + " axes, one per joint",
+               "a list of " + std::to_string(joints) + " maps (joint 1 first) with " + keys);
   }
-  for (int j = 0; j < 2; ++j) {
+  h->axes.resize(joints);
+  for (int j = 0; j < joints; ++j) {
     const std::string path = Index("hardware.axes", j);
     r.ExpectMap(axes[j], path, KeysOf(AxisFields()));  // an empty item too
     r.RememberKeys(axes[j], path);
@@ -39,19 +41,22 @@ void ReadAxes(Reader& r, const YAML::Node& axes, HardwareSpec* h) {
 
 }  // namespace
 
-void ReadHardware(Reader& r, const YAML::Node& node, Scenario* s) {
-  HardwareSpec& h = s->hardware;
+void ReadHardware(Reader& r, const YAML::Node& node, int joints, bool controller_brake,
+                  HardwareSpec* h) {
   if (!node) return;
   std::vector<std::string> keys = KeysOf(HardwareFields());
-  for (const char* key : {"axes", "stop", "start", "controller_brake"}) keys.push_back(key);
+  for (const char* key : {"axes", "stop", "start"}) keys.push_back(key);
+  if (controller_brake) keys.push_back("controller_brake");
   r.ExpectMap(node, "hardware", keys);
   r.RememberKeys(node, "hardware");
-  ReadFields(r, node, "hardware", HardwareFields(), &h);
-  if (const YAML::Node axes = node["axes"]) ReadAxes(r, axes, &h);
-  ReadSubsection(r, node["stop"], "hardware.stop", StopFields(), &h.stop);
-  ReadSubsection(r, node["start"], "hardware.start", StartFields(), &h.start);
-  ReadSubsection(r, node["controller_brake"], "hardware.controller_brake", ControllerBrakeFields(),
-                 &h.controller_brake);
+  ReadFields(r, node, "hardware", HardwareFields(), h);
+  if (const YAML::Node axes = node["axes"]) ReadAxes(r, axes, joints, h);
+  ReadSubsection(r, node["stop"], "hardware.stop", StopFields(), &h->stop);
+  ReadSubsection(r, node["start"], "hardware.start", StartFields(), &h->start);
+  if (controller_brake) {
+    ReadSubsection(r, node["controller_brake"], "hardware.controller_brake",
+                   ControllerBrakeFields(), &h->controller_brake);
+  }
 }
 
 }  // namespace armguard::cli

@@ -8,6 +8,11 @@
 /// validators where it has them, and the rules that tie sections together),
 /// so that scenarios built in code meet the same rules.
 
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
 #include <yaml-cpp/yaml.h>
 
 #include "armguard/cli/scenario.h"
@@ -25,11 +30,32 @@ void ReadGuard(Reader& r, const YAML::Node& node, Scenario* s);
 void ReadController(Reader& r, const YAML::Node& node, Scenario* s);
 void ReadSimulation(Reader& r, const YAML::Node& node, Scenario* s);
 void ReadInitialState(Reader& r, const YAML::Node& node, Scenario* s);
-void ReadHardware(Reader& r, const YAML::Node& node, Scenario* s);
+/// The hardware section of an arm of `joints` joints (its axes list has one
+/// per joint; *h holds the defaults); controller_brake: the section may
+/// have a controller_brake (the two-link arm's brake program).
+void ReadHardware(Reader& r, const YAML::Node& node, int joints, bool controller_brake,
+                  HardwareSpec* h);
 
 /// Every rule on the resolved scenario, the hardware section's included.
 void CheckScenario(const Reader& r, const Scenario& s);
 /// The hardware section's rules (CheckScenario calls it last).
 void CheckHardware(const Reader& r, const Scenario& s);
+/// The rules on the section alone, for any number of joints: the address,
+/// the ranges, the axes' and the driver's validators, the stop.
+void CheckHardwareSection(const Reader& r, const HardwareSpec& h);
+/// The rules that tie a section the file has to the arm (any number of
+/// joints): each axis makes its joint's torque limit (`torque_key(j)` names
+/// the limit's key), the servo period is at most the guard's, the arm
+/// starts at rest (`start_speed` is the initial state's, all zero when
+/// started on the reference).
+void CheckHardwareAgainstArm(const Reader& r, const HardwareSpec& h,
+                             const std::vector<double>& torque_limits,
+                             const std::function<std::string(int)>& torque_key, double guard_period,
+                             const std::vector<double>& start_speed);
+/// The hardware section written with every key (controller_brake: with
+/// the two-link arm's brake program's); without a section in the file, as
+/// comment lines (the defaults `armguard hardware` uses), so that the text
+/// reads back to a scenario without one.
+void WriteHardware(const HardwareSpec& h, bool controller_brake, std::ostream& stream);
 
 }  // namespace armguard::cli

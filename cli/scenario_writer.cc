@@ -4,22 +4,21 @@
 #include <sstream>
 
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/scenario_sections.h"
 #include "armguard/cli/scenario_tables.h"
 
 namespace armguard::cli {
-namespace {
 
-// The hardware section with every key; without a section in the file, as
-// comment lines (the defaults `armguard hardware` uses), so that the text
-// reads back to a scenario without one.
-void WriteHardware(const HardwareSpec& h, std::ostream& stream) {
+void WriteHardware(const HardwareSpec& h, bool controller_brake, std::ostream& stream) {
   std::ostringstream out;
   out << "hardware:\n" << YamlBlock(HardwareFields(), h, "  ", "  ");
   out << "  axes:\n";
   for (const auto& a : h.axes) out << YamlBlock(AxisFields(), a, "      ", "    - ");
   out << "  stop: " << YamlFlow(StopFields(), h.stop) << "\n";
   out << "  start: " << YamlFlow(StartFields(), h.start) << "\n";
-  out << "  controller_brake: " << YamlFlow(ControllerBrakeFields(), h.controller_brake) << "\n";
+  if (controller_brake) {
+    out << "  controller_brake: " << YamlFlow(ControllerBrakeFields(), h.controller_brake) << "\n";
+  }
   if (h.given) {
     stream << out.str();
     return;
@@ -28,8 +27,6 @@ void WriteHardware(const HardwareSpec& h, std::ostream& stream) {
             "# to describe the arm's Galil axes; it is then checked against the limits).\n";
   WriteCommentLines(stream, out.str());
 }
-
-}  // namespace
 
 void WriteCommentLines(std::ostream& out, const std::string& text) {
   std::istringstream lines(text);
@@ -83,7 +80,7 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& comment) {
     out << "initial_state: {q: " << pair(s.initial_state.q) << ", v: " << pair(s.initial_state.v)
         << "}\n";
   }
-  WriteHardware(s.hardware, out);
+  WriteHardware(s.hardware, true, out);
   return out.str();
 }
 

@@ -1,6 +1,7 @@
 #include "armguard/diagrams/chain_hardware.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,30 +61,32 @@ bool PlanAtRest(const multibody::JointVector<double>& plan_v, int joints, double
 }
 
 // Each entry of a measured joint position into the region outside its
-// limits, joint by joint in time order.
-std::vector<multibody::CollisionEvent> CrossingsOf(const std::vector<ChainSample>& samples,
-                                                   const multibody::SerialChain& chain) {
-  std::vector<multibody::CollisionEvent> crossings;
-  for (int j = 0; j < chain.size(); ++j) {
-    const multibody::ChainJointLimits& limits = chain.limits[j];
-    bool outside = false;
-    for (const ChainSample& sample : samples) {
+// limits, sample by sample.
+class CrossingRecord {
+ public:
+  explicit CrossingRecord(const multibody::SerialChain& chain) : chain_(chain) {}
+  void Add(const ChainSample& sample, std::vector<multibody::CollisionEvent>* crossings) {
+    for (int j = 0; j < chain_.size(); ++j) {
+      const multibody::ChainJointLimits& limits = chain_.limits[j];
       const bool below = sample.q[j] < limits.position_lower;
       const bool above = sample.q[j] > limits.position_upper;
-      if ((below || above) && !outside) {
+      if ((below || above) && !outside_[j]) {
         multibody::CollisionEvent event;
         event.joint = j;
         event.limit = below ? multibody::JointLimitSide::kLower : multibody::JointLimitSide::kUpper;
         event.time = sample.time;
         event.speed = std::abs(sample.v[j]);
         event.position = sample.q[j];
-        crossings.push_back(event);
+        crossings->push_back(event);
       }
-      outside = below || above;
+      outside_[j] = below || above;
     }
   }
-  return crossings;
-}
+
+ private:
+  const multibody::SerialChain& chain_;
+  std::array<bool, multibody::kMaxChainJoints> outside_{};
+};
 
 // The built diagram and the blocks a run reads.
 struct ChainHardwareDiagram {
@@ -230,6 +233,36 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
   return driver;
 }
 
+drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions& run) {
+  const multibody::SerialChain& chain = run.chain;
+  const int n = chain.size();
+  drivers::GalilEmulatorOptions options;
+  options.chain = chain;
+  int axes = n;
+  for (const drivers::GalilAxisScaling& a : run.driver.axes)
+    axes = std::max(axes, a.axis - 'A' + 1);
+  options.controller.axes = axes;
+  options.controller.model = "DMC40" + std::to_string(axes) + "0";
+  options.axes = run.driver.axes;
+  options.amplifier_bias.assign(n, 0.0);
+  options.stop_lower.clear();
+  options.stop_upper.clear();
+  for (const multibody::ChainJointLimits& l : chain.limits) {
+    options.stop_lower.push_back(l.position_lower);
+    options.stop_upper.push_back(l.position_upper);
+  }
+  options.initial_position = ChainDriverOptionsOf(run).initial_position;
+  options.initial_velocity.assign(n, 0.0);
+  if (chain.gravity.norm() > 0.0) {
+    for (const multibody::ChainJointLimits& l : chain.limits) {
+      options.holding_brake.push_back(2.0 * l.torque);
+    }
+    options.brake_slip_speed = 0.01;
+    options.integrator = systems::IntegratorKind::kCvodeBdf;
+  }
+  return options;
+}
+
 ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
   Validate(options);
   const ChainHardwareDiagram built = MakeChainHardwareDiagram(options);
@@ -239,15 +272,20 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
   simulator.set_target_realtime_rate(1.0);
   ChainHardwareResult result;
   ChainSampler sampler(built, options);
+  CrossingRecord crossings(options.chain);
   ChainSample sample;
-  // One sample at the context's time: kept, streamed, and its torque ratio.
+  // One sample at the context's time: its crossings and torques, kept,
+  // streamed.
   const auto take_sample = [&] {
     sampler.Read(simulator.get_context(), &sample);
+    ++result.sample_count;
+    crossings.Add(sample, &result.limit_crossings);
     for (int j = 0; j < n; ++j) {
-      result.peak_torque_ratio = std::max(
-          result.peak_torque_ratio, std::abs(sample.torque[j]) / options.chain.limits[j].torque);
+      result.peak_torque[j] = std::max(result.peak_torque[j], std::abs(sample.torque[j]));
+      result.peak_torque_ratio = std::max(result.peak_torque_ratio,
+                                          result.peak_torque[j] / options.chain.limits[j].torque);
     }
-    result.samples.push_back(sample);
+    if (options.keep_samples) result.samples.push_back(sample);
     if (options.on_sample) options.on_sample(sample);
   };
   const drivers::GalilArmDriver& driver = *built.driver;
@@ -332,7 +370,6 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
     throw;
   }
   result.simulated_s = simulator.get_context().get_time();
-  result.limit_crossings = CrossingsOf(result.samples, options.chain);
   result.loop = driver.statistics();
   if (built.guard != nullptr) {
     result.planner = built.guard->GetPlannerStatistics(

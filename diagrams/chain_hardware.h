@@ -35,6 +35,7 @@
 
 #include "armguard/diagrams/chain_simulation.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
+#include "armguard/drivers/galil/galil_emulator.h"
 #include "armguard/systems/safety/basic_guard_planner.h"
 #include "armguard/systems/safety/chain_guard_model.h"
 
@@ -74,6 +75,9 @@ struct ChainHardwareOptions {
   std::function<bool()> stop_requested;
   /// Called at every sample, in order (the CLI streams its log from here).
   std::function<void(const ChainSample&)> on_sample;
+  /// false: the result's `samples` stays empty (a long run in bounded
+  /// memory; on_sample sees every sample).
+  bool keep_samples = true;
 };
 
 /// Why a hardware run ended (as HardwareEnd for two joints).
@@ -92,10 +96,11 @@ const char* ToString(ChainHardwareEnd end);
 /// What a run produced.
 struct ChainHardwareResult {
   /// One entry per guard sample (measured q, v; plan; torque; mode), the
-  /// stop's samples included.
+  /// stop's samples included (when keep_samples).
   std::vector<ChainSample> samples;
+  long sample_count = 0;  ///< samples taken, the stop's included
   /// Each time a measured joint position went outside its limit (from the
-  /// samples: the first sample outside, its speed there).
+  /// samples: the first sample outside, its speed there), joint by joint.
   std::vector<multibody::CollisionEvent> limit_crossings;
   std::vector<double> start_state;                      ///< measured at start-up (q1..qN v1..vN)
   drivers::GalilLoopStatistics loop;                    ///< the driver's cycle statistics
@@ -111,8 +116,10 @@ struct ChainHardwareResult {
   double stop_seconds = 0.0;                ///< the controlled stop's duration, s
   bool stopped_at_rest = false;             ///< at rest before stop_timeout
   std::vector<double> speed_at_motors_off;  ///< each joint's mean |q'| over the last window
-  /// Largest |tau_i| / tau_max_i the controller commanded.
+  /// Largest |tau_i| / tau_max_i the controller commanded, and per joint
+  /// the largest |tau_i|, N m.
   double peak_torque_ratio = 0.0;
+  multibody::JointVector<double> peak_torque{};
   double simulated_s = 0.0;  ///< time the run reached
 };
 
@@ -120,6 +127,16 @@ struct ChainHardwareResult {
 /// driver_limits_from_chain) the limits a little beyond the guard's (2 % of
 /// each range, 1.5 x the speeds).
 drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& options);
+
+/// The emulated hardware for `run` (armguard-galil-sim and the tests): the
+/// chain with its payload behind a DMC-40x0 with as many axes as the
+/// highest axis letter needs, on run.driver's axes (the true scaling the
+/// driver believes), hard stops at the chain's limits (touching one is a
+/// contact), at rest at the run's start pose; for an arm under gravity
+/// holding brakes of twice each joint's torque limit that slip at
+/// 0.01 rad/s, with the implicit integrator their stiffness needs
+/// (galil_servo_amplifier.h).
+drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions& run);
 
 /// Builds and runs the diagram of the file comment in real time, stops the
 /// arm, shuts the driver down. Bad options throw (std::invalid_argument);

@@ -90,34 +90,12 @@ ChainHardwareOptions RunOptions(const SerialChain& chain, bool guarded, double d
   return options;
 }
 
-// The emulated controller (one axis per joint) and arm: the chain with its
-// real payload, hard stops at the guard's limits (touching one is a
-// contact), at rest at the run's start pose; the watchdog's timeout for a
-// shared machine; holding brakes.
+// The emulated controller and arm (ChainEmulatorOptionsOf: hard stops at
+// the guard's limits, holding brakes for the PUMA), the watchdog's timeout
+// for a shared machine.
 drivers::GalilEmulatorOptions EmulatorFor(const ChainHardwareOptions& run, test::LogLines* log) {
-  const int n = run.chain.size();
-  drivers::GalilEmulatorOptions options;
-  options.chain = run.chain;
-  options.controller.axes = n;
-  options.controller.model = "DMC40" + std::to_string(n) + "0";
+  drivers::GalilEmulatorOptions options = ChainEmulatorOptionsOf(run);
   options.controller.watchdog_timeout_ms = 300.0;
-  options.axes = run.driver.axes;
-  options.amplifier_bias.assign(n, 0.0);
-  options.stop_lower.clear();
-  options.stop_upper.clear();
-  for (const auto& l : run.chain.limits) {
-    options.stop_lower.push_back(l.position_lower);
-    options.stop_upper.push_back(l.position_upper);
-  }
-  options.initial_position = ChainDriverOptionsOf(run).initial_position;
-  options.initial_velocity.assign(n, 0.0);
-  // Holding brakes of twice the motors' torque hold the arm with its motors
-  // off (the PUMA's shoulder carries its weight).
-  // Engaged, they are stiff (a wrist's small inertia against a brake that
-  // slips at 0.01 rad/s): an implicit integrator.
-  for (const auto& l : run.chain.limits) options.holding_brake.push_back(2.0 * l.torque);
-  options.brake_slip_speed = 0.01;
-  options.integrator = systems::IntegratorKind::kCvodeBdf;
   options.log = log->Sink();
   return options;
 }

@@ -34,8 +34,8 @@ const std::string kSource = ARMGUARD_SOURCE_DIR;
 TEST(GalilBrakeProgram, WatchdogDmcCarriesThePaperHardwareConstants) {
   const auto scenario = cli::ParseScenarioFile(kSource + "/cli/scenarios/paper_hardware.yaml");
   const auto constants =
-      MakeGalilBrakeConstants(scenario.arm, scenario.hardware.axes, scenario.limits.position_lower,
-                              scenario.limits.position_upper);
+      MakeGalilBrakeConstants(scenario.arm, {scenario.hardware.axes[0], scenario.hardware.axes[1]},
+                              scenario.limits.position_lower, scenario.limits.position_upper);
   const std::string dmc = ReadText(kSource + "/drivers/galil/watchdog.dmc");
   ASSERT_FALSE(dmc.empty());
   std::istringstream expected(BrakeConstantsAsDmc(constants));

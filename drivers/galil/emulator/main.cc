@@ -26,8 +26,12 @@
 
 #include <boost/program_options.hpp>
 
+#include "armguard/cli/chain_hardware_command.h"
+#include "armguard/cli/chain_scenario.h"
 #include "armguard/cli/scenario.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/scenario_reader.h"
+#include "armguard/diagrams/chain_hardware.h"
 #include "armguard/drivers/galil/galil_emulator.h"
 #include "armguard/drivers/galil/per_joint.h"
 
@@ -80,12 +84,14 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   int port = 0;
   po::options_description description(
-      "armguard-galil-sim: an emulated Galil DMC-4020 (Ethernet command port) with a "
-      "simulated two-link arm behind it\nOptions");
+      "armguard-galil-sim: an emulated Galil DMC-40x0 (Ethernet command port) with a "
+      "simulated arm behind it: the two-link arm, or the chain of a chain scenario (one axis "
+      "per joint)\nOptions");
   description.add_options()("help,h", "this text")(
       "scenario", po::value(&scenario_path),
       "scenario file: arm, payload, gravity, hard stops at its joint limits, start pose and "
-      "the axes of its hardware section; the flags below override it")(
+      "the axes of its hardware section; the flags below override it (a chain scenario: its "
+      "chain, holding brakes under gravity; the two-joint flags are not accepted)")(
       "address", po::value(&options.address)->default_value(options.address),
       "address to listen on")("port", po::value(&port)->default_value(0),
                               "TCP port (0: pick a free one and print it)")(
@@ -149,7 +155,41 @@ int main(int argc, char** argv) {
       return vm.count(name) > 0 && !vm[name].defaulted();
     };
     const bool from_scenario = !scenario_path.empty();
-    if (from_scenario) {
+    const bool chain_scenario =
+        from_scenario &&
+        armguard::cli::IsChainScenarioText(armguard::cli::ReadScenarioFileText(scenario_path));
+    if (chain_scenario) {
+      // A chain: its joints on the axes of its hardware section, everything
+      // the pair flags below say of two joints from the scenario.
+      for (const char* flag : {"q0", "v0", "payload", "gravity", "stops", "amplifier-bias", "axes",
+                               "counts-per-radian", "amplifier-gain", "torque-constant",
+                               "direction", "position-offset"}) {
+        if (given(flag)) {
+          throw std::invalid_argument(std::string("--") + flag +
+                                      " is not accepted with a chain scenario: the scenario "
+                                      "gives every joint's (edit its hardware section)");
+        }
+      }
+      const armguard::cli::ChainScenario chain = armguard::cli::ParseChainScenarioText(
+          armguard::cli::ReadScenarioFileText(scenario_path), scenario_path);
+      const GalilEmulatorOptions emulated = armguard::diagrams::ChainEmulatorOptionsOf(
+          armguard::cli::ChainHardwareOptionsOf(chain, "127.0.0.1", 23));
+      options.chain = emulated.chain;
+      options.controller.axes = emulated.controller.axes;
+      options.controller.model = emulated.controller.model;
+      options.axes = emulated.axes;
+      options.amplifier_bias = emulated.amplifier_bias;
+      options.stop_lower = emulated.stop_lower;
+      options.stop_upper = emulated.stop_upper;
+      options.initial_position = emulated.initial_position;
+      options.initial_velocity = emulated.initial_velocity;
+      options.holding_brake = emulated.holding_brake;
+      options.brake_slip_speed = emulated.brake_slip_speed;
+      options.integrator = emulated.integrator;
+      options.plant = chain.plant == armguard::diagrams::ChainPlantKind::kAnalytic
+                          ? GalilEmulatedPlant::kAnalytic
+                          : GalilEmulatedPlant::kSimbody;
+    } else if (from_scenario) {
       const armguard::cli::Scenario scenario = armguard::cli::ParseScenarioFile(scenario_path);
       const auto flags_arm = options.arm;
       options.arm = scenario.arm;  // the plant's true payload and gravity
@@ -164,7 +204,7 @@ int main(int argc, char** argv) {
       // A hardware run starts at rest at the start pose; a given state as written.
       options.initial_velocity = armguard::drivers::PerJoint(
           scenario.initial_state.on_reference ? std::array<double, 2>{0.0, 0.0} : start.v);
-      options.axes = armguard::drivers::PerJoint(scenario.hardware.axes);
+      options.axes = scenario.hardware.axes;
       // The brake program as the scenario's guard assumes it
       // (hardware.controller_brake): its targets' margin, its heartbeat
       // timeout and its loop.
@@ -194,52 +234,56 @@ int main(int argc, char** argv) {
       options.initial_position = armguard::drivers::PerJoint(ParsePair(q0, "q0"));
     if (!from_scenario || given("v0"))
       options.initial_velocity = armguard::drivers::PerJoint(ParsePair(v0, "v0"));
-    options.amplifier_bias = armguard::drivers::PerJoint(ParsePair(bias, "amplifier-bias"));
-    if (axis_letters.size() != 2) {
-      throw std::invalid_argument("--axes '" + axis_letters +
-                                  "' is not accepted: expected two axis letters, e.g. 'AB'");
-    }
-    const auto counts_pair = ParsePair(counts, "counts-per-radian");
-    const auto gain_pair = ParsePair(gains, "amplifier-gain");
-    const auto constant_pair = ParsePair(torque_constants, "torque-constant");
-    const auto direction_pair = ParsePair(directions, "direction");
-    const auto offset_pair = ParsePair(offsets, "position-offset");
-    for (int j = 0; j < 2; ++j) {
-      if (direction_pair[j] != 1.0 && direction_pair[j] != -1.0) {
-        throw std::invalid_argument("--direction '" + directions +
-                                    "' is not accepted: each 1 or -1");
+    // The two joints' pair flags (a chain scenario gives every joint's).
+    if (!chain_scenario) {
+      options.amplifier_bias = armguard::drivers::PerJoint(ParsePair(bias, "amplifier-bias"));
+      if (axis_letters.size() != 2) {
+        throw std::invalid_argument("--axes '" + axis_letters +
+                                    "' is not accepted: expected two axis letters, e.g. 'AB'");
       }
-      if (!from_scenario || given("axes")) options.axes[j].axis = axis_letters[j];
-      if (!from_scenario || given("counts-per-radian")) {
-        options.axes[j].counts_per_radian = counts_pair[j];
+      const auto counts_pair = ParsePair(counts, "counts-per-radian");
+      const auto gain_pair = ParsePair(gains, "amplifier-gain");
+      const auto constant_pair = ParsePair(torque_constants, "torque-constant");
+      const auto direction_pair = ParsePair(directions, "direction");
+      const auto offset_pair = ParsePair(offsets, "position-offset");
+      for (int j = 0; j < 2; ++j) {
+        if (direction_pair[j] != 1.0 && direction_pair[j] != -1.0) {
+          throw std::invalid_argument("--direction '" + directions +
+                                      "' is not accepted: each 1 or -1");
+        }
+        if (!from_scenario || given("axes")) options.axes[j].axis = axis_letters[j];
+        if (!from_scenario || given("counts-per-radian")) {
+          options.axes[j].counts_per_radian = counts_pair[j];
+        }
+        if (!from_scenario || given("amplifier-gain"))
+          options.axes[j].amplifier_gain = gain_pair[j];
+        if (!from_scenario || given("torque-constant")) {
+          options.axes[j].torque_constant = constant_pair[j];
+        }
+        if (!from_scenario || given("direction")) {
+          options.axes[j].direction = static_cast<int>(direction_pair[j]);
+        }
+        if (!from_scenario || given("position-offset")) {
+          options.axes[j].position_offset = offset_pair[j];
+        }
       }
-      if (!from_scenario || given("amplifier-gain")) options.axes[j].amplifier_gain = gain_pair[j];
-      if (!from_scenario || given("torque-constant")) {
-        options.axes[j].torque_constant = constant_pair[j];
-      }
-      if (!from_scenario || given("direction")) {
-        options.axes[j].direction = static_cast<int>(direction_pair[j]);
-      }
-      if (!from_scenario || given("position-offset")) {
-        options.axes[j].position_offset = offset_pair[j];
-      }
-    }
-    // The rest (letters A-H and distinct, positive scales) the emulator
-    // validates (Validate(GalilEmulatorOptions)) when it is built.
-    if (from_scenario && !given("stops")) {
-      // the scenario's joint limits (above)
-    } else if (stops.find(',') == std::string::npos) {
-      const double s = std::stod(stops);
-      options.stop_lower = {-s, -s};
-      options.stop_upper = {s, s};
-    } else {
-      std::istringstream in(stops);
-      char c1 = 0, c2 = 0, c3 = 0;
-      if (!(in >> options.stop_lower[0] >> c1 >> options.stop_upper[0] >> c2 >>
-            options.stop_lower[1] >> c3 >> options.stop_upper[1]) ||
-          c1 != ',' || c2 != ',' || c3 != ',') {
-        throw std::invalid_argument("--stops '" + stops +
-                                    "' is not accepted: 's' or 'lo1,hi1,lo2,hi2'");
+      // The rest (letters A-H and distinct, positive scales) the emulator
+      // validates (Validate(GalilEmulatorOptions)) when it is built.
+      if (from_scenario && !given("stops")) {
+        // the scenario's joint limits (above)
+      } else if (stops.find(',') == std::string::npos) {
+        const double s = std::stod(stops);
+        options.stop_lower = {-s, -s};
+        options.stop_upper = {s, s};
+      } else {
+        std::istringstream in(stops);
+        char c1 = 0, c2 = 0, c3 = 0;
+        if (!(in >> options.stop_lower[0] >> c1 >> options.stop_upper[0] >> c2 >>
+              options.stop_lower[1] >> c3 >> options.stop_upper[1]) ||
+            c1 != ',' || c2 != ',' || c3 != ',') {
+          throw std::invalid_argument("--stops '" + stops +
+                                      "' is not accepted: 's' or 'lo1,hi1,lo2,hi2'");
+        }
       }
     }
     if (vm.count("no-watchdog")) options.controller.watchdog = false;

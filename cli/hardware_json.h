@@ -1,0 +1,29 @@
+#pragma once
+/// @file
+/// The parts of summary.json that a hardware run adds, for the two-joint
+/// (hardware.h) and the N-joint (chain_hardware_command.h) runs alike: the
+/// driver's loop statistics, the guard's planner thread, the hardware
+/// section as the run used it.
+
+#include <nlohmann/json.hpp>
+
+#include "armguard/cli/scenario.h"
+#include "armguard/drivers/galil/galil_arm_driver.h"
+#include "armguard/systems/safety/basic_guard_planner.h"
+
+namespace armguard::cli {
+
+/// "loop": cycles, achieved_rate_hz, latency_us {median, p99, max},
+/// deadline_misses, max_consecutive_misses, lateness_max_us, wall_s,
+/// voltage_clamps, heartbeats, failed_cycles, resynchronizations.
+nlohmann::ordered_json LoopJson(const drivers::GalilLoopStatistics& loop);
+
+/// "loop.planner": samples_planned, samples_in_time, late_samples,
+/// busy_at_submit, max_consecutive_late, max_planning_ms.
+nlohmann::ordered_json PlannerJson(const safety::PlannerStatistics& planner);
+
+/// "scenario.hardware": the section with the flags folded in (given, its
+/// keys, axes, stop, start, and controller_brake when the arm has one).
+nlohmann::ordered_json HardwareJson(const HardwareSpec& hardware, bool controller_brake);
+
+}  // namespace armguard::cli
