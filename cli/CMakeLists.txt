@@ -36,7 +36,7 @@ install(TARGETS armguard)
 function(armguard_cli_wire_tests)
   foreach(test armguard_command_test armguard_runs_test armguard_run_folder_test
                campaign_shards_test campaign_scripts_test chain_simulate_test
-               chain_campaign_test)
+               chain_campaign_test chain_hardware_cli_test)
     if(TARGET ${test})
       target_compile_definitions(${test} PRIVATE ARMGUARD_EXECUTABLE="$<TARGET_FILE:armguard>")
       add_dependencies(${test} armguard)

@@ -3,7 +3,7 @@ include(GoogleTest)
 get_property(layers GLOBAL PROPERTY ARMGUARD_LAYERS)
 # Tests that run a servo loop against the Galil emulator in real time, or
 # time the guard's planner thread against the wall clock.
-set(realtime_tests chain_hardware_test galil_axes_test hardware_diagram_test hardware_stops_test armguard_hardware_test galil_arm_driver_test
+set(realtime_tests chain_hardware_cli_test chain_hardware_test galil_axes_test hardware_diagram_test hardware_stops_test armguard_hardware_test galil_arm_driver_test
                    galil_emulator_test guard_planner_test chain_guard_planner_test servo_rate_test)
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${test_dirs})

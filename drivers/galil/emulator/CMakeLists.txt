@@ -13,12 +13,14 @@ add_executable(armguard-galil-loop loop_main.cc)
 target_link_libraries(armguard-galil-loop PRIVATE armguard_drivers Boost::program_options)
 armguard_set_warnings(armguard-galil-loop)
 
-# galil_arm_driver_test, hardware_diagram_test and armguard_hardware_test run
+# galil_arm_driver_test, hardware_diagram_test, armguard_hardware_test and
+# chain_hardware_cli_test run
 # armguard-galil-sim as a child process (to kill it mid-run): build it with
 # them. armguard_hardware_test also runs the armguard executable. The tests
 # are declared after this directory, hence the deferred call.
 function(armguard_galil_test_dependencies)
-  foreach(test galil_arm_driver_test hardware_diagram_test armguard_hardware_test)
+  foreach(test galil_arm_driver_test hardware_diagram_test armguard_hardware_test
+               chain_hardware_cli_test)
     if(TARGET ${test})
       add_dependencies(${test} armguard-galil-sim)
     endif()
