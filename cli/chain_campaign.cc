@@ -45,6 +45,7 @@ ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& 
     scenario = ChainCampaignScenario(options.base, options.arms, options.seed, index, &row.kind);
     row.period = scenario.guard.period;
     row.payload = scenario.chain.payload;
+    row.controller_payload = scenario.controller_payload;
     summary = RunChainScenario(scenario, {}, {});
   } catch (const std::exception& e) {
     summary.status = RunStatus::kFailed;
@@ -120,6 +121,11 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
     leaving += offset + amplitude > l.position_upper || offset - amplitude < l.position_lower;
   }
   s.initial_state = ChainInitialState{};
+  // The controller's model's payload, anywhere in the guard's interval
+  // (drawn last, so that the draws above do not depend on it).
+  s.controller_payload =
+      std::clamp(R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper)),
+                 base.guard.payload_lower, base.guard.payload_upper);
   if (kind != nullptr) {
     *kind = s.chain.name + " sinusoid, " + std::to_string(leaving) + " of " +
             std::to_string(s.chain.size()) + " joints leaving";

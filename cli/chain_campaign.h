@@ -15,7 +15,8 @@
 ///     (chain_campaign_arms.h);
 ///   - the guard's period, log-uniform in [0.005, 0.05] s;
 ///   - the payload the arm carries, uniform in the guard's payload
-///     interval (the controller's model carries the same: no mismatch);
+///     interval, and independently the payload the controller's model
+///     assumes (drawn last, so that the other draws do not depend on it);
 ///   - the reference: one sinusoid per joint about a point within a
 ///     quarter of the range of the middle, with an amplitude of 0.3 to 1.3
 ///     times half the range (most runs leave the limits) and a peak speed of

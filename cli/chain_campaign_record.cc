@@ -20,6 +20,7 @@ constexpr const char* kColumns[] = {"index",
                                     "kind",
                                     "period",
                                     "payload",
+                                    "controller_payload",
                                     "status",
                                     "collisions",
                                     "min_limit_distance",
@@ -69,6 +70,7 @@ std::string ChainCampaignCsvRecord(const ChainCampaignRow& row) {
                                 CsvQuoted(row.kind),
                                 Number(row.period),
                                 Number(row.payload),
+                                Number(row.controller_payload),
                                 ToString(row.status),
                                 std::to_string(row.collisions),
                                 Number(row.min_limit_distance),
@@ -124,22 +126,23 @@ bool ReadChainCampaignCsvRecord(std::istream& in, ChainCampaignRow* row) {
   r.kind = f[1];
   r.period = number(2, nan);
   r.payload = number(3, nan);
-  column = 4;
+  r.controller_payload = number(4, nan);
+  column = 5;
   try {
-    r.status = RunStatusNamed(f[4]);
+    r.status = RunStatusNamed(f[5]);
   } catch (const std::invalid_argument& e) {
     fail(e.what());
   }
-  r.collisions = static_cast<long>(count(5));
-  r.min_limit_distance = number(6, INFINITY);
-  r.max_torque_ratio = number(7, nan);
-  r.track = static_cast<long>(count(8));
-  r.limit = static_cast<long>(count(9));
-  r.brake = static_cast<long>(count(10));
-  r.enclosures_max = static_cast<long>(count(11));
-  r.budget_cut_samples = static_cast<long>(count(12));
-  r.wall_s = number(13, nan);
-  r.error = f[14];
+  r.collisions = static_cast<long>(count(6));
+  r.min_limit_distance = number(7, INFINITY);
+  r.max_torque_ratio = number(8, nan);
+  r.track = static_cast<long>(count(9));
+  r.limit = static_cast<long>(count(10));
+  r.brake = static_cast<long>(count(11));
+  r.enclosures_max = static_cast<long>(count(12));
+  r.budget_cut_samples = static_cast<long>(count(13));
+  r.wall_s = number(14, nan);
+  r.error = f[15];
   *row = std::move(r);
   return true;
 }

@@ -83,6 +83,9 @@ diagrams::ChainHardwareOptions ChainHardwareOptionsOf(const ChainScenario& scena
   }
   diagrams::ChainHardwareOptions options;
   options.chain = simulation.chain;
+  // On hardware the arm carries what it carries: the chain's payload is
+  // the one the controller's model assumes.
+  options.chain.payload = scenario.controller_payload;
   options.guard = simulation.guard;
   options.guarded = simulation.guarded;
   options.kv = simulation.kv;

@@ -73,7 +73,7 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
       << "  torque_reserve: " << n(g.torque_reserve) << "\n"
       << "  max_enclosures: " << g.max_enclosures << "\n"
       << "  stop_horizon: " << (std::isinf(g.stop_horizon) ? ".inf" : n(g.stop_horizon)) << "\n";
-  out << "controller:\n  kv: " << List(s.kv) << "\n";
+  out << "controller:\n  kv: " << List(s.kv) << "\n  payload: " << n(s.controller_payload) << "\n";
   out << "simulation:\n"
       << "  duration: " << n(s.duration) << "\n"
       << "  plant: " << (s.plant == diagrams::ChainPlantKind::kSimbody ? "simbody" : "analytic")
@@ -96,6 +96,7 @@ diagrams::ChainSimulationOptions ChainSimulationOptionsOf(const ChainScenario& s
   options.guard = s.guard;
   options.guarded = s.guarded;
   options.kv = s.kv;
+  options.controller_payload = s.controller_payload;
   options.duration = s.duration;
   options.plant = s.plant;
   options.rtol = s.rtol;

@@ -14,7 +14,7 @@
 ///                   phase (N each) | knots [[t, q1 .. qN], ...]
 ///   guard:          enabled, period, margin, lambda, payload [lo, hi],
 ///                   torque_reserve, max_enclosures, stop_horizon
-///   controller:     kv (N)
+///   controller:     kv (N), payload (the controller's model's, kg)
 ///   simulation:     duration, plant simbody | analytic, rtol, atol
 ///   initial_state:  reference | {q (N), v (N)}
 ///   hardware:       the Galil controller for `armguard hardware`: the
@@ -57,6 +57,9 @@ struct ChainScenario {
   bool guarded = true;           ///< guard.enabled
   safety::ChainGuardSettings guard;  ///< payload interval defaults to [payload, payload]
   std::vector<double> kv;            ///< controller gains, 1/s, N (kp = kv^2 / 4)
+  /// The payload the computed-torque controller's model assumes, kg
+  /// (controller.payload; default: chain.payload, what the arm carries).
+  double controller_payload = 0.0;
   diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
   double duration = 8.0;            ///< s, > 0
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances

@@ -303,9 +303,17 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
   const int n = s->chain.size();
   const std::string per_joint = std::to_string(n) + " numbers, one per joint";
   s->kv.assign(n, 20.0);
+  s->controller_payload = s->chain.payload;
   if (const YAML::Node node = Present(root, "controller")) {
-    r.ExpectMap(node, "controller", {"kv"});
+    r.ExpectMap(node, "controller", {"kv", "payload"});
     r.RememberKeys(node, "controller");
+    if (node["payload"]) {
+      s->controller_payload = r.Number(node["payload"], "controller.payload", ">= 0 (kg)");
+      if (!(s->controller_payload >= 0.0 && std::isfinite(s->controller_payload))) {
+        r.FailKey("controller.payload", FormatNumber(s->controller_payload), "is not a payload",
+                  ">= 0 (kg)");
+      }
+    }
     s->kv = ListOf(r, node["kv"], "controller.kv", n, s->kv, per_joint + ", > 0 (1/s)");
     for (int i = 0; i < n; ++i) {
       if (!(s->kv[i] > 0.0 && std::isfinite(s->kv[i]))) {

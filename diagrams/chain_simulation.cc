@@ -55,8 +55,10 @@ ChainSimulationResult RunChainSimulation(const ChainSimulationOptions& options) 
   systems::DiagramBuilder builder;
   auto* source =
       builder.AddSystem(std::make_unique<systems::TrajectorySource>(options.reference, period));
-  auto* controller = builder.AddSystem(std::make_unique<controllers::ChainComputedTorqueController>(
-      chain, chain.payload, options.kv));
+  const double believed =
+      options.controller_payload >= 0.0 ? options.controller_payload : chain.payload;
+  auto* controller = builder.AddSystem(
+      std::make_unique<controllers::ChainComputedTorqueController>(chain, believed, options.kv));
   auto* plant = builder.AddSystem(MakePlant(options));
   const safety::ChainIntervalGuard* guard = nullptr;
   const systems::OutputPort* desired = &source->get_stacked_output();

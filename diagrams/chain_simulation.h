@@ -44,6 +44,9 @@ struct ChainSimulationOptions {
   safety::ChainGuardSettings guard;  ///< the guard's settings (period: the sample rate)
   bool guarded = true;               ///< false: the controller tracks the reference
   std::vector<double> kv;            ///< controller gains per joint, 1/s (kp = kv^2 / 4)
+  /// The payload the controller's model assumes, kg (< 0: chain.payload,
+  /// the one the arm carries).
+  double controller_payload = -1.0;
   std::shared_ptr<const systems::Trajectory> reference;  ///< N positions and their derivatives
   double duration = 8.0;                                 ///< s
   ChainPlantKind plant = ChainPlantKind::kSimbody;       ///< which plant

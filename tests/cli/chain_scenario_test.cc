@@ -56,6 +56,8 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
         std::string("chain: {preset: puma560, payload: 0.7}\nguard: {period: 0.005, payload: "
                     "[0.25, 1.5], enabled: false}\nsimulation: {plant: analytic, duration: 2}\n"),
         std::string("chain: {preset: planar3}\nguard: {stop_horizon: .inf}\n"),
+        std::string("chain: {preset: planar3, payload: 0.2}\ncontroller: {payload: 0.45}\n"
+                    "hardware: {period: 0.002, axes: [{axis: C}, {axis: A}, {axis: H}]}\n"),
         std::string(kTwoJoints)}) {
     const ChainScenario first = ParseChainScenarioText(text, "a.yaml");
     const std::string written = ChainScenarioToYaml(first, "comment");
@@ -68,7 +70,31 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
     EXPECT_EQ(first.guard.payload_upper, second.guard.payload_upper);
     EXPECT_EQ(first.guarded, second.guarded);
     EXPECT_EQ(first.guard.stop_horizon, second.guard.stop_horizon);
+    EXPECT_EQ(first.controller_payload, second.controller_payload);
+    EXPECT_EQ(first.hardware.given, second.hardware.given);
+    ASSERT_EQ(second.hardware.axes.size(), first.chain.joints.size());
+    for (std::size_t j = 0; j < first.hardware.axes.size(); ++j) {
+      EXPECT_EQ(first.hardware.axes[j].axis, second.hardware.axes[j].axis);
+      EXPECT_EQ(first.hardware.axes[j].torque_constant, second.hardware.axes[j].torque_constant);
+    }
   }
+  // The controller's payload defaults to the arm's; a hardware section's
+  // axes to ones that make each joint's torque limit, on A, B, C...
+  const ChainScenario defaults =
+      ParseChainScenarioText("chain: {preset: puma560, payload: 0.7}\n", "d.yaml");
+  EXPECT_EQ(defaults.controller_payload, 0.7);
+  EXPECT_FALSE(defaults.hardware.given);
+  ASSERT_EQ(defaults.hardware.axes.size(), 6u);
+  for (int j = 0; j < 6; ++j) {
+    const drivers::GalilAxisScaling& a = defaults.hardware.axes[j];
+    EXPECT_EQ(a.axis, 'A' + j);
+    EXPECT_NEAR(a.voltage_limit * a.torque_per_volt(), 1.1 * defaults.chain.limits[j].torque, 1e-9);
+  }
+  const ChainScenario given = ParseChainScenarioText(
+      "chain: {preset: planar3, payload: 0.2}\ncontroller: {payload: 0.45}\n", "g.yaml");
+  EXPECT_EQ(given.controller_payload, 0.45);
+  EXPECT_EQ(ChainSimulationOptionsOf(given).controller_payload, 0.45);
+  EXPECT_EQ(given.chain.payload, 0.2);
 }
 
 TEST(ChainScenario, DhRowsBuildTheChainOfTheirConvention) {
@@ -112,6 +138,11 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
       {"chain: {preset: planar3}\nreference: {amplitude: [1, -2, 1]}\n", "reference.amplitude[1]",
        "-2", 2},
       {"chain: {preset: planar3}\ncontroller: {kv: [1, 0, 1]}\n", "controller.kv[1]", "0", 2},
+      {"chain: {preset: planar3}\ncontroller: {payload: -1}\n", "controller.payload", "-1", 2},
+      {"chain: {preset: planar3}\nhardware: {axes: [{axis: A}, {axis: B}]}\n", "hardware.axes", "",
+       2},
+      {"chain: {preset: planar3}\nhardware: {controller_brake: {margin: 0.02}}\n",
+       "hardware.controller_brake", "", 2},
       {"chain: {preset: planar3}\ninitial_state: {q: [0, 9, 0]}\n", "initial_state.q[1]", "9", 2},
       {"chain: {preset: planar3}\nsimulation: {duration: 0}\n", "simulation.duration", "0", 2},
       {"chain: {preset: planar3}\nguard: {stop_horizon: 0}\n", "guard.stop_horizon", "0", 2},

@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
       const GalilEmulatorOptions emulated = armguard::diagrams::ChainEmulatorOptionsOf(
           armguard::cli::ChainHardwareOptionsOf(chain, "127.0.0.1", 23));
       options.chain = emulated.chain;
+      options.chain->payload = chain.chain.payload;  // what the arm really carries
       options.controller.axes = emulated.controller.axes;
       options.controller.model = emulated.controller.model;
       options.axes = emulated.axes;
