@@ -1,11 +1,13 @@
 // The Galil driver and emulator beyond two joints (issue 13): an arm of
 // eight joints on all eight axes, in a scrambled order, against the
-// emulated DMC-4080; the per-joint options' checks; the emulator's holding
-// brakes on an arm that carries its weight.
+// emulated DMC-4080; the six-axis cycle allocates nothing (against the
+// emulator in a process of its own); the per-joint options' checks; the
+// emulator's holding brakes on an arm that carries its weight.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -19,6 +21,8 @@
 #include "armguard/systems/framework/configuration_error.h"
 #include "armguard/systems/framework/diagram_builder.h"
 #include "armguard/systems/primitives/constant_source.h"
+#include "armguard/tests/common/allocation_counter.h"
+#include "armguard/tests/common/child_emulator.h"
 #include "armguard/tests/common/log_lines.h"
 
 namespace armguard::drivers {
@@ -128,6 +132,48 @@ TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
   EXPECT_EQ(driver->statistics().failed_cycles, 0);
   EXPECT_GT(driver->statistics().cycles, 300);
   EXPECT_FALSE(emulator.failed());
+}
+
+TEST(GalilAxes, TheSixAxisCycleAllocatesNothing) {
+  // The PUMA 560's scenario emulated by armguard-galil-sim, a process of
+  // its own: every allocation counted here is this process's.
+  const std::string scenario =
+      std::string(ARMGUARD_SOURCE_DIR) + "/cli/scenarios/puma560_hardware.yaml";
+  test::ChildEmulator emulator({"--scenario", scenario, "--port", "0", "--watchdog-ms", "300"});
+  ASSERT_GT(emulator.port(), 0);
+  const multibody::SerialChain puma = multibody::Puma560Chain();
+  const int n = puma.size();
+  test::LogLines log;
+  GalilArmDriverOptions options;
+  options.port = emulator.port();
+  options.axes = GalilAxesForTorques(TorqueLimits(puma));
+  // DP makes the encoders read 0 wherever the emulated arm starts (the
+  // pose check is off with DP: start_pose_check auto).
+  options.initial_position.assign(n, 0.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  options.position_lower.assign(n, -inf);  // the arm sags under gravity: no limit faults
+  options.position_upper.assign(n, inf);
+  options.max_speed.assign(n, inf);
+  options.max_consecutive_deadline_misses = 1000;
+  options.log = log.Sink();
+  systems::DiagramBuilder builder;
+  auto* source = builder.AddSystem(
+      std::make_unique<systems::ConstantSource>(Eigen::VectorXd::Constant(n, 1.0)));
+  auto* driver = builder.AddSystem(std::make_unique<GalilArmDriver>(options));
+  builder.Connect(source->get_value_output(), driver->get_torque_input_port());
+  auto diagram = builder.Build("six_axes");
+  systems::Simulator simulator(*diagram);
+  simulator.set_target_realtime_rate(1.0);
+  simulator.AdvanceTo(0.05);  // start-up and the first cycles
+  const long cycles_before = driver->statistics().cycles;
+  g_allocations = 0;
+  g_counting = true;
+  simulator.AdvanceTo(0.25);
+  g_counting = false;
+  const long cycles = driver->statistics().cycles - cycles_before;
+  EXPECT_GT(cycles, 150);
+  EXPECT_EQ(g_allocations.load(), 0) << "over " << cycles << " cycles";
+  EXPECT_TRUE(driver->Shutdown());
 }
 
 TEST(GalilAxes, PerJointOptionsAreCheckedJointByJoint) {

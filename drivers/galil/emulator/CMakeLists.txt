@@ -20,7 +20,7 @@ armguard_set_warnings(armguard-galil-loop)
 # are declared after this directory, hence the deferred call.
 function(armguard_galil_test_dependencies)
   foreach(test galil_arm_driver_test hardware_diagram_test armguard_hardware_test
-               chain_hardware_cli_test)
+               chain_hardware_cli_test galil_axes_test)
     if(TARGET ${test})
       add_dependencies(${test} armguard-galil-sim)
     endif()
