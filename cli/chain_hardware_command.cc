@@ -104,7 +104,8 @@ diagrams::ChainHardwareOptions ChainHardwareOptionsOf(const ChainScenario& scena
 }
 
 int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& source,
-                             const std::string& host, std::uint16_t port, const std::string& dir,
+                             const std::string& host, std::uint16_t port,
+                             const SchedulingRequest& scheduling, const std::string& dir,
                              std::ostream& out, std::ostream& err) {
   diagrams::ChainHardwareOptions options;
   try {
@@ -154,6 +155,15 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
     log_failed = log_failed || !log;
   };
 
+  // The run's thread is the servo loop's; the planner thread applies its
+  // own as it starts. A refusal is a warning, never a failure.
+  RunScheduling run_scheduling(scheduling, options.driver.log, [&](const std::string& w) {
+    err << "armguard hardware: WARNING: " << w << "\n";
+    *driver_log << "WARNING: scheduling: " << w << "\n";
+    driver_log->flush();
+  });
+  options.planner_scheduling = scheduling.planner;
+
   diagrams::ChainHardwareResult run;
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -169,6 +179,7 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run_scheduling.Finish(run.planner_scheduling);
   diagrams::ChainSimulationResult measured;
   measured.collisions = run.limit_crossings;  // the measured positions' crossings
   measured.peak_torque = run.peak_torque;
@@ -185,6 +196,7 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
     json_summary["driver"] = DriverJson(run, host, port, options.driver.period);
     json_summary["stop"] = StopJson(run);
     json_summary["hardware"] = HardwareJson(scenario.hardware, false);
+    json_summary["scheduling"] = run_scheduling.Json();
     WriteJsonFile(folder.writing() + "/summary.json", json_summary);
     if (run.sample_count > 1) {
       const std::string title = std::string("hardware, status ") + ToString(summary.status) +

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "armguard/cli/chain_scenario.h"
+#include "armguard/cli/hardware_scheduling.h"
 #include "armguard/diagrams/chain_hardware.h"
 
 namespace armguard::cli {
@@ -35,10 +36,13 @@ namespace armguard::cli {
 diagrams::ChainHardwareOptions ChainHardwareOptionsOf(const ChainScenario& scenario,
                                                       const std::string& host, std::uint16_t port);
 
-/// Runs `scenario` (validated) on the controller at host:port into `dir`;
-/// `source` names the file in the messages. Returns the exit status.
+/// Runs `scenario` (validated) on the controller at host:port into `dir`,
+/// its threads scheduled as `scheduling` asks (hardware_scheduling.h,
+/// reported in summary.json "scheduling"); `source` names the file in the
+/// messages. Returns the exit status.
 int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& source,
-                             const std::string& host, std::uint16_t port, const std::string& dir,
+                             const std::string& host, std::uint16_t port,
+                             const SchedulingRequest& scheduling, const std::string& dir,
                              std::ostream& out, std::ostream& err);
 
 }  // namespace armguard::cli

@@ -405,13 +405,6 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   };
   // A scenario that does not validate throws ScenarioError (exit 2).
   if (IsChainScenarioText(ReadScenarioFileText(path))) {
-    if (AsksForAnything(scheduling)) {
-      err << "armguard hardware: " << path
-          << ": --loop-priority, --loop-cpus, --planner-priority, --planner-cpus and "
-             "--lock-memory are not accepted for a chain scenario yet; accepted: a two-joint "
-             "scenario, or the chain's run without them\n";
-      return kExitBadInput;
-    }
     ChainScenario chain = LoadChainScenarioFile(path);
     if (!apply_flags(chain.hardware)) return kExitBadInput;
     try {
@@ -419,7 +412,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     } catch (const ScenarioError& e) {
       return report_invalid(e);
     }
-    return ChainHardwareToDirectory(chain, path, host, port, dir, out, err);
+    return ChainHardwareToDirectory(chain, path, host, port, scheduling, dir, out, err);
   }
   scenario = LoadScenarioForRun(path);
   if (!apply_flags(scenario.hardware)) return kExitBadInput;
@@ -478,32 +471,15 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   }
 
   // Scheduling: the run's thread (this one) is the servo loop's. Asked and
-  // granted are reported; a refusal is a warning, never a failure.
-  SchedulingOutcome granted;
-  if (scheduling.lock_memory) granted.memory = drivers::LockMemory();
-  const bool loop_asked = scheduling.loop.fifo_priority != 0 || !scheduling.loop.cpus.empty();
-  if (loop_asked) granted.loop = drivers::ApplyThreadScheduling(pthread_self(), scheduling.loop);
-  // The planner thread is the hardware diagram's: it applies
+  // granted are reported; a refusal is a warning, never a failure. The
+  // planner thread is the hardware diagram's: it applies
   // scheduling.planner as it starts, and the run returns what was granted.
-  hardware.planner_scheduling = scheduling.planner;
-  if (AsksForAnything(scheduling)) {
-    std::string line = "scheduling: asked: loop " + drivers::Describe(scheduling.loop) +
-                       ", planner " + drivers::Describe(scheduling.planner) +
-                       (scheduling.lock_memory ? ", memory locked" : "");
-    if (granted.loop) line += "; loop granted: " + drivers::Describe(*granted.loop);
-    if (granted.memory) line += granted.memory->locked ? "; memory locked" : "; memory NOT locked";
-    hardware.driver.log(line);
-  }
-  const auto warn = [&](const std::vector<std::string>& lines) {
-    for (const std::string& w : lines) {
-      err << "armguard hardware: WARNING: " << w << "\n";
-      *driver_log << "WARNING: scheduling: " << w << "\n";
-    }
+  RunScheduling run_scheduling(scheduling, hardware.driver.log, [&](const std::string& w) {
+    err << "armguard hardware: WARNING: " << w << "\n";
+    *driver_log << "WARNING: scheduling: " << w << "\n";
     driver_log->flush();
-  };
-  SchedulingRequest loop_and_memory = scheduling;
-  loop_and_memory.planner = {};
-  warn(SchedulingWarnings(loop_and_memory, granted));
+  });
+  hardware.planner_scheduling = scheduling.planner;
 
   diagrams::HardwareResult run;
   try {
@@ -512,21 +488,12 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     hardware.stop_requested = [] { return StopSignals::count() >= 1; };
     hardware.driver.power_off_requested = [] { return StopSignals::count() >= 2; };
     run = diagrams::RunHardware(hardware);
-    granted.planner = run.planner_scheduling;
   } catch (const std::exception& e) {
-    if (granted.loop) drivers::RestoreThreadScheduling(pthread_self(), *granted.loop);
     err << "armguard hardware: the run failed: " << e.what() << "; what it wrote is in "
         << folder.writing() << "\n";
     return kExitFailure;
   }
-  // Back to what it was: the plots' gnuplot children would inherit the
-  // policy and the affinity.
-  if (granted.loop && !drivers::RestoreThreadScheduling(pthread_self(), *granted.loop)) {
-    warn({"loop thread: could not restore its scheduling after the run"});
-  }
-  SchedulingRequest planner_only;
-  planner_only.planner = scheduling.planner;
-  warn(SchedulingWarnings(planner_only, granted));
+  run_scheduling.Finish(run.planner_scheduling);
   const RunResult result = RunResultOf(run);
   std::vector<std::string> plots;
   try {
@@ -536,7 +503,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     summary["driver"] = DriverJson(run, hardware);
     summary["stop"] = StopJson(run);
     summary["scenario"]["hardware"] = HardwareJson(scenario.hardware, true);
-    summary["scheduling"] = SchedulingJson(scheduling, granted);
+    summary["scheduling"] = run_scheduling.Json();
     WriteJsonFile(files.summary_json, summary);
     if (fs::exists(files.log_csv) && run.log.num_samples() > 1) {
       std::ostringstream title;

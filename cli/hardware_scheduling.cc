@@ -1,5 +1,7 @@
 #include "armguard/cli/hardware_scheduling.h"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <charconv>
 #include <stdexcept>
@@ -120,6 +122,46 @@ json SchedulingJson(const SchedulingRequest& request, const SchedulingOutcome& o
       {"planner", ThreadJson(request.planner, outcome.planner,
                              NotApplied("planner thread", request.planner, outcome.planner))},
       {"lock_memory", lock}};
+}
+
+RunScheduling::RunScheduling(const SchedulingRequest& request,
+                             const std::function<void(const std::string&)>& log,
+                             std::function<void(const std::string&)> warn)
+    : request_(request), warn_(std::move(warn)) {
+  if (request_.lock_memory) outcome_.memory = drivers::LockMemory();
+  if (Asks(request_.loop)) {
+    outcome_.loop = drivers::ApplyThreadScheduling(pthread_self(), request_.loop);
+  }
+  if (AsksForAnything(request_)) {
+    std::string line = "scheduling: asked: loop " + drivers::Describe(request_.loop) +
+                       ", planner " + drivers::Describe(request_.planner) +
+                       (request_.lock_memory ? ", memory locked" : "");
+    if (outcome_.loop) line += "; loop granted: " + drivers::Describe(*outcome_.loop);
+    if (outcome_.memory)
+      line += outcome_.memory->locked ? "; memory locked" : "; memory NOT locked";
+    log(line);
+  }
+  SchedulingRequest loop_and_memory = request_;
+  loop_and_memory.planner = {};
+  for (const std::string& w : SchedulingWarnings(loop_and_memory, outcome_)) warn_(w);
+}
+
+RunScheduling::~RunScheduling() { RestoreLoop(); }
+
+void RunScheduling::RestoreLoop() {
+  if (loop_restored_) return;
+  loop_restored_ = true;
+  if (outcome_.loop && !drivers::RestoreThreadScheduling(pthread_self(), *outcome_.loop)) {
+    warn_("loop thread: could not restore its scheduling after the run");
+  }
+}
+
+void RunScheduling::Finish(const std::optional<drivers::ThreadSchedulingGranted>& planner) {
+  RestoreLoop();
+  outcome_.planner = planner;
+  SchedulingRequest planner_only;
+  planner_only.planner = request_.planner;
+  for (const std::string& w : SchedulingWarnings(planner_only, outcome_)) warn_(w);
 }
 
 }  // namespace armguard::cli

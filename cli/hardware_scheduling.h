@@ -12,6 +12,7 @@
 /// machine the run is deployed on, not to the arm or the task the scenario
 /// describes (the same scenario runs on a laptop and on an isolated core).
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -59,5 +60,39 @@ std::vector<std::string> SchedulingWarnings(const SchedulingRequest& request,
 /// "warning"}.
 nlohmann::ordered_json SchedulingJson(const SchedulingRequest& request,
                                       const SchedulingOutcome& outcome);
+
+/// The scheduling of one hardware run (two joints or N): constructed on the
+/// run's thread, which is the servo loop's, it locks the memory and applies
+/// the loop's scheduling there, logs what was asked and granted through
+/// `log` (one "scheduling: asked: ..." line, when anything is asked) and
+/// each refusal through `warn`. The planner thread applies
+/// request.planner itself as it starts (the run's result says what it was
+/// granted); Finish() records that, warns for its refusals and puts the
+/// loop thread back as it was (the plots' gnuplot children would inherit
+/// its policy and affinity).
+class RunScheduling {
+ public:
+  RunScheduling(const SchedulingRequest& request,
+                const std::function<void(const std::string&)>& log,
+                std::function<void(const std::string&)> warn);
+  /// Puts the loop thread back (also when Finish() was not called).
+  ~RunScheduling();
+  RunScheduling(const RunScheduling&) = delete;
+  RunScheduling& operator=(const RunScheduling&) = delete;
+
+  /// After the run: `planner` is what the planner thread was granted
+  /// (empty: it applied nothing).
+  void Finish(const std::optional<drivers::ThreadSchedulingGranted>& planner);
+  /// summary.json "scheduling" (SchedulingJson).
+  nlohmann::ordered_json Json() const { return SchedulingJson(request_, outcome_); }
+
+ private:
+  void RestoreLoop();
+
+  SchedulingRequest request_;
+  SchedulingOutcome outcome_;
+  std::function<void(const std::string&)> warn_;
+  bool loop_restored_ = false;
+};
 
 }  // namespace armguard::cli

@@ -121,10 +121,13 @@ void CheckHardwareAgainstArm(const Reader& r, const HardwareSpec& h,
   if (std::any_of(start_speed.begin(), start_speed.end(), [](double v) { return v != 0.0; })) {
     std::string speeds;
     for (double v : start_speed) speeds += (speeds.empty() ? "" : ", ") + FormatNumber(v);
-    r.FailCombination("initial_state.v", "[" + speeds + "]",
-                      "is not at rest, and the scenario has a hardware section",
-                      "all zero: on hardware the arm starts at rest (or no hardware section)",
-                      {"initial_state.v", "initial_state", "hardware"});
+    std::string zeros;
+    for (std::size_t j = 0; j < start_speed.size(); ++j) zeros += j == 0 ? "0" : ", 0";
+    r.FailCombination(
+        "initial_state.v", "[" + speeds + "]",
+        "is not at rest, and the scenario has a hardware section",
+        "[" + zeros + "]: on hardware the arm starts at rest (or no hardware section)",
+        {"initial_state.v", "initial_state", "hardware"});
   }
 }
 

@@ -25,9 +25,11 @@ void ReadAxes(Reader& r, const YAML::Node& axes, int joints, HardwareSpec* h) {
   std::string keys;
   for (const std::string& key : KeysOf(AxisFields())) keys += (keys.empty() ? "" : ", ") + key;
   if (!axes.IsSequence() || axes.size() != static_cast<std::size_t>(joints)) {
-    r.FailNode(axes, "hardware.axes",
-               "is not a list of " + std::to_string(joints) + " axes, one per joint",
-               "a list of " + std::to_string(joints) + " maps (joint 1 first) with " + keys);
+    const std::string count = joints == 2 ? "two" : std::to_string(joints);
+    r.FailNode(axes, "hardware.axes", "is not a list of " + count + " axes",
+               "a list of " + count + " maps (" +
+                   (joints == 2 ? "joint 1, joint 2" : "one per joint, joint 1 first") + ") with " +
+                   keys);
   }
   h->axes.resize(joints);
   for (int j = 0; j < joints; ++j) {

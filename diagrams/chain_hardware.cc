@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "armguard/diagrams/planner_thread_scheduling.h"
 #include "armguard/diagrams/still_window.h"
 #include "armguard/systems/analysis/simulator.h"
 #include "armguard/systems/controllers/chain_computed_torque_controller.h"
@@ -97,7 +98,8 @@ struct ChainHardwareDiagram {
   const drivers::GalilArmDriver* driver = nullptr;
 };
 
-ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& options) {
+ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& options,
+                                              const safety::GuardExecution& execution) {
   ChainHardwareDiagram built;
   const multibody::SerialChain& chain = options.chain;
   systems::DiagramBuilder builder;
@@ -111,7 +113,7 @@ ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& option
   if (options.guarded) {
     auto* guard = builder.AddSystem(std::make_unique<safety::ChainIntervalGuard>(
         chain, options.guard, multibody::JointVector<double>{}, multibody::JointVector<double>{},
-        options.guard_execution));
+        execution));
     builder.Connect(source->get_stacked_output(), guard->get_reference_input_port());
     builder.Connect(source->get_preview_output(), guard->get_reference_preview_input_port());
     if (guard->plans_ahead()) {
@@ -265,7 +267,9 @@ drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions&
 
 ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
   Validate(options);
-  const ChainHardwareDiagram built = MakeChainHardwareDiagram(options);
+  PlannerThreadGrant planner_grant;
+  const ChainHardwareDiagram built = MakeChainHardwareDiagram(
+      options, planner_grant.Wrap(options.guard_execution, options.planner_scheduling));
   const int n = options.chain.size();
   const double period = options.guard.period;
   systems::Simulator simulator(*built.diagram);
@@ -375,6 +379,7 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
     result.planner = built.guard->GetPlannerStatistics(
         built.diagram->GetSubsystemContext(*built.guard, simulator.get_context()));
   }
+  result.planner_scheduling = planner_grant.granted();
   result.driver_log = driver.log_lines();
   return result;
 }

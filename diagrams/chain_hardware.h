@@ -36,6 +36,7 @@
 #include "armguard/diagrams/chain_simulation.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_emulator.h"
+#include "armguard/drivers/galil/realtime_priority.h"
 #include "armguard/systems/safety/basic_guard_planner.h"
 #include "armguard/systems/safety/chain_guard_model.h"
 
@@ -71,6 +72,9 @@ struct ChainHardwareOptions {
   double stop_timeout = 2.0;
   /// How the guard plans: on a planner thread by default.
   safety::GuardExecution guard_execution{safety::GuardScheduling::kPlannerThread, {}, {}, 0.0};
+  /// SCHED_FIFO priority and CPUs for the planner thread, applied when it
+  /// starts (planner_thread_scheduling.h); nothing asked by default.
+  drivers::ThreadScheduling planner_scheduling;
   /// Polled once per guard period: true ends the run with the controlled stop.
   std::function<bool()> stop_requested;
   /// Called at every sample, in order (the CLI streams its log from here).
@@ -102,10 +106,13 @@ struct ChainHardwareResult {
   /// Each time a measured joint position went outside its limit (from the
   /// samples: the first sample outside, its speed there), joint by joint.
   std::vector<multibody::CollisionEvent> limit_crossings;
-  std::vector<double> start_state;                      ///< measured at start-up (q1..qN v1..vN)
-  drivers::GalilLoopStatistics loop;                    ///< the driver's cycle statistics
-  std::vector<std::string> driver_log;                  ///< start-up, shutdown, fault
-  safety::PlannerStatistics planner;                    ///< late samples, longest planning time
+  std::vector<double> start_state;      ///< measured at start-up (q1..qN v1..vN)
+  drivers::GalilLoopStatistics loop;    ///< the driver's cycle statistics
+  std::vector<std::string> driver_log;  ///< start-up, shutdown, fault
+  safety::PlannerStatistics planner;    ///< late samples, longest planning time
+  /// What the system granted the planner thread (empty when nothing was
+  /// asked, or without a guard).
+  std::optional<drivers::ThreadSchedulingGranted> planner_scheduling;
   ChainHardwareEnd end = ChainHardwareEnd::kCompleted;  ///< why the run ended
   std::string end_cause;                                ///< "" when completed
   double end_time = 0.0;                                ///< s, when an early end was decided

@@ -1,16 +1,14 @@
 #include "armguard/diagrams/hardware_diagram.h"
 
-#include <pthread.h>
-#include <sched.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
+#include "armguard/diagrams/planner_thread_scheduling.h"
 #include "armguard/diagrams/run_instruments.h"
 #include "armguard/diagrams/still_window.h"
 #include "armguard/drivers/galil/per_joint.h"
@@ -239,37 +237,10 @@ void RunUntilEnd(const HardwareDiagram& diagram, const HardwareOptions& options,
 }  // namespace
 
 HardwareResult RunHardware(const HardwareOptions& run_options) {
-  // The planner thread applies its scheduling as it starts (when the
-  // Simulator makes the Context) and leaves what was granted here.
-  struct PlannerGrant {
-    std::mutex mutex;
-    std::optional<drivers::ThreadSchedulingGranted> granted;
-  };
-  const auto planner_grant = std::make_shared<PlannerGrant>();
   HardwareOptions options = run_options;
-  const drivers::ThreadScheduling asked = run_options.planner_scheduling;
-  const bool planner_asked = asked.fifo_priority != 0 || !asked.cpus.empty();
-  options.guard_execution.on_planner_start =
-      [planner_grant, asked, planner_asked, outer = run_options.guard_execution.on_planner_start] {
-        if (planner_asked) {
-          const drivers::ThreadSchedulingGranted granted =
-              drivers::ApplyThreadScheduling(pthread_self(), asked);
-          const std::lock_guard<std::mutex> lock(planner_grant->mutex);
-          planner_grant->granted = granted;
-        } else {
-          // A new thread inherits its creator's policy: never the loop's
-          // real-time priority (at the loop's own priority on its CPU, a
-          // planner could hold the loop off for a whole sample).
-          int policy = SCHED_OTHER;
-          sched_param parameter{};
-          if (pthread_getschedparam(pthread_self(), &policy, &parameter) == 0 &&
-              policy != SCHED_OTHER) {
-            parameter.sched_priority = 0;
-            pthread_setschedparam(pthread_self(), SCHED_OTHER, &parameter);
-          }
-        }
-        if (outer) outer();
-      };
+  PlannerThreadGrant planner_grant;
+  options.guard_execution =
+      planner_grant.Wrap(run_options.guard_execution, run_options.planner_scheduling);
   const HardwareDiagram diagram = MakeHardwareDiagram(options);
   systems::Simulator simulator(*diagram.diagram);
   simulator.set_target_realtime_rate(1.0);
@@ -323,10 +294,7 @@ HardwareResult RunHardware(const HardwareOptions& run_options) {
     result.planner = guard->GetPlannerStatistics(
         diagram.diagram->GetSubsystemContext(*guard, simulator.get_context()));
   }
-  {
-    const std::lock_guard<std::mutex> lock(planner_grant->mutex);
-    result.planner_scheduling = planner_grant->granted;
-  }
+  result.planner_scheduling = planner_grant.granted();
   result.driver_log = diagram.driver->log_lines();
   return result;
 }

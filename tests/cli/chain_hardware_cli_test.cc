@@ -82,7 +82,11 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   const std::string scenario = Scenario("puma_hw.yaml", PumaScenario(4.0));
   test::ChildEmulator emulator = Emulator(scenario);
   ASSERT_GT(emulator.port(), 0);
-  const Outcome r = Run(HardwareArgs(scenario, emulator.port(), "out"));
+  std::vector<std::string> args = HardwareArgs(scenario, emulator.port(), "out");
+  // The planner thread on CPU 0, asked and reported (granted or refused,
+  // as this machine allows: never a failure).
+  args.insert(args.end(), {"--planner-cpus", "0"});
+  const Outcome r = Run(args);
   const std::string emulator_end = emulator.Stop();
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_EQ(HardStopContacts(emulator_end), 0) << emulator_end;
@@ -99,6 +103,10 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_EQ(summary["driver"]["start_state"].size(), 12u);
   EXPECT_GT(summary["loop"]["cycles"].get<long>(), 4000);
   EXPECT_EQ(summary["hardware"]["axes"].size(), 6u);
+  EXPECT_EQ(summary["scheduling"]["planner"]["asked"]["cpus"], nlohmann::json::array({0}));
+  EXPECT_TRUE(summary["scheduling"]["planner"]["granted"].is_object() ||
+              !summary["scheduling"]["planner"]["warnings"].empty())
+      << summary["scheduling"].dump();
   ExpectAtRest(summary);
   // The log: the chain's columns, a row per guard period (the stop's too).
   const std::string log = ReadFile(out / "log.csv");
@@ -146,12 +154,11 @@ TEST_F(ChainHardwareCli, AHardwareSectionThatDoesNotFitTheChainIsRefused) {
            Scenario("brake.yaml", PumaScenario(4.0) + "  controller_brake: {margin: 0.02}\n")});
   EXPECT_EQ(brake.status, 2);
   EXPECT_NE(brake.err.find("controller_brake"), std::string::npos) << brake.err;
-  // Real-time scheduling of the chain's loop is not there yet: refused, not ignored.
-  const Outcome scheduled = Run({"hardware", Scenario("ok.yaml", PumaScenario(4.0)), "--address",
-                                 "127.0.0.1:1", "--out", Path("never"), "--loop-priority", "50"});
-  EXPECT_EQ(scheduled.status, 2);
-  EXPECT_NE(scheduled.err.find("not accepted for a chain scenario"), std::string::npos)
-      << scheduled.err;
+  // A flag that breaks the scenario is refused by name, nothing written.
+  const Outcome slow = Run({"hardware", Scenario("ok.yaml", PumaScenario(4.0)), "--address",
+                            "127.0.0.1:1", "--out", Path("never"), "--period", "0.02"});
+  EXPECT_EQ(slow.status, 2);
+  EXPECT_NE(slow.err.find("hardware.period"), std::string::npos) << slow.err;
   EXPECT_FALSE(fs::exists(Path("never")));
 }
 
