@@ -9,7 +9,7 @@ StillWindow::StillWindow(int joints, double stop_speed, double window)
     : joints_(joints),
       stop_speed_(stop_speed),
       window_(window),
-      window_state_(Eigen::VectorXd::Zero(2 * joints)),
+      window_state_(Eigen::VectorXd::Zero(2 * Eigen::Index{joints})),
       mean_speed_(joints, 0.0) {}
 
 void StillWindow::Start(double t, const Eigen::VectorXd& x) {

@@ -8,10 +8,13 @@
 /// by the N-joint guard's tests and benchmark.
 
 #include <cmath>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "armguard/multibody/chain_dynamics.h"
 #include "armguard/multibody/serial_chain.h"
+#include "armguard/systems/primitives/sinusoid_trajectory.h"
 
 namespace armguard::testing {
 
@@ -43,6 +46,18 @@ inline ChainSinusoid MakeChainSinusoid(const multibody::SerialChain& chain, std:
     reference.phase[i] = 0.6 * unit(rng) - 0.3;
   }
   return reference;
+}
+
+/// `reference` as a Trajectory (a reference source's input).
+inline std::shared_ptr<const systems::Trajectory> ChainSinusoidTrajectory(
+    const ChainSinusoid& reference) {
+  std::vector<systems::SinusoidComponent> components;
+  components.reserve(reference.joints);
+  for (int i = 0; i < reference.joints; ++i) {
+    components.push_back({reference.centre[i], reference.amplitude[i],
+                          reference.omega[i] / (2.0 * M_PI), reference.phase[i]});
+  }
+  return std::make_shared<systems::SinusoidTrajectory>(std::move(components));
 }
 
 }  // namespace armguard::testing

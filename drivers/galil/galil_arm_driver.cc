@@ -375,11 +375,11 @@ GalilArmDriver::GalilArmDriver(GalilArmDriverOptions options)
       r.measure_command += operand + std::string(1, options_.axes[j].axis);
   }
   r.measure_fields = MeasurementFields(n);
-  r.measurement = Eigen::VectorXd::Zero(2 * n);
+  r.measurement = Eigen::VectorXd::Zero(2 * Eigen::Index{n});
   set_name("galil_arm_driver");
   DeclareVectorInputPort("torque", n);
   DeclareVectorOutputPort("state", 2 * n, &GalilArmDriver::CalcState, systems::kNoInputs);
-  DeclareDiscreteState(Eigen::VectorXd::Zero(2 * n));
+  DeclareDiscreteState(Eigen::VectorXd::Zero(2 * Eigen::Index{n}));
   DeclareInitializationEvent([this](systems::Context* context) { Initialize(context); });
   DeclarePeriodicDiscreteUpdateEvent(options_.period, 0.0, &GalilArmDriver::Cycle);
 }

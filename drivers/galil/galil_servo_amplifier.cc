@@ -75,7 +75,7 @@ GalilServoAmplifier::GalilServoAmplifier(std::shared_ptr<SharedGalilController> 
                             systems::kNoInputs);
   }
   // [volts of each joint's axis, amplifier enabled of each]
-  DeclareDiscreteState(Eigen::VectorXd::Zero(2 * joints_));
+  DeclareDiscreteState(Eigen::VectorXd::Zero(2 * Eigen::Index{joints_}));
   DeclarePeriodicDiscreteUpdateEvent(tick_, 0.0, &GalilServoAmplifier::Update);
 }
 
@@ -100,7 +100,8 @@ void GalilServoAmplifier::Update(const systems::Context& context,
     const bool now_off = !next.tail(n).any();
     if (was_on && now_off && controller_->motors_off.size() < 10000) {
       controller_->motors_off.push_back(
-          {context.get_time(), std::vector<double>(state.data() + n, state.data() + 2 * n)});
+          {context.get_time(),
+           std::vector<double>(state.data() + n, state.data() + 2 * std::ptrdiff_t{n})});
     }
     for (int i = 0; i < 2 * n; ++i) controller_->arm_state[i] = state[i];
     controller_->time = context.get_time();

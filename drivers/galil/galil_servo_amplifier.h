@@ -54,7 +54,7 @@ struct SharedGalilController {
   /// A powered-up controller model with `options`, behind an arm of
   /// `joints` joints.
   SharedGalilController(GalilControllerModelOptions options, int joints)
-      : model(std::move(options)), arm_state(2 * joints, 0.0) {}
+      : model(std::move(options)), arm_state(2 * static_cast<std::size_t>(joints), 0.0) {}
   std::mutex mutex;            ///< guards every other field
   GalilControllerModel model;  ///< the emulated controller
   /// Latest plant state the servo loop saw (q1..qN v1..vN).

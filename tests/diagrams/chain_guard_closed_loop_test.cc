@@ -14,7 +14,6 @@
 
 #include "armguard/diagrams/chain_simulation.h"
 #include "armguard/multibody/chain_presets.h"
-#include "armguard/systems/primitives/sinusoid_trajectory.h"
 #include "armguard/systems/safety/chain_guard_step.h"
 #include "armguard/testing/chain_sinusoid.h"
 
@@ -25,12 +24,7 @@ using multibody::SerialChain;
 
 std::shared_ptr<const systems::Trajectory> Reference(const SerialChain& chain) {
   std::mt19937_64 rng(20261223);
-  const testing::ChainSinusoid s = testing::MakeChainSinusoid(chain, rng);
-  std::vector<systems::SinusoidComponent> components;
-  for (int i = 0; i < chain.size(); ++i) {
-    components.push_back({s.centre[i], s.amplitude[i], s.omega[i] / (2 * M_PI), s.phase[i]});
-  }
-  return std::make_shared<systems::SinusoidTrajectory>(components);
+  return testing::ChainSinusoidTrajectory(testing::MakeChainSinusoid(chain, rng));
 }
 
 diagrams::ChainSimulationResult RunClosedLoop(const SerialChain& chain, bool guarded,

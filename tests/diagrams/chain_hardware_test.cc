@@ -22,7 +22,6 @@
 
 #include "armguard/drivers/galil/galil_emulator.h"
 #include "armguard/multibody/chain_presets.h"
-#include "armguard/systems/primitives/sinusoid_trajectory.h"
 #include "armguard/systems/safety/chain_guard_step.h"
 #include "armguard/testing/chain_sinusoid.h"
 #include "armguard/tests/common/log_lines.h"
@@ -40,12 +39,7 @@ SerialChain Arm(const SerialChain& preset) {
 
 std::shared_ptr<const systems::Trajectory> Reference(const SerialChain& chain) {
   std::mt19937_64 rng(20261224);
-  const testing::ChainSinusoid s = testing::MakeChainSinusoid(chain, rng);
-  std::vector<systems::SinusoidComponent> components;
-  for (int i = 0; i < chain.size(); ++i) {
-    components.push_back({s.centre[i], s.amplitude[i], s.omega[i] / (2 * M_PI), s.phase[i]});
-  }
-  return std::make_shared<systems::SinusoidTrajectory>(components);
+  return testing::ChainSinusoidTrajectory(testing::MakeChainSinusoid(chain, rng));
 }
 
 std::vector<double> TorqueLimits(const SerialChain& chain) {
