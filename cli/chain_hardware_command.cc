@@ -28,20 +28,8 @@ json DriverJson(const diagrams::ChainHardwareResult& r, const std::string& host,
                 double period) {
   json driver{{"address", host + ":" + std::to_string(port)},
               {"period", period},
-              {"start_state", r.start_state},
-              {"faulted", r.faulted},
-              {"end", diagrams::ToString(r.end)},
-              {"end_time", r.end_time},
-              {"end_cause", r.end_cause}};
-  if (r.end == diagrams::ChainHardwareEnd::kInterrupted) {
-    driver["signal"] = SignalName(StopSignals::first_signal());
-  }
-  if (r.faulted) {
-    driver["fault"] = r.fault;
-    driver["motors_off_confirmed"] = r.motors_off_confirmed;
-  } else {
-    driver["shutdown_confirmed"] = r.shutdown_confirmed;
-  }
+              {"start_state", r.start_state}};
+  AddRunEnd(r, &driver);
   return driver;
 }
 
@@ -61,9 +49,9 @@ int ExitStatusOf(const ChainRunSummary& summary, const diagrams::ChainHardwareRe
     return kExitUnsafe;
   }
   switch (r.end) {
-    case diagrams::ChainHardwareEnd::kCompleted:
+    case diagrams::HardwareEnd::kCompleted:
       return kExitSafe;
-    case diagrams::ChainHardwareEnd::kInterrupted:
+    case diagrams::HardwareEnd::kInterrupted:
       return kExitInterrupted;
     default:
       return kExitFailure;
@@ -186,7 +174,7 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
   measured.peak_torque_ratio = run.peak_torque_ratio;
   measured.samples = run.sample_count;
   measured.simulated = run.simulated_s;
-  measured.interrupted = run.end == diagrams::ChainHardwareEnd::kInterrupted;
+  measured.interrupted = run.end == diagrams::HardwareEnd::kInterrupted;
   const ChainRunSummary summary = accumulator.Finish(std::move(measured), wall_s);
   try {
     if (log_failed) throw std::runtime_error("cannot write " + log_csv);
@@ -230,8 +218,8 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
       << "\n";
   if (run.faulted) {
     err << "armguard hardware: driver fault: " << run.fault << "\n";
-  } else if (run.end != diagrams::ChainHardwareEnd::kCompleted &&
-             run.end != diagrams::ChainHardwareEnd::kInterrupted) {
+  } else if (run.end != diagrams::HardwareEnd::kCompleted &&
+             run.end != diagrams::HardwareEnd::kInterrupted) {
     err << "armguard hardware: " << diagrams::ToString(run.end) << ": " << run.end_cause
         << " (the arm was stopped under control)\n";
   }

@@ -117,21 +117,9 @@ json DriverJson(const diagrams::HardwareResult& r, const diagrams::HardwareOptio
   json driver{{"address", options.driver.host + ":" + std::to_string(options.driver.port)},
               {"period", options.driver.period},
               {"start_state", json::array({r.start_state[0], r.start_state[1], r.start_state[2],
-                                           r.start_state[3]})},
-              {"faulted", r.faulted},
-              {"end", diagrams::ToString(r.end)},
-              {"end_time", r.end_time},
-              {"end_cause", r.end_cause}};
-  if (r.end == diagrams::HardwareEnd::kInterrupted) {
-    driver["signal"] = SignalName(StopSignals::first_signal());
-  }
-  if (r.faulted) {
-    driver["fault_kind"] = drivers::ToString(r.fault_kind);
-    driver["fault"] = r.fault;
-    driver["motors_off_confirmed"] = r.motors_off_confirmed;
-  } else {
-    driver["shutdown_confirmed"] = r.shutdown_confirmed;
-  }
+                                           r.start_state[3]})}};
+  AddRunEnd(r, &driver);
+  if (r.faulted) driver["fault_kind"] = drivers::ToString(r.fault_kind);
   return driver;
 }
 

@@ -31,16 +31,8 @@ void Validate(const ChainHardwareOptions& options) {
   if (!(std::isfinite(options.duration) && options.duration > 0.0)) {
     reject("duration", options.duration, "finite and > 0 (s)");
   }
-  if (!(std::isfinite(options.stop_time_constant) && options.stop_time_constant > 0.0)) {
-    reject("stop_time_constant", options.stop_time_constant, "finite and > 0 (s)");
-  }
-  if (!(std::isfinite(options.stop_speed) && options.stop_speed > 0.0)) {
-    reject("stop_speed", options.stop_speed, "finite and > 0 (rad/s)");
-  }
-  if (!(std::isfinite(options.stop_timeout) && options.stop_timeout >= 0.0 &&
-        options.stop_timeout <= 60.0)) {
-    reject("stop_timeout", options.stop_timeout, "in [0, 60] (s)");
-  }
+  ValidateStopSettings("ChainHardwareOptions", options.stop_time_constant, options.stop_speed,
+                       options.stop_timeout);
   const std::size_t n = options.chain.joints.size();
   if (!options.initial_position.empty() && options.initial_position.size() != n) {
     throw systems::ConfigurationError(
@@ -187,22 +179,6 @@ class ChainSampler {
 
 }  // namespace
 
-const char* ToString(ChainHardwareEnd end) {
-  switch (end) {
-    case ChainHardwareEnd::kCompleted:
-      return "completed";
-    case ChainHardwareEnd::kInterrupted:
-      return "interrupted";
-    case ChainHardwareEnd::kSurvivedFault:
-      return "driver fault (survived)";
-    case ChainHardwareEnd::kGuardFault:
-      return "guard fault";
-    case ChainHardwareEnd::kDriverFault:
-      return "driver fault";
-  }
-  return "unknown";
-}
-
 drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& options) {
   drivers::GalilArmDriverOptions driver = options.driver;
   const multibody::SerialChain& chain = options.chain;
@@ -313,17 +289,17 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
       simulator.AdvanceTo(static_cast<double>(k) * period);
       take_sample();
       if (options.stop_requested && options.stop_requested()) {
-        result.end = ChainHardwareEnd::kInterrupted;
+        result.end = HardwareEnd::kInterrupted;
         result.end_cause = "stop requested (interrupt)";
       } else if (driver.has_pending_fault()) {
-        result.end = ChainHardwareEnd::kSurvivedFault;
+        result.end = HardwareEnd::kSurvivedFault;
         result.end_cause = driver.pending_fault();
       } else if (built.guard != nullptr && sampler.statistics().fault != safety::kFaultNone) {
-        result.end = ChainHardwareEnd::kGuardFault;
+        result.end = HardwareEnd::kGuardFault;
         result.end_cause = "guard fault flags " + std::to_string(sampler.statistics().fault) +
                            " (safety/guard_statistics.h)";
       }
-      if (result.end != ChainHardwareEnd::kCompleted) {
+      if (result.end != HardwareEnd::kCompleted) {
         result.end_time = simulator.get_context().get_time();
         driver.Log("run ended early at t = " + std::to_string(result.end_time) + " s (" +
                    ToString(result.end) + "): " + result.end_cause +
@@ -363,7 +339,7 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
     result.shutdown_confirmed = driver.Shutdown();
   } catch (const drivers::DriverFault& fault) {
     result.faulted = true;
-    result.end = ChainHardwareEnd::kDriverFault;
+    result.end = HardwareEnd::kDriverFault;
     result.end_cause = fault.what();
     result.end_time = simulator.get_context().get_time();
     result.fault = fault.what();

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "armguard/diagrams/chain_simulation.h"
+#include "armguard/diagrams/hardware_diagram.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_emulator.h"
 #include "armguard/drivers/galil/realtime_priority.h"
@@ -84,19 +85,6 @@ struct ChainHardwareOptions {
   bool keep_samples = true;
 };
 
-/// Why a hardware run ended (as HardwareEnd for two joints).
-enum class ChainHardwareEnd {
-  kCompleted,      ///< the duration ran out
-  kInterrupted,    ///< stop_requested()
-  kSurvivedFault,  ///< the driver survived a fault
-  kGuardFault,     ///< the guard reported a fault
-  kDriverFault,    ///< a DriverFault ended the run at once
-};
-
-/// "completed", "interrupted", "driver fault (survived)", "guard fault",
-/// "driver fault".
-const char* ToString(ChainHardwareEnd end);
-
 /// What a run produced.
 struct ChainHardwareResult {
   /// One entry per guard sample (measured q, v; plan; torque; mode), the
@@ -113,16 +101,16 @@ struct ChainHardwareResult {
   /// What the system granted the planner thread (empty when nothing was
   /// asked, or without a guard).
   std::optional<drivers::ThreadSchedulingGranted> planner_scheduling;
-  ChainHardwareEnd end = ChainHardwareEnd::kCompleted;  ///< why the run ended
-  std::string end_cause;                                ///< "" when completed
-  double end_time = 0.0;                                ///< s, when an early end was decided
-  bool faulted = false;                                 ///< a DriverFault ended the run
-  std::string fault;                                    ///< its message
-  bool motors_off_confirmed = false;                    ///< after a fault
-  bool shutdown_confirmed = false;          ///< zero command and MO acknowledged after the stop
-  double stop_seconds = 0.0;                ///< the controlled stop's duration, s
-  bool stopped_at_rest = false;             ///< at rest before stop_timeout
-  std::vector<double> speed_at_motors_off;  ///< each joint's mean |q'| over the last window
+  HardwareEnd end = HardwareEnd::kCompleted;  ///< why the run ended (hardware_diagram.h)
+  std::string end_cause;                      ///< "" when completed
+  double end_time = 0.0;                      ///< s, when an early end was decided
+  bool faulted = false;                       ///< a DriverFault ended the run
+  std::string fault;                          ///< its message
+  bool motors_off_confirmed = false;          ///< after a fault
+  bool shutdown_confirmed = false;            ///< zero command and MO acknowledged after the stop
+  double stop_seconds = 0.0;                  ///< the controlled stop's duration, s
+  bool stopped_at_rest = false;               ///< at rest before stop_timeout
+  std::vector<double> speed_at_motors_off;    ///< each joint's mean |q'| over the last window
   /// Largest |tau_i| / tau_max_i the controller commanded, and per joint
   /// the largest |tau_i|, N m.
   double peak_torque_ratio = 0.0;

@@ -53,19 +53,8 @@ drivers::GalilArmDriverOptions DriverOptionsOf(const HardwareOptions& options) {
 
 void Validate(const HardwareOptions& options) {
   Validate(options.run);
-  auto reject = [](const char* field, double value, const char* accepted) {
-    systems::RejectValue("HardwareOptions", field, value, accepted);
-  };
-  if (!(std::isfinite(options.stop_time_constant) && options.stop_time_constant > 0.0)) {
-    reject("stop_time_constant", options.stop_time_constant, "finite and > 0 (s)");
-  }
-  if (!(std::isfinite(options.stop_speed) && options.stop_speed > 0.0)) {
-    reject("stop_speed", options.stop_speed, "finite and > 0 (rad/s)");
-  }
-  if (!(std::isfinite(options.stop_timeout) && options.stop_timeout >= 0.0 &&
-        options.stop_timeout <= 60.0)) {
-    reject("stop_timeout", options.stop_timeout, "in [0, 60] (s)");
-  }
+  ValidateStopSettings("HardwareOptions", options.stop_time_constant, options.stop_speed,
+                       options.stop_timeout);
 }
 
 HardwareDiagram MakeHardwareDiagram(const HardwareOptions& options) {

@@ -3,7 +3,21 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armguard/systems/framework/configuration_error.h"
+
 namespace armguard::diagrams {
+
+void ValidateStopSettings(const char* object, double time_constant, double speed, double timeout) {
+  if (!(std::isfinite(time_constant) && time_constant > 0.0)) {
+    systems::RejectValue(object, "stop_time_constant", time_constant, "finite and > 0 (s)");
+  }
+  if (!(std::isfinite(speed) && speed > 0.0)) {
+    systems::RejectValue(object, "stop_speed", speed, "finite and > 0 (rad/s)");
+  }
+  if (!(std::isfinite(timeout) && timeout >= 0.0 && timeout <= 60.0)) {
+    systems::RejectValue(object, "stop_timeout", timeout, "in [0, 60] (s)");
+  }
+}
 
 StillWindow::StillWindow(int joints, double stop_speed, double window)
     : joints_(joints),

@@ -18,6 +18,11 @@
 
 namespace armguard::diagrams {
 
+/// Throws systems::ConfigurationError (object `object`) unless the
+/// controlled stop's settings of a hardware run are usable: time_constant
+/// finite and > 0 (s), speed finite and > 0 (rad/s), timeout in [0, 60] (s).
+void ValidateStopSettings(const char* object, double time_constant, double speed, double timeout);
+
 /// The rest test of the file comment over a sliding window.
 class StillWindow {
  public:

@@ -73,8 +73,10 @@ void ExpectAtRest(const nlohmann::json& summary) {
   ASSERT_TRUE(stop.is_object()) << summary.dump();
   EXPECT_TRUE(stop["at_rest"].get<bool>()) << stop.dump();
   ASSERT_EQ(stop["speed_at_motors_off"].size(), 6u);
+  // The stop's criterion: each joint's mean speed over its last 0.1 s
+  // below hardware.stop.speed (0.01 rad/s).
   for (const auto& speed : stop["speed_at_motors_off"]) {
-    EXPECT_LT(std::abs(speed.get<double>()), 0.02) << stop.dump();
+    EXPECT_LT(std::abs(speed.get<double>()), 0.01) << stop.dump();
   }
 }
 
@@ -90,7 +92,7 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   const std::string emulator_end = emulator.Stop();
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_EQ(HardStopContacts(emulator_end), 0) << emulator_end;
-  EXPECT_NE(emulator_end.find("at rest: yes"), std::string::npos) << emulator_end;
+  EXPECT_NE(emulator_end.find("1 motors-off events"), std::string::npos) << emulator_end;
   const fs::path out = Path("out");
   const auto summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
   EXPECT_EQ(summary["status"], "safe");
