@@ -145,11 +145,8 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
 
   // The run's thread is the servo loop's; the planner thread applies its
   // own as it starts. A refusal is a warning, never a failure.
-  RunScheduling run_scheduling(scheduling, options.driver.log, [&](const std::string& w) {
-    err << "armguard hardware: WARNING: " << w << "\n";
-    *driver_log << "WARNING: scheduling: " << w << "\n";
-    driver_log->flush();
-  });
+  RunScheduling run_scheduling(scheduling, options.driver.log,
+                               SchedulingWarningSink(err, driver_log));
   options.planner_scheduling = scheduling.planner;
 
   diagrams::ChainHardwareResult run;

@@ -462,11 +462,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   // granted are reported; a refusal is a warning, never a failure. The
   // planner thread is the hardware diagram's: it applies
   // scheduling.planner as it starts, and the run returns what was granted.
-  RunScheduling run_scheduling(scheduling, hardware.driver.log, [&](const std::string& w) {
-    err << "armguard hardware: WARNING: " << w << "\n";
-    *driver_log << "WARNING: scheduling: " << w << "\n";
-    driver_log->flush();
-  });
+  RunScheduling run_scheduling(scheduling, hardware.driver.log,
+                               SchedulingWarningSink(err, driver_log));
   hardware.planner_scheduling = scheduling.planner;
 
   diagrams::HardwareResult run;

@@ -124,6 +124,15 @@ json SchedulingJson(const SchedulingRequest& request, const SchedulingOutcome& o
       {"lock_memory", lock}};
 }
 
+std::function<void(const std::string&)> SchedulingWarningSink(std::ostream& err,
+                                                              std::shared_ptr<std::ostream> log) {
+  return [&err, log = std::move(log)](const std::string& warning) {
+    err << "armguard hardware: WARNING: " << warning << "\n";
+    *log << "WARNING: scheduling: " << warning << "\n";
+    log->flush();
+  };
+}
+
 RunScheduling::RunScheduling(const SchedulingRequest& request,
                              const std::function<void(const std::string&)>& log,
                              std::function<void(const std::string&)> warn)

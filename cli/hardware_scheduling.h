@@ -13,8 +13,10 @@
 /// describes (the same scenario runs on a laptop and on an isolated core).
 
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -60,6 +62,12 @@ std::vector<std::string> SchedulingWarnings(const SchedulingRequest& request,
 /// "warning"}.
 nlohmann::ordered_json SchedulingJson(const SchedulingRequest& request,
                                       const SchedulingOutcome& outcome);
+
+/// Where a hardware command's scheduling warnings go: stderr ("armguard
+/// hardware: WARNING: ...") and the run's driver.log ("WARNING:
+/// scheduling: ...", flushed).
+std::function<void(const std::string&)> SchedulingWarningSink(std::ostream& err,
+                                                              std::shared_ptr<std::ostream> log);
 
 /// The scheduling of one hardware run (two joints or N): constructed on the
 /// run's thread, which is the servo loop's, it locks the memory and applies
