@@ -187,6 +187,8 @@ int main(int argc, char** argv) {
       options.holding_brake = emulated.holding_brake;
       options.brake_slip_speed = emulated.brake_slip_speed;
       options.integrator = emulated.integrator;
+      // The heartbeat timeout drivers/galil/watchdog_motors_off.dmc writes.
+      if (!given("watchdog-ms")) options.controller.watchdog_timeout_ms = 30.0;
       options.plant = chain.plant == armguard::diagrams::ChainPlantKind::kAnalytic
                           ? GalilEmulatedPlant::kAnalytic
                           : GalilEmulatedPlant::kSimbody;
