@@ -121,11 +121,10 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
     leaving += offset + amplitude > l.position_upper || offset - amplitude < l.position_lower;
   }
   s.initial_state = ChainInitialState{};
-  // The controller's model's payload, anywhere in the guard's interval
-  // (drawn last, so that the draws above do not depend on it).
-  s.controller_payload =
-      std::clamp(R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper)),
-                 base.guard.payload_lower, base.guard.payload_upper);
+  // The controller's model carries the arm's payload: a mismatch needs a
+  // margin sized from the tracking error it causes, which chains do not
+  // estimate yet (chain_campaign.h).
+  s.controller_payload = s.chain.payload;
   if (kind != nullptr) {
     *kind = s.chain.name + " sinusoid, " + std::to_string(leaving) + " of " +
             std::to_string(s.chain.size()) + " joints leaving";

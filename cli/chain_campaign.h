@@ -15,8 +15,13 @@
 ///     (chain_campaign_arms.h);
 ///   - the guard's period, log-uniform in [0.005, 0.05] s;
 ///   - the payload the arm carries, uniform in the guard's payload
-///     interval, and independently the payload the controller's model
-///     assumes (drawn last, so that the other draws do not depend on it);
+///     interval; the controller's model assumes the same. A campaign that
+///     drew the model's payload apart (1000 PUMA runs, margin 0.02 rad,
+///     kv 20, both payloads uniform in [0.5, 1.5] kg) had 225 runs touch a
+///     hard stop, more the larger the mismatch: the tracking error it
+///     causes outgrows the margin. Two-joint campaigns size the margin and
+///     the interval from it (campaign_scenario.h, EstimateMismatch); chains
+///     have no such estimate yet;
 ///   - the reference: one sinusoid per joint about a point within a
 ///     quarter of the range of the middle, with an amplitude of 0.3 to 1.3
 ///     times half the range (most runs leave the limits) and a peak speed of

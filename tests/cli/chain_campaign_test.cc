@@ -37,7 +37,7 @@ ChainScenario Base(const std::string& extra = "") {
 TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   const ChainScenario base = Base();
   std::set<std::string> distinct;
-  int leaving = 0, mismatched = 0;
+  int leaving = 0;
   for (long long i = 0; i < 200; ++i) {
     std::string kind;
     const ChainScenario s = ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i, &kind);
@@ -48,10 +48,8 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
     EXPECT_LE(s.guard.period, 0.05);
     EXPECT_GE(s.chain.payload, base.guard.payload_lower);
     EXPECT_LE(s.chain.payload, base.guard.payload_upper);
-    // The controller's model's payload, drawn apart from the arm's.
-    EXPECT_GE(s.controller_payload, base.guard.payload_lower);
-    EXPECT_LE(s.controller_payload, base.guard.payload_upper);
-    mismatched += s.controller_payload != s.chain.payload;
+    // The controller's model carries the arm's payload (chain_campaign.h).
+    EXPECT_EQ(s.controller_payload, s.chain.payload);
     EXPECT_EQ(s.guard.payload_lower, base.guard.payload_lower);  // the base's guard
     EXPECT_EQ(s.guard.margin, base.guard.margin);
     EXPECT_EQ(s.duration, base.duration);
@@ -64,7 +62,6 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
     leaving += leaves;
   }
   EXPECT_EQ(distinct.size(), 200u);
-  EXPECT_GT(mismatched, 190);
   EXPECT_GT(leaving, 100) << "most runs' references leave the limits";
   EXPECT_NE(ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 8, 0)),
             ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, 0)));
