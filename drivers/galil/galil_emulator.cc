@@ -79,15 +79,20 @@ EmulatedPlant Describe(const Plant* plant, Eigen::VectorXd q0, Eigen::VectorXd v
 }
 
 // The plant of `options`, its joint limits the hard stops, and its torque
-// limits what each amplifier delivers at full output.
+// limits what each joint's amplifier or brake delivers at most.
 EmulatedPlant AddEmulatedPlant(const GalilEmulatorOptions& options,
                                systems::DiagramBuilder* builder) {
   const int n = EmulatedJoints(options);
   const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(options.initial_position.data(), n);
   const Eigen::VectorXd v0 = Eigen::Map<const Eigen::VectorXd>(options.initial_velocity.data(), n);
-  auto amplifier_torque = [&](int j) {
-    return (kGalilMaxVolts + std::abs(options.amplifier_bias[j])) *
-           options.axes[j].torque_per_volt();
+  // The most torque joint j's actuators make: the amplifier at full output
+  // with the motor on, the holding brake with it off (the plant clamps its
+  // torque input to this; below it, the brake would be cut to the motor's).
+  auto actuator_torque = [&](int j) {
+    const double amplifier =
+        (kGalilMaxVolts + std::abs(options.amplifier_bias[j])) * options.axes[j].torque_per_volt();
+    return options.holding_brake.empty() ? amplifier
+                                         : std::max(amplifier, options.holding_brake[j]);
   };
   const bool simbody = options.plant == GalilEmulatedPlant::kSimbody;
   if (options.chain) {
@@ -96,7 +101,7 @@ EmulatedPlant AddEmulatedPlant(const GalilEmulatorOptions& options,
       chain.limits[j].position_lower = options.stop_lower[j];
       chain.limits[j].position_upper = options.stop_upper[j];
       chain.limits[j].velocity = 1e3;  // not a physical limit: only the plant's bookkeeping
-      chain.limits[j].torque = amplifier_torque(j);
+      chain.limits[j].torque = actuator_torque(j);
     }
     if (simbody) {
       return Describe(builder->AddSystem(std::make_unique<multibody::SimbodyChainPlant>(chain)), q0,
@@ -110,7 +115,7 @@ EmulatedPlant AddEmulatedPlant(const GalilEmulatorOptions& options,
     limits.position_lower[j] = options.stop_lower[j];
     limits.position_upper[j] = options.stop_upper[j];
     limits.velocity[j] = 1e3;  // not a physical limit: only the plant's bookkeeping
-    limits.torque[j] = amplifier_torque(j);
+    limits.torque[j] = actuator_torque(j);
   }
   if (simbody) {
     return Describe(

@@ -253,6 +253,17 @@ TEST(GalilAxes, HoldingBrakesHoldAnArmThatCarriesItsWeight) {
     // Without brakes the arm falls.
     EXPECT_GT(FastestJoint(emulator.arm_state()), 0.5);
   }
+  {
+    // The brakes hold with their own capacity, not the motors': motors too
+    // weak to hold the arm up (a tenth of the torque constants) do not cut
+    // what the brakes can do.
+    GalilEmulatorOptions weak_motors = braked;
+    for (GalilAxisScaling& axis : weak_motors.axes) axis.torque_constant *= 0.1;
+    GalilEmulator emulator(weak_motors);
+    emulator.Start();
+    std::this_thread::sleep_for(400ms);
+    EXPECT_LT(FastestJoint(emulator.arm_state()), 0.006);
+  }
   GalilEmulatorOptions wrong = braked;
   wrong.holding_brake.resize(2);
   EXPECT_THROW(GalilEmulator bad(wrong), std::invalid_argument);
