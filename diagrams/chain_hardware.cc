@@ -1,12 +1,12 @@
 #include "armguard/diagrams/chain_hardware.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include "armguard/diagrams/limit_crossing_record.h"
 #include "armguard/diagrams/planner_thread_scheduling.h"
 #include "armguard/diagrams/still_window.h"
 #include "armguard/systems/analysis/simulator.h"
@@ -52,34 +52,6 @@ bool PlanAtRest(const multibody::JointVector<double>& plan_v, int joints, double
   return std::all_of(plan_v.begin(), plan_v.begin() + joints,
                      [&](double v) { return std::abs(v) < speed; });
 }
-
-// Each entry of a measured joint position into the region outside its
-// limits, sample by sample.
-class CrossingRecord {
- public:
-  explicit CrossingRecord(const multibody::SerialChain& chain) : chain_(chain) {}
-  void Add(const ChainSample& sample, std::vector<multibody::CollisionEvent>* crossings) {
-    for (int j = 0; j < chain_.size(); ++j) {
-      const multibody::ChainJointLimits& limits = chain_.limits[j];
-      const bool below = sample.q[j] < limits.position_lower;
-      const bool above = sample.q[j] > limits.position_upper;
-      if ((below || above) && !outside_[j]) {
-        multibody::CollisionEvent event;
-        event.joint = j;
-        event.limit = below ? multibody::JointLimitSide::kLower : multibody::JointLimitSide::kUpper;
-        event.time = sample.time;
-        event.speed = std::abs(sample.v[j]);
-        event.position = sample.q[j];
-        crossings->push_back(event);
-      }
-      outside_[j] = below || above;
-    }
-  }
-
- private:
-  const multibody::SerialChain& chain_;
-  std::array<bool, multibody::kMaxChainJoints> outside_{};
-};
 
 // The built diagram and the blocks a run reads.
 struct ChainHardwareDiagram {
@@ -252,14 +224,19 @@ ChainHardwareResult RunChainHardware(const ChainHardwareOptions& options) {
   simulator.set_target_realtime_rate(1.0);
   ChainHardwareResult result;
   ChainSampler sampler(built, options);
-  CrossingRecord crossings(options.chain);
+  std::vector<double> lower, upper;
+  for (const multibody::ChainJointLimits& l : options.chain.limits) {
+    lower.push_back(l.position_lower);
+    upper.push_back(l.position_upper);
+  }
+  LimitCrossingRecord crossings(std::move(lower), std::move(upper));
   ChainSample sample;
   // One sample at the context's time: its crossings and torques, kept,
   // streamed.
   const auto take_sample = [&] {
     sampler.Read(simulator.get_context(), &sample);
     ++result.sample_count;
-    crossings.Add(sample, &result.limit_crossings);
+    crossings.Add(sample.time, sample.q.data(), sample.v.data(), &result.limit_crossings);
     for (int j = 0; j < n; ++j) {
       result.peak_torque[j] = std::max(result.peak_torque[j], std::abs(sample.torque[j]));
       result.peak_torque_ratio = std::max(result.peak_torque_ratio,

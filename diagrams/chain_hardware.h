@@ -92,7 +92,7 @@ struct ChainHardwareResult {
   std::vector<ChainSample> samples;
   long sample_count = 0;  ///< samples taken, the stop's included
   /// Each time a measured joint position went outside its limit (from the
-  /// samples: the first sample outside, its speed there), joint by joint.
+  /// samples: the first sample outside, its speed there), in time order.
   std::vector<multibody::CollisionEvent> limit_crossings;
   std::vector<double> start_state;      ///< measured at start-up (q1..qN v1..vN)
   drivers::GalilLoopStatistics loop;    ///< the driver's cycle statistics

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "armguard/diagrams/limit_crossing_record.h"
 #include "armguard/diagrams/planner_thread_scheduling.h"
 #include "armguard/diagrams/run_instruments.h"
 #include "armguard/diagrams/still_window.h"
@@ -291,24 +292,16 @@ HardwareResult RunHardware(const HardwareOptions& run_options) {
 std::vector<multibody::CollisionEvent> LimitCrossings(const systems::VectorLog& log,
                                                       const multibody::ArmLimits& limits) {
   std::vector<multibody::CollisionEvent> crossings;
-  for (int j = 0; j < 2; ++j) {
-    bool outside = false;
-    for (int k = 0; k < log.num_samples(); ++k) {
-      const double q = log.value(k, j);
-      const bool below = q < limits.position_lower[j];
-      const bool above = q > limits.position_upper[j];
-      if ((below || above) && !outside) {
-        multibody::CollisionEvent event;
-        event.joint = j;
-        event.limit = below ? multibody::JointLimitSide::kLower : multibody::JointLimitSide::kUpper;
-        event.time = log.times[k];
-        event.speed = std::abs(log.value(k, 2 + j));
-        event.position = q;
-        crossings.push_back(event);
-      }
-      outside = below || above;
-    }
+  LimitCrossingRecord record(drivers::PerJoint(limits.position_lower),
+                             drivers::PerJoint(limits.position_upper));
+  for (int k = 0; k < log.num_samples(); ++k) {
+    const double q[2] = {log.value(k, 0), log.value(k, 1)};
+    const double v[2] = {log.value(k, 2), log.value(k, 3)};
+    record.Add(log.times[k], q, v, &crossings);
   }
+  // Joint by joint, each in time order.
+  std::stable_sort(crossings.begin(), crossings.end(),
+                   [](const auto& a, const auto& b) { return a.joint < b.joint; });
   return crossings;
 }
 
