@@ -11,6 +11,7 @@
 // distributions, nearest rank):
 //   <mode>_{median,p99,max}_us   wall time of ChainGuardStep(), per mode
 //   <mode>_samples               samples in that mode
+//   <mode>_enclosures_{median,p99} torque enclosures per sample in that mode
 //   enclosures_{median,p99,max}  torque enclosures per sample
 //   candidates_max               candidates checked in one sample
 //   cut_samples                  samples the work bound (max_enclosures) cut
@@ -67,12 +68,13 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
               const ChainGuardSettings& settings) {
   const ChainGuardModel model = MakeChainGuardModel(chain, settings);
   const int n = chain.size();
-  std::vector<double> times[3], enclosures;
+  std::vector<double> times[3], mode_enclosures[3], enclosures;
   long candidates_max = 0, cut = 0, total_enclosures = 0;
   double total_us = 0.0, squared_error = 0.0;
   long error_samples = 0;
   for (auto _ : bench) {
     for (auto& t : times) t.clear();
+    for (auto& e : mode_enclosures) e.clear();
     enclosures.clear();
     std::mt19937_64 rng(20261223);
     const testing::ChainSinusoid reference = testing::MakeChainSinusoid(chain, rng);
@@ -96,6 +98,8 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
               .count();
       times[static_cast<int>(statistics.mode)].push_back(us);
       enclosures.push_back(static_cast<double>(statistics.torque_enclosures));
+      mode_enclosures[static_cast<int>(statistics.mode)].push_back(
+          static_cast<double>(statistics.torque_enclosures));
       candidates_max = std::max<long>(candidates_max, statistics.candidates);
       cut += statistics.budget_cut;
       total_enclosures += statistics.torque_enclosures;
@@ -119,6 +123,8 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
     bench.counters[name + "_p99_us"] = Percentile(times[m], 0.99);
     bench.counters[name + "_max_us"] = Percentile(times[m], 1.0);
     bench.counters[name + "_samples"] = static_cast<double>(times[m].size());
+    bench.counters[name + "_enclosures_median"] = Percentile(mode_enclosures[m], 0.5);
+    bench.counters[name + "_enclosures_p99"] = Percentile(mode_enclosures[m], 0.99);
   }
   bench.counters["enclosures_median"] = Percentile(enclosures, 0.5);
   bench.counters["enclosures_p99"] = Percentile(enclosures, 0.99);

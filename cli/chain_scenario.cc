@@ -46,7 +46,9 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
         << "       mass: " << n(link.mass) << ", com: " << Vector(link.com)
         << ", inertia: " << List({J(0, 0), J(1, 1), J(2, 2), J(0, 1), J(0, 2), J(1, 2)}) << ",\n"
         << "       position: " << List({l.position_lower, l.position_upper})
-        << ", velocity: " << n(l.velocity) << ", torque: " << n(l.torque) << "}\n";
+        << ", velocity: " << n(l.velocity) << ", torque: " << n(l.torque);
+    if (j.armature != 0.0) out << ",\n       armature: " << n(j.armature);
+    out << "}\n";
   }
   out << "  gravity: " << Vector(c.gravity) << "\n";
   out << "  payload: " << n(c.payload) << "\n";

@@ -46,8 +46,8 @@ struct JointEntry {
 
 JointEntry ReadJoint(Reader& r, const YAML::Node& node, const std::string& key) {
   r.ExpectMap(node, key,
-              {"a", "alpha", "d", "offset", "origin", "rotation", "axis", "mass", "com", "inertia",
-               "position", "velocity", "torque"});
+              {"a", "alpha", "d", "offset", "origin", "rotation", "axis", "armature", "mass", "com",
+               "inertia", "position", "velocity", "torque"});
   r.RememberKeys(node, key);
   JointEntry entry;
   const bool dh = node["a"] || node["alpha"] || node["d"] || node["offset"];
@@ -72,6 +72,7 @@ JointEntry ReadJoint(Reader& r, const YAML::Node& node, const std::string& key) 
     }
   }
   if (node["axis"]) entry.joint.axis = Vector3(r, node["axis"], key + ".axis", "a unit vector");
+  entry.joint.armature = number("armature", 0.0, "an armature (kg m^2), >= 0");
   entry.link.mass = number("mass", 1.0, "a mass (kg), >= 0");
   if (node["com"]) entry.link.com = Vector3(r, node["com"], key + ".com", "[x, y, z] (m)");
   if (node["inertia"]) {
@@ -149,6 +150,9 @@ void ReadChain(Reader& r, const YAML::Node& node, ChainScenario* s) {
       const multibody::SerialChain built = convention == 0 ? multibody::FromStandardDh(rows, links)
                                                            : multibody::FromModifiedDh(rows, links);
       chain.joints = built.joints;
+      for (std::size_t i = 0; i < entries.size(); ++i) {
+        chain.joints[i].armature = entries[i].joint.armature;
+      }
       // Standard DH puts the last row's a and d after the last joint: the
       // tool point (unless chain.tool moves it).
       chain.tool = built.tool;

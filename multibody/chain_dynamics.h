@@ -223,6 +223,17 @@ JointVector<T> BackwardPass(const ChainModel<C>& model, const JointAngles<T>& an
   return tau;
 }
 
+/// tau_i += I_a,i a_i for each joint with an armature (serial_chain.h,
+/// ChainJoint::armature): the rotor turns with the joint, so it adds to the
+/// joint's diagonal of M(q) and to nothing else. Joints without one are
+/// left as they are (an interval times 0 would widen).
+template <typename C, typename T>
+void AddArmature(const ChainModel<C>& model, const JointVector<T>& a, JointVector<T>* tau) {
+  for (int i = 0; i < model.joints; ++i) {
+    if (model.armature[i] != 0.0) (*tau)[i] = (*tau)[i] + model.armature[i] * a[i];
+  }
+}
+
 template <typename T>
 JointVector<T> Combine(int joints, const T& payload, const JointVector<T>& base,
                        const JointVector<T>& per_kg) {
@@ -314,7 +325,8 @@ ChainInertia<T> Sum(const ChainInertia<T>& a, const ChainInertia<T>& b) {
 /// The composite-rigid-body algorithm (Featherstone table 6.2): the
 /// composite inertia of each subtree about its joint gives the force
 /// (n, f) = (J_c e_z, e_z x h_c) a unit rate of joint i needs; carried
-/// inboard, its z moment at joint j is M(j, i).
+/// inboard, its z moment at joint j is M(j, i). Each joint's armature adds
+/// to M(i, i).
 template <typename C, typename T>
 JointMatrix<T> CompositeRigidBody(const ChainModel<C>& model, const JointAngles<T>& angles) {
   JointMatrix<T> mass{};
@@ -325,10 +337,11 @@ JointMatrix<T> CompositeRigidBody(const ChainModel<C>& model, const JointAngles<
     composite = Sum(Lift<T>(model.links[i]), composite);
     if (!composite.present) {
       for (int j = 0; j <= i; ++j) mass[i][j] = mass[j][i] = zero;
+      if (model.armature[i] != 0.0) mass[i][i] = T(model.armature[i]);
     } else {
       Vec3<T> n{composite.rotational.xz, composite.rotational.yz, composite.rotational.zz};
       Vec3<T> f{-composite.first_moment[1], composite.first_moment[0], zero};
-      mass[i][i] = n[2];
+      mass[i][i] = model.armature[i] != 0.0 ? n[2] + model.armature[i] : n[2];
       for (int j = i - 1; j >= 0; --j) {
         const ChainFrame& frame = model.frames[j + 1];
         f = FixedToParent(frame, TurnToParent(angles.c[j + 1], angles.s[j + 1], f));
@@ -353,7 +366,9 @@ JointVector<T> InverseDynamics(const ChainModel<C>& model, const JointVector<T>&
                                const JointVector<T>& v, const JointVector<T>& a) {
   const internal::JointAngles<T> angles = internal::AnglesOf(model.joints, q);
   const auto motion = internal::ForwardPass(model, angles, v, a, true, true);
-  return internal::BackwardPass(model, angles, motion, true);
+  JointVector<T> tau = internal::BackwardPass(model, angles, motion, true);
+  internal::AddArmature(model, a, &tau);
+  return tau;
 }
 
 /// C(q, q') q' + G(q), the torque at zero acceleration.
@@ -401,9 +416,11 @@ JointVector<T> InverseDynamics(const ChainSplitModel<T>& model, const JointVecto
   const int n = model.base.joints;
   const internal::JointAngles<T> angles = internal::AnglesOf(n, q);
   const auto motion = internal::ForwardPass(model.base, angles, v, a, true, true);
-  return internal::Combine(n, model.payload,
-                           internal::BackwardPass(model.base, angles, motion, true),
-                           internal::BackwardPass(model.per_kg, angles, motion, true));
+  JointVector<T> tau =
+      internal::Combine(n, model.payload, internal::BackwardPass(model.base, angles, motion, true),
+                        internal::BackwardPass(model.per_kg, angles, motion, true));
+  internal::AddArmature(model.base, a, &tau);  // the payload adds no armature
+  return tau;
 }
 
 /// G(q) = G_base + m_p G_per_kg.

@@ -76,6 +76,7 @@ CanonicalChain Canonicalize(const SerialChain& chain) {
     canonical.base.links[i] =
         AboutOrigin(link.mass, turn.transpose() * link.com, turn.transpose() * link.inertia * turn);
     canonical.per_kg.links[i] = AboutOrigin(0.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
+    canonical.base.armature[i] = joint.armature;  // a payload adds none
     previous_turn = turn;
   }
   const Eigen::Vector3d tool = previous_turn.transpose() * chain.tool;

@@ -69,6 +69,9 @@ struct ChainModel {
   std::array<ChainInertia<T>, kMaxChainJoints> links{};  ///< per link
   Vec3<double> gravity{};                                ///< in the base frame, m/s^2
   Vec3<double> tool{};                                   ///< in the last link's canonical frame, m
+  /// Per joint, kg m^2, added to M(q)'s diagonal (serial_chain.h,
+  /// ChainJoint::armature); zero in a split model's per_kg part.
+  std::array<double, kMaxChainJoints> armature{};
 };
 
 /// The chain split by payload: model(m_p) = base + m_p per_kg. `per_kg`
@@ -98,6 +101,7 @@ ChainModel<T> ConvertModel(const ChainModel<double>& model) {
   out.frames = model.frames;
   out.gravity = model.gravity;
   out.tool = model.tool;
+  out.armature = model.armature;
   for (int i = 0; i < model.joints; ++i) {
     const ChainInertia<double>& in = model.links[i];
     ChainInertia<T>& link = out.links[i];

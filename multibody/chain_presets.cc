@@ -64,6 +64,12 @@ SerialChain Puma560Chain() {
       Link(0.09, {0.0, 0.0, 0.032}, 0.15e-3, 0.15e-3, 0.04e-3),
   };
   SerialChain chain = FromModifiedDh(rows, links);
+  // The motors' armature J_m G^2 (chain_presets.h).
+  const double motor_inertia[] = {291e-6, 409e-6, 299e-6, 35e-6, 35e-6, 35e-6};
+  const double gear_ratio[] = {-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686};
+  for (int i = 0; i < 6; ++i) {
+    chain.joints[i].armature = motor_inertia[i] * gear_ratio[i] * gear_ratio[i];
+  }
   chain.name = "puma560";
   chain.gravity = {0.0, 0.0, -9.81};
   chain.limits = {Limits(160 * kDegree, 2.0, 100.0), Limits(110 * kDegree, 2.0, 190.0),

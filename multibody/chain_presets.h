@@ -57,9 +57,26 @@ SerialChain Planar3Chain();
 /// point and has no mass, so its Ixx and Iyy enter no joint torque: the
 /// dynamics are unchanged. (Simbody holds no inertia without mass:
 /// SimbodyChain gives such a first link a stand-in mass at its fixed
-/// origin, docs/chain_plants.md.) The motors' armature inertia (Jm G^2) and
-/// friction are not modelled. The tool point is the wrist centre (the
+/// origin, docs/chain_plants.md.) The tool point is the wrist centre (the
 /// origin of frame 6).
+///
+/// Armature. The same file gives each joint's motor inertia J_m and gear
+/// ratio G; each joint's armature is J_m G^2 (serial_chain.h):
+///
+/// | i | J_m (kg m^2) | G        | J_m G^2 (kg m^2) |
+/// | - | ------------ | -------- | ---------------- |
+/// | 1 | 291e-6       | -62.6111 | 1.141            |
+/// | 2 | 409e-6       | 107.815  | 4.754            |
+/// | 3 | 299e-6       | -53.7063 | 0.862            |
+/// | 4 | 35e-6        | 76.0364  | 0.202            |
+/// | 5 | 35e-6        | 71.923   | 0.181            |
+/// | 6 | 35e-6        | 76.686   | 0.206            |
+///
+/// Seen from the joints the rotors outweigh the wrist's links a
+/// thousandfold (link 6 has 4e-5 kg m^2 about its axis): without them a
+/// torque of 1 mN m, about one step of a 16-bit amplifier command, would
+/// turn the wrist at 25 rad/s^2. Friction is not modelled (the file gives
+/// none for this table).
 ///
 /// Limits. ASSUMPTIONS, as no source gives all of them in this table's
 /// convention: position ranges of +-160, +-110, +-135, +-266, +-100 and

@@ -72,6 +72,9 @@ void ValidateJoint(int i, const ChainJoint& joint) {
   if (std::abs(joint.axis.norm() - 1.0) > kTolerance) {
     Reject(axis, Show(joint.axis), "a unit vector (to 1e-9)");
   }
+  const std::string armature = Indexed("joints", i, "armature");
+  RequireFinite(armature, joint.armature);
+  if (!(joint.armature >= 0.0)) Reject(armature, joint.armature, ">= 0 (kg m^2)");
 }
 
 void ValidateLink(int i, const ChainLink& link) {

@@ -42,6 +42,14 @@ struct ChainJoint {
   /// The axis the joint turns about, a unit vector in the joint's frame
   /// (q > 0 turns the next link positively about it).
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  /// The joint's armature, kg m^2, >= 0: the inertia of what turns with the
+  /// joint but is not a link, seen from the joint (a motor rotor of inertia
+  /// J_m behind a gear of ratio G contributes J_m G^2). It adds to the
+  /// joint's own diagonal entry of M(q) only, the model of Featherstone
+  /// (2008, section 9.6), Pinocchio's `armature` and Corke's Robotics
+  /// Toolbox, which leaves out the rotors' gyroscopic coupling (a fraction
+  /// 1/G of the term kept).
+  double armature = 0.0;
 };
 
 /// One rigid link, in its own frame.
@@ -118,7 +126,7 @@ SerialChain PlanarChain(const std::vector<PlanarLink>& links, double gravity_y);
 /// Throws systems::ConfigurationError (object "SerialChain") on: no joints
 /// or more than kMaxChainJoints; links or limits not one per joint; a
 /// non-finite value; an orientation that is not a rotation (to 1e-9); an
-/// axis that is not a unit vector (to 1e-9); a negative mass or payload; an
+/// axis that is not a unit vector (to 1e-9); a negative mass, armature or payload; an
 /// inertia that is not symmetric, positive semidefinite and within the
 /// triangle inequalities a rigid body's obeys (to 1e-9 relative); limits
 /// with lower >= upper, speed or torque <= 0; a joint that cannot be

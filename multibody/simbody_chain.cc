@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Simbody.h>
+#include <Eigen/Cholesky>
 
 #include "armguard/systems/framework/configuration_error.h"
 
@@ -92,6 +93,25 @@ struct SimbodyChain::Impl {
     return body_forces;
   }
 
+  // The armatures on M's diagonal (docs/chain_plants.md, "Armature"), and
+  // whether there is any.
+  Eigen::VectorXd Armature() const {
+    Eigen::VectorXd armature(size());
+    for (int i = 0; i < size(); ++i) armature[i] = chain.joints[i].armature;
+    return armature;
+  }
+  bool has_armature() const { return (Armature().array() != 0.0).any(); }
+  // Simbody's M(q) of the links, payload included (state realized to Position).
+  Eigen::MatrixXd LinkMass() {
+    SimTK::Matrix mass;
+    matter.calcM(state, mass);
+    Eigen::MatrixXd m(size(), size());
+    for (int i = 0; i < size(); ++i) {
+      for (int j = 0; j < size(); ++j) m(i, j) = mass(U(i), U(j));
+    }
+    return m;
+  }
+
   SerialChain chain;
   bool has_stops = false;
   double stand_in_potential = 0.0;  // J, see kStandInMass
@@ -169,13 +189,8 @@ Eigen::MatrixXd SimbodyChain::CalcMassMatrix(const Eigen::VectorXd& q) const {
   Impl& s = *impl_;
   s.SetQ(q);
   s.system.realize(s.state, SimTK::Stage::Position);
-  SimTK::Matrix mass;
-  s.matter.calcM(s.state, mass);
-  const int n = s.size();
-  Eigen::MatrixXd m(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) m(i, j) = mass(s.U(i), s.U(j));
-  }
+  Eigen::MatrixXd m = s.LinkMass();
+  m.diagonal() += s.Armature();
   return m;
 }
 
@@ -193,7 +208,7 @@ Eigen::VectorXd SimbodyChain::CalcInverseDynamics(const Eigen::VectorXd& q,
   // M a + C v + G, equation (1)'s left-hand side.
   s.matter.calcResidualForceIgnoringConstraints(s.state, SimTK::Vector(), s.GravityForces(), udot,
                                                 s.mobility);
-  return s.ByJoint(s.mobility);
+  return s.ByJoint(s.mobility) + s.Armature().cwiseProduct(a);
 }
 
 Eigen::VectorXd SimbodyChain::CalcGravityTorque(const Eigen::VectorXd& q) const {
@@ -222,7 +237,14 @@ Eigen::VectorXd SimbodyChain::CalcForwardDynamics(const Eigen::VectorXd& q,
   s.system.realize(s.state, SimTK::Stage::Acceleration);
   Eigen::VectorXd a(s.size());
   for (int i = 0; i < s.size(); ++i) a[i] = s.joints[i].getOneUDot(s.state, 0);
-  return a;
+  if (!s.has_armature()) return a;
+  // Simbody's links alone accelerate at a0 with M a0 = f - b (every force,
+  // the stops' included); with the armatures D on the diagonal,
+  // (M + D) a = f - b = M a0.
+  const Eigen::MatrixXd m = s.LinkMass();
+  Eigen::MatrixXd with_armature = m;
+  with_armature.diagonal() += s.Armature();
+  return with_armature.llt().solve(m * a);
 }
 
 Eigen::VectorXd SimbodyChain::CalcStopTorque(const Eigen::VectorXd& q,
@@ -254,7 +276,7 @@ double SimbodyChain::CalcKineticEnergy(const Eigen::VectorXd& q, const Eigen::Ve
   s.SetQ(q);
   s.SetU(v);
   s.system.realize(s.state, SimTK::Stage::Velocity);
-  return s.system.calcKineticEnergy(s.state);
+  return s.system.calcKineticEnergy(s.state) + 0.5 * v.dot(s.Armature().cwiseProduct(v));
 }
 
 double SimbodyChain::CalcPotentialEnergy(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {

@@ -18,7 +18,11 @@
 /// at the tool point; Force::UniformGravity with the chain's gravity; the
 /// joint torques Force::MobilityDiscreteForce elements, kept in the Simbody
 /// State (docs/platform.md item 7); optionally a Force::MobilityLinearStop
-/// per joint at its position limits (the law of hard_stop.h).
+/// per joint at its position limits (the law of hard_stop.h). Simbody has
+/// no armature element: the joints' armatures D (docs/chain_plants.md) are
+/// added to Simbody's M(q), inverse dynamics and kinetic energy, and the
+/// forward dynamics solves (M + D) q'' = M a0 for Simbody's own
+/// acceleration a0 of the links.
 ///
 /// Simbody calls are slow in the packaged (debug-built) library
 /// (docs/platform.md item 6), and these methods allocate: the plant and the

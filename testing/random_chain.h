@@ -50,6 +50,17 @@ inline Eigen::Matrix3d RandomCentralInertia(std::mt19937_64& rng, double mass, d
 /// in a third of the joints, as real arms have), link masses 0.1-5 kg,
 /// centres of mass within 0.3 m, gravity of random direction and 0-9.81
 /// m/s^2, tool point within 0.2 m, payload 0-3 kg, limits +-3 rad.
+/// An armature of up to 1 kg m^2 on about half the joints (drawn after
+/// everything else, so that the rest of a chain is what it was before
+/// armatures were drawn).
+inline void AddRandomArmature(std::mt19937_64& rng, multibody::SerialChain* chain) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (multibody::ChainJoint& joint : chain->joints) {
+    const double draw = unit(rng);
+    joint.armature = draw < 0.5 ? 0.0 : 2.0 * (draw - 0.5);
+  }
+}
+
 inline multibody::SerialChain RandomChain(std::mt19937_64& rng, int joints) {
   std::uniform_real_distribution<double> unit(0.0, 1.0), centred(-1.0, 1.0);
   multibody::SerialChain chain;
@@ -75,6 +86,7 @@ inline multibody::SerialChain RandomChain(std::mt19937_64& rng, int joints) {
   chain.tool = 0.2 * Eigen::Vector3d(centred(rng), centred(rng), centred(rng));
   chain.gravity = 9.81 * unit(rng) * RandomUnitVector(rng);
   chain.payload = 3.0 * unit(rng);
+  AddRandomArmature(rng, &chain);
   return chain;
 }
 

@@ -42,6 +42,8 @@ TEST(ChainScenario, PresetGivesThePresetsChainAndDefaultsPerJoint) {
     EXPECT_EQ(s.chain.joints[i].orientation, puma.joints[i].orientation);
     EXPECT_EQ(s.chain.links[i].mass, puma.links[i].mass);
     EXPECT_EQ(s.chain.limits[i].torque, puma.limits[i].torque);
+    EXPECT_EQ(s.chain.joints[i].armature, puma.joints[i].armature);
+    EXPECT_GT(s.chain.joints[i].armature, 0.0);
   }
   EXPECT_EQ(s.kv.size(), 6u);
   EXPECT_EQ(s.reference.amplitude.size(), 6u);
@@ -58,7 +60,10 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
         std::string("chain: {preset: planar3}\nguard: {stop_horizon: .inf}\n"),
         std::string("chain: {preset: planar3, payload: 0.2}\ncontroller: {payload: 0.45}\n"
                     "hardware: {period: 0.002, axes: [{axis: C}, {axis: A}, {axis: H}]}\n"),
-        std::string(kTwoJoints)}) {
+        std::string(kTwoJoints),
+        std::string("chain:\n  convention: modified\n  joints:\n    - {a: 0, armature: 0.3, com: "
+                    "[0.2, 0, 0], position: [-1, 1], velocity: 1, torque: 5}\n    - {a: 0.4, com: "
+                    "[0.2, 0, 0], position: [-1, 1], velocity: 1, torque: 5}\n")}) {
     const ChainScenario first = ParseChainScenarioText(text, "a.yaml");
     const std::string written = ChainScenarioToYaml(first, "comment");
     const ChainScenario second = ParseChainScenarioText(written, "b.yaml");
@@ -66,6 +71,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
     for (int i = 0; i < first.chain.size(); ++i) {
       EXPECT_EQ(first.chain.joints[i].orientation, second.chain.joints[i].orientation);
       EXPECT_EQ(first.chain.links[i].inertia, second.chain.links[i].inertia);
+      EXPECT_EQ(first.chain.joints[i].armature, second.chain.joints[i].armature);
     }
     EXPECT_EQ(first.guard.payload_upper, second.guard.payload_upper);
     EXPECT_EQ(first.guarded, second.guarded);
@@ -150,6 +156,8 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
       {"chain: {preset: planar3}\nreference: {type: knots, knots: [[0, 0, 0, 0], [0, 1, 1, 1]]}\n",
        "reference.knots[1][0]", "0", 2},
       {heavy, "chain.joints[1].mass", "-1", 5},
+      {"chain:\n  joints:\n    - {armature: -0.1, position: [-1, 1], velocity: 1, torque: 1}\n",
+       "chain.joints[0].armature", "-0.1", 3},
       {"chain:\n  joints:\n    - {axis: [0, 0, 2], position: [-1, 1], velocity: 1, torque: 1}\n",
        "chain.joints[0].axis", "", 3},
       {"chain:\n  joints:\n    - {a: 1, position: [-1, 1], velocity: 1, torque: 1}\n", "chain", "",

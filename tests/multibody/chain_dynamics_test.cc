@@ -51,6 +51,7 @@ struct Body {
 struct WorldModel {
   std::vector<Eigen::Vector3d> axis, origin;  // joint axes and points, base frame
   std::vector<Body> bodies;                   // links and the payload
+  std::vector<double> armature;               // per joint, on M's diagonal
   Eigen::Vector3d tool;
 };
 
@@ -67,6 +68,7 @@ WorldModel FromDescription(const SerialChain& chain, const JointVector<double>& 
     r = r_joint * Eigen::AngleAxisd(q[i], joint.axis).toRotationMatrix();
     const ChainLink& link = chain.links[i];
     world.bodies.push_back({link.mass, p + r * link.com, r * link.inertia * r.transpose(), i});
+    world.armature.push_back(joint.armature);
   }
   world.tool = p + r * chain.tool;
   world.bodies.push_back({chain.payload, world.tool, Eigen::Matrix3d::Zero(), chain.size() - 1});
@@ -74,7 +76,8 @@ WorldModel FromDescription(const SerialChain& chain, const JointVector<double>& 
 }
 
 // M = sum over bodies of m Jv^T Jv + Jw^T I Jw, with Jv's column j = a_j x
-// (c - o_j) and Jw's column j = a_j for the joints j that move the body.
+// (c - o_j) and Jw's column j = a_j for the joints j that move the body,
+// plus each joint's armature on the diagonal (serial_chain.h).
 Eigen::MatrixXd OracleMass(const WorldModel& world) {
   const int n = static_cast<int>(world.axis.size());
   Eigen::MatrixXd mass = Eigen::MatrixXd::Zero(n, n);
@@ -86,6 +89,7 @@ Eigen::MatrixXd OracleMass(const WorldModel& world) {
     }
     mass += body.mass * jv.transpose() * jv + jw.transpose() * body.inertia * jw;
   }
+  for (int j = 0; j < n; ++j) mass(j, j) += world.armature[j];
   return mass;
 }
 
@@ -229,6 +233,7 @@ WorldModel FromDh(const std::vector<DhRow>& rows, const std::vector<ChainLink>& 
                             r * links[i].inertia * r.transpose(), static_cast<int>(i)});
   }
   world.tool = frame.block<3, 1>(0, 3);
+  world.armature.assign(rows.size(), 0.0);  // DH tables carry none
   return world;
 }
 
@@ -480,6 +485,14 @@ TEST(ChainValidation, NamesTheFieldTheValueAndWhatIsAccepted) {
   c.links[2].mass = 0.0;
   c.links[2].inertia.setZero();
   EXPECT_NE(ErrorOf(c).find("is singular"), std::string::npos) << ErrorOf(c);
+  // ... unless its joint has an armature: the rotor is accelerated with it.
+  c.joints[2].armature = 0.01;
+  EXPECT_EQ(ErrorOf(c), "accepted");
+  c = good;
+  c.joints[1].armature = -0.5;
+  EXPECT_EQ(ErrorOf(c), "joints[1].armature | -0.5 | >= 0 (kg m^2)");
+  c.joints[1].armature = INFINITY;
+  EXPECT_EQ(ErrorOf(c), "joints[1].armature | inf | a finite number");
 }
 
 }  // namespace

@@ -230,6 +230,7 @@ SerialChain RandomChainOf(ChainKind kind, std::mt19937_64& rng) {
   chain.gravity = 9.81 * unit(rng) * testing::RandomUnitVector(rng);
   chain.payload = 3.0 * unit(rng);
   chain.limits.assign(n, ChainJointLimits{-kPi, kPi, 3.0, 50.0});
+  testing::AddRandomArmature(rng, &chain);
   return chain;
 }
 
