@@ -18,6 +18,7 @@
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/campaign_record.h"
 #include "armguard/cli/chain_campaign_record.h"
+#include "armguard/cli/chain_mismatch_estimate.h"
 #include "armguard/cli/chain_run.h"
 #include "armguard/cli/commands.h"
 #include "armguard/cli/run_folder.h"
@@ -35,6 +36,10 @@ using json = nlohmann::ordered_json;
 
 double R(double x) { return RunRandom::Round(x); }
 
+// A margin that is at least `error` after R()'s rounding to 6 digits
+// (which moves it by at most 5e-6 of itself).
+double NextUpMargin(double error) { return error * (1.0 + 1e-5) + 1e-9; }
+
 ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& writing,
                         long long index, std::mutex& files) {
   ChainCampaignRow row;
@@ -46,6 +51,7 @@ ChainCampaignRow RunOne(const ChainCampaignOptions& options, const std::string& 
     row.period = scenario.guard.period;
     row.payload = scenario.chain.payload;
     row.controller_payload = scenario.controller_payload;
+    row.margin = scenario.guard.margin;
     summary = RunChainScenario(scenario, {}, {});
   } catch (const std::exception& e) {
     summary.status = RunStatus::kFailed;
@@ -121,10 +127,32 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
     leaving += offset + amplitude > l.position_upper || offset - amplitude < l.position_lower;
   }
   s.initial_state = ChainInitialState{};
-  // The controller's model carries the arm's payload: a mismatch needs a
-  // margin sized from the tracking error it causes, which chains do not
-  // estimate yet (chain_campaign.h).
-  s.controller_payload = s.chain.payload;
+  // The controller's model assumes a payload of its own in the guard's
+  // interval, and the margin covers the tracking error that mismatch can
+  // cause (chain_mismatch_estimate.h). Where that would take more than
+  // kMismatchRangeFraction of a joint's range, the model assumes the
+  // interval's middle, the least mismatch it can have; where even that
+  // would, the arm's own payload (the run has no mismatch and keeps the
+  // base's margin).
+  double shortest_range = INFINITY;
+  for (const multibody::ChainJointLimits& l : s.chain.limits) {
+    shortest_range = std::min(shortest_range, l.position_upper - l.position_lower);
+  }
+  const auto fits = [&] {
+    return EstimateChainMismatch(s).largest_tracking_error <=
+           kMismatchRangeFraction * shortest_range;
+  };
+  s.controller_payload = R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper));
+  s.controller_payload =
+      std::clamp(s.controller_payload, base.guard.payload_lower, base.guard.payload_upper);
+  if (!fits())
+    s.controller_payload = R(0.5 * (base.guard.payload_lower + base.guard.payload_upper));
+  if (fits()) {
+    s.guard.margin = std::max(base.guard.margin,
+                              R(NextUpMargin(EstimateChainMismatch(s).largest_tracking_error)));
+  } else {
+    s.controller_payload = s.chain.payload;
+  }
   if (kind != nullptr) {
     *kind = s.chain.name + " sinusoid, " + std::to_string(leaving) + " of " +
             std::to_string(s.chain.size()) + " joints leaving";

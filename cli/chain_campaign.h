@@ -14,14 +14,15 @@
 ///   - with --chains planar | spatial, the arm and its limits
 ///     (chain_campaign_arms.h);
 ///   - the guard's period, log-uniform in [0.005, 0.05] s;
-///   - the payload the arm carries, uniform in the guard's payload
-///     interval; the controller's model assumes the same. A campaign that
-///     drew the model's payload apart (1000 PUMA runs, margin 0.02 rad,
-///     kv 20, both payloads uniform in [0.5, 1.5] kg) had 225 runs touch a
-///     hard stop, more the larger the mismatch: the tracking error it
-///     causes outgrows the margin. Two-joint campaigns size the margin and
-///     the interval from it (campaign_scenario.h, EstimateMismatch); chains
-///     have no such estimate yet;
+///   - the payload the arm carries, and the payload the controller's model
+///     assumes, each uniform in the guard's payload interval; the guard's
+///     margin is then at least the tracking error that mismatch can cause
+///     (EstimateChainMismatch, chain_mismatch_estimate.h). Where that
+///     estimate exceeds kMismatchRangeFraction of the shortest joint range
+///     the model assumes the interval's middle instead, and where even that
+///     estimate does, the arm's own payload (no mismatch, the base's
+///     margin: some random arms have joints whose inertia is small against
+///     the payload's lever);
 ///   - the reference: one sinusoid per joint about a point within a
 ///     quarter of the range of the middle, with an amplitude of 0.3 to 1.3
 ///     times half the range (most runs leave the limits) and a peak speed of
@@ -43,6 +44,10 @@
 #include "armguard/cli/chain_scenario.h"
 
 namespace armguard::cli {
+
+/// The largest share of the shortest joint range a chain campaign's margin
+/// may take for a payload mismatch (ChainCampaignScenario).
+inline constexpr double kMismatchRangeFraction = 0.1;
 
 /// The options of a chain campaign.
 struct ChainCampaignOptions {

@@ -21,6 +21,7 @@ constexpr const char* kColumns[] = {"index",
                                     "period",
                                     "payload",
                                     "controller_payload",
+                                    "margin",
                                     "status",
                                     "collisions",
                                     "min_limit_distance",
@@ -71,6 +72,7 @@ std::string ChainCampaignCsvRecord(const ChainCampaignRow& row) {
                                 Number(row.period),
                                 Number(row.payload),
                                 Number(row.controller_payload),
+                                Number(row.margin),
                                 ToString(row.status),
                                 std::to_string(row.collisions),
                                 Number(row.min_limit_distance),
@@ -127,22 +129,23 @@ bool ReadChainCampaignCsvRecord(std::istream& in, ChainCampaignRow* row) {
   r.period = number(2, nan);
   r.payload = number(3, nan);
   r.controller_payload = number(4, nan);
-  column = 5;
+  r.margin = number(5, nan);
+  column = 6;
   try {
-    r.status = RunStatusNamed(f[5]);
+    r.status = RunStatusNamed(f[6]);
   } catch (const std::invalid_argument& e) {
     fail(e.what());
   }
-  r.collisions = static_cast<long>(count(6));
-  r.min_limit_distance = number(7, INFINITY);
-  r.max_torque_ratio = number(8, nan);
-  r.track = static_cast<long>(count(9));
-  r.limit = static_cast<long>(count(10));
-  r.brake = static_cast<long>(count(11));
-  r.enclosures_max = static_cast<long>(count(12));
-  r.budget_cut_samples = static_cast<long>(count(13));
-  r.wall_s = number(14, nan);
-  r.error = f[15];
+  r.collisions = static_cast<long>(count(7));
+  r.min_limit_distance = number(8, INFINITY);
+  r.max_torque_ratio = number(9, nan);
+  r.track = static_cast<long>(count(10));
+  r.limit = static_cast<long>(count(11));
+  r.brake = static_cast<long>(count(12));
+  r.enclosures_max = static_cast<long>(count(13));
+  r.budget_cut_samples = static_cast<long>(count(14));
+  r.wall_s = number(15, nan);
+  r.error = f[16];
   *row = std::move(r);
   return true;
 }

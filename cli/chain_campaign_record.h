@@ -27,6 +27,7 @@ struct ChainCampaignRow {
   std::string kind;  ///< "puma560 sinusoid, 2 of 6 joints leaving"; empty when the draw failed
   double period = 0.0, payload = 0.0;  ///< the draw's guard period (s) and payload (kg)
   double controller_payload = 0.0;     ///< the payload the controller's model assumes, kg
+  double margin = 0.0;  ///< the guard's margin, rad (the base's, or wider for a mismatch)
   RunStatus status = RunStatus::kFailed;
   long collisions = 0;  ///< the plant's contact records
   /// The smallest distance to a limit over the joints, rad (+inf: none

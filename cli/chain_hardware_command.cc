@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "armguard/cli/chain_mismatch_estimate.h"
 #include "armguard/cli/chain_run.h"
 #include "armguard/cli/chain_simulate.h"
 #include "armguard/cli/commands.h"
@@ -95,6 +96,8 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
                              const std::string& host, std::uint16_t port,
                              const SchedulingRequest& scheduling, const std::string& dir,
                              std::ostream& out, std::ostream& err) {
+  const std::string mismatch = ChainMismatchWarning(scenario);
+  if (!mismatch.empty()) err << "armguard hardware: " << mismatch << "\n";
   diagrams::ChainHardwareOptions options;
   try {
     options = ChainHardwareOptionsOf(scenario, host, port);

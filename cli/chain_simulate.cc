@@ -1,9 +1,12 @@
 #include "armguard/cli/chain_simulate.h"
 
+#include "armguard/cli/chain_mismatch_estimate.h"
+
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
 
+#include "armguard/cli/chain_mismatch_estimate.h"
 #include "armguard/cli/chain_run.h"
 #include "armguard/cli/commands.h"
 #include "armguard/cli/log_csv.h"
@@ -43,6 +46,8 @@ ChainScenario LoadChainScenarioFile(const std::string& path) {
 
 int SimulateChainToDirectory(const ChainScenario& scenario, const std::string& source,
                              const std::string& dir, std::ostream& out, std::ostream& err) {
+  const std::string mismatch = ChainMismatchWarning(scenario);
+  if (!mismatch.empty()) err << "armguard simulate: " << mismatch << "\n";
   RunFolder folder("simulate", dir);
   const std::string log_csv = folder.writing() + "/log.csv";
   const std::string scenario_yaml = folder.writing() + "/scenario.yaml";

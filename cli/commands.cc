@@ -16,6 +16,7 @@
 #include "armguard/cli/campaign.h"
 #include "armguard/cli/campaign_merge.h"
 #include "armguard/cli/chain_campaign.h"
+#include "armguard/cli/chain_mismatch_estimate.h"
 #include "armguard/cli/chain_simulate.h"
 #include "armguard/cli/hardware.h"
 #include "armguard/cli/paper_runs.h"
@@ -133,7 +134,10 @@ int Check(const std::vector<std::string>& args, std::ostream& out) {
   }
   const std::string path = values["scenario"].as<std::string>();
   if (IsChainScenarioText(ReadScenarioFileText(path))) {
-    out << ChainScenarioToYaml(LoadChainScenarioFile(path), "resolved scenario of " + path);
+    const ChainScenario scenario = LoadChainScenarioFile(path);
+    const std::string warning = ChainMismatchWarning(scenario);
+    out << ChainScenarioToYaml(
+        scenario, "resolved scenario of " + path + (warning.empty() ? "" : "\n" + warning));
     return kExitSafe;
   }
   const Scenario scenario = LoadScenarioForRun(path);

@@ -3,10 +3,12 @@
 // its files, finds unsafe runs through the plant's own collision record and
 // leaves replayable scenarios for them; shards merge to the whole campaign
 // and an interrupted one resumes.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 #include <string>
 #include <utility>
@@ -14,6 +16,7 @@
 
 #include "armguard/cli/chain_campaign.h"
 #include "armguard/cli/chain_campaign_record.h"
+#include "armguard/cli/chain_mismatch_estimate.h"
 #include "armguard/tests/cli/command_runner.h"
 
 namespace armguard::cli {
@@ -37,7 +40,7 @@ ChainScenario Base(const std::string& extra = "") {
 TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   const ChainScenario base = Base();
   std::set<std::string> distinct;
-  int leaving = 0;
+  int leaving = 0, mismatched = 0;
   for (long long i = 0; i < 200; ++i) {
     std::string kind;
     const ChainScenario s = ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, i, &kind);
@@ -48,10 +51,16 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
     EXPECT_LE(s.guard.period, 0.05);
     EXPECT_GE(s.chain.payload, base.guard.payload_lower);
     EXPECT_LE(s.chain.payload, base.guard.payload_upper);
-    // The controller's model carries the arm's payload (chain_campaign.h).
-    EXPECT_EQ(s.controller_payload, s.chain.payload);
+    // The controller's model has a payload of its own in the interval, and
+    // the margin covers the mismatch it can cause (chain_campaign.h).
+    EXPECT_GE(s.controller_payload, base.guard.payload_lower);
+    EXPECT_LE(s.controller_payload, base.guard.payload_upper);
     EXPECT_EQ(s.guard.payload_lower, base.guard.payload_lower);  // the base's guard
-    EXPECT_EQ(s.guard.margin, base.guard.margin);
+    EXPECT_GE(s.guard.margin, base.guard.margin);
+    if (s.controller_payload != s.chain.payload) {
+      ++mismatched;
+      EXPECT_GE(s.guard.margin, EstimateChainMismatch(s).largest_tracking_error);
+    }
     EXPECT_EQ(s.duration, base.duration);
     bool leaves = false;
     for (int j = 0; j < 3; ++j) {
@@ -63,6 +72,19 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   }
   EXPECT_EQ(distinct.size(), 200u);
   EXPECT_GT(leaving, 100) << "most runs' references leave the limits";
+  // planar3's light distal links: a payload error of 0.2 kg could move them
+  // by more than a tenth of their range, so its runs keep the arm's payload.
+  EXPECT_EQ(mismatched, 0);
+  // The PUMA 560's campaign base draws the model's payload apart in every
+  // run, and sizes the margin for it.
+  const ChainScenario puma = ParseChainScenarioText(
+      "chain: {preset: puma560}\nguard: {margin: 0.02, payload: [0.5, 1.5]}\n", "puma.yaml");
+  for (long long i = 0; i < 50; ++i) {
+    const ChainScenario s = ChainCampaignScenario(puma, ChainCampaignArms::kBase, 7, i);
+    EXPECT_NE(s.controller_payload, s.chain.payload);
+    EXPECT_GE(s.guard.margin, std::max(0.02, EstimateChainMismatch(s).largest_tracking_error));
+    EXPECT_LE(s.guard.margin, 0.1 * 2 * 100 * std::numbers::pi / 180);  // joint 5: +-100 deg
+  }
   EXPECT_NE(ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 8, 0)),
             ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 7, 0)));
 }
@@ -73,7 +95,7 @@ TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
   const ChainScenario base = Base();
   for (const ChainCampaignArms arms : {ChainCampaignArms::kPlanar, ChainCampaignArms::kSpatial}) {
     std::set<int> sizes;
-    int vertical = 0;
+    int vertical = 0, mismatched = 0;
     for (long long i = 0; i < 100; ++i) {
       // Valid: ChainCampaignScenario() reads its own written form back.
       const ChainScenario s = ChainCampaignScenario(base, arms, 11, i);
@@ -83,6 +105,11 @@ TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
       sizes.insert(n);
       EXPECT_EQ(s.kv.size(), static_cast<std::size_t>(n));
       vertical += s.chain.gravity.norm() > 0.0;
+      // A mismatched model comes with the margin for it (chain_campaign.h).
+      if (s.controller_payload != s.chain.payload) {
+        ++mismatched;
+        EXPECT_GE(s.guard.margin, EstimateChainMismatch(s).largest_tracking_error);
+      }
       for (int j = 0; j < n; ++j) {
         const auto& l = s.chain.limits[j];
         const double half = 0.5 * (l.position_upper - l.position_lower);
@@ -95,6 +122,8 @@ TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
     }
     EXPECT_EQ(*sizes.begin(), 2);
     EXPECT_EQ(*sizes.rbegin(), 7);
+    std::printf("%s arms: %d of 100 with a mismatched model\n", ToString(arms), mismatched);
+    EXPECT_GT(mismatched, 0);
     if (arms == ChainCampaignArms::kPlanar) {
       EXPECT_GT(vertical, 20);
       EXPECT_LT(vertical, 80);
