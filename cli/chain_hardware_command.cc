@@ -15,8 +15,8 @@
 #include "armguard/cli/hardware_json.h"
 #include "armguard/cli/run_folder.h"
 #include "armguard/cli/scenario_parser.h"
+#include "armguard/cli/signal_stopped_run.h"
 #include "armguard/cli/simulate.h"
-#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
 #include "armguard/diagrams/chain_plots.h"
 
@@ -154,15 +154,7 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
 
   diagrams::ChainHardwareResult run;
   const auto start = std::chrono::steady_clock::now();
-  try {
-    // From here a signal stops the arm instead of killing the process.
-    const StopSignals signals(kHardwareStopMessages);
-    options.stop_requested = [] { return StopSignals::count() >= 1; };
-    options.driver.power_off_requested = [] { return StopSignals::count() >= 2; };
-    run = diagrams::RunChainHardware(options);
-  } catch (const std::exception& e) {
-    err << "armguard hardware: the run failed: " << e.what() << "; what it wrote is in "
-        << folder.writing() << "\n";
+  if (!RunStoppedBySignals(&options, &diagrams::RunChainHardware, &run, err, folder.writing())) {
     return kExitFailure;
   }
   const double wall_s =

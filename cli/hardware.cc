@@ -21,8 +21,8 @@
 #include "armguard/cli/run_options.h"
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/scenario_tables.h"
+#include "armguard/cli/signal_stopped_run.h"
 #include "armguard/cli/simulate.h"
-#include "armguard/cli/stop_signals.h"
 #include "armguard/cli/summary.h"
 #include "armguard/diagrams/galil_brake_condition.h"
 #include "armguard/drivers/galil/per_joint.h"
@@ -472,15 +472,7 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
   hardware.planner_scheduling = scheduling.planner;
 
   diagrams::HardwareResult run;
-  try {
-    // From here a signal stops the arm instead of killing the process.
-    const StopSignals signals(kHardwareStopMessages);
-    hardware.stop_requested = [] { return StopSignals::count() >= 1; };
-    hardware.driver.power_off_requested = [] { return StopSignals::count() >= 2; };
-    run = diagrams::RunHardware(hardware);
-  } catch (const std::exception& e) {
-    err << "armguard hardware: the run failed: " << e.what() << "; what it wrote is in "
-        << folder.writing() << "\n";
+  if (!RunStoppedBySignals(&hardware, &diagrams::RunHardware, &run, err, folder.writing())) {
     return kExitFailure;
   }
   run_scheduling.Finish(run.planner_scheduling);
