@@ -128,28 +128,30 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
   }
   s.initial_state = ChainInitialState{};
   // The controller's model assumes a payload of its own in the guard's
-  // interval, and the margin covers the tracking error that mismatch can
-  // cause (chain_mismatch_estimate.h). Where that would take more than
-  // kMismatchRangeFraction of a joint's range, the model assumes the
-  // interval's middle, the least mismatch it can have; where even that
-  // would, the arm's own payload (the run has no mismatch and keeps the
-  // base's margin).
+  // interval, and the margin is kMismatchMarginFactor times the tracking
+  // error that mismatch can cause (chain_mismatch_estimate.h). Where that
+  // would take more than kMismatchRangeFraction of a joint's range, the
+  // model assumes the interval's middle, the least mismatch it can have;
+  // where even that would, the arm's own payload (the run has no mismatch
+  // and keeps the base's margin).
   double shortest_range = INFINITY;
   for (const multibody::ChainJointLimits& l : s.chain.limits) {
     shortest_range = std::min(shortest_range, l.position_upper - l.position_lower);
   }
+  const auto margin_for_mismatch = [&] {
+    return kMismatchMarginFactor * EstimateChainMismatch(s).largest_tracking_error;
+  };
   const auto fits = [&] {
-    return EstimateChainMismatch(s).largest_tracking_error <=
-           kMismatchRangeFraction * shortest_range;
+    return margin_for_mismatch() <= kMismatchRangeFraction * shortest_range;
   };
   s.controller_payload = R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper));
   s.controller_payload =
       std::clamp(s.controller_payload, base.guard.payload_lower, base.guard.payload_upper);
-  if (!fits())
+  if (!fits()) {
     s.controller_payload = R(0.5 * (base.guard.payload_lower + base.guard.payload_upper));
+  }
   if (fits()) {
-    s.guard.margin = std::max(base.guard.margin,
-                              R(NextUpMargin(EstimateChainMismatch(s).largest_tracking_error)));
+    s.guard.margin = std::max(base.guard.margin, R(NextUpMargin(margin_for_mismatch())));
   } else {
     s.controller_payload = s.chain.payload;
   }

@@ -16,8 +16,9 @@
 ///   - the guard's period, log-uniform in [0.005, 0.05] s;
 ///   - the payload the arm carries, and the payload the controller's model
 ///     assumes, each uniform in the guard's payload interval; the guard's
-///     margin is then at least the tracking error that mismatch can cause
-///     (EstimateChainMismatch, chain_mismatch_estimate.h). Where that
+///     margin is then at least kMismatchMarginFactor times the tracking
+///     error that mismatch can cause (EstimateChainMismatch,
+///     chain_mismatch_estimate.h). Where that
 ///     estimate exceeds kMismatchRangeFraction of the shortest joint range
 ///     the model assumes the interval's middle instead, and where even that
 ///     estimate does, the arm's own payload (no mismatch, the base's
@@ -48,6 +49,11 @@ namespace armguard::cli {
 /// The largest share of the shortest joint range a chain campaign's margin
 /// may take for a payload mismatch (ChainCampaignScenario).
 inline constexpr double kMismatchRangeFraction = 0.1;
+/// The margin of a run with a payload mismatch over the estimate of the
+/// tracking error it can cause (EstimateChainMismatch): the estimate is not
+/// a bound. In 300 random spatial arms (seed 3) with the margin at the
+/// estimate, one 2-joint arm went 0.98 of it into its margin.
+inline constexpr double kMismatchMarginFactor = 1.5;
 
 /// The options of a chain campaign.
 struct ChainCampaignOptions {

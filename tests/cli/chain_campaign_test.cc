@@ -59,7 +59,8 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
     EXPECT_GE(s.guard.margin, base.guard.margin);
     if (s.controller_payload != s.chain.payload) {
       ++mismatched;
-      EXPECT_GE(s.guard.margin, EstimateChainMismatch(s).largest_tracking_error);
+      EXPECT_GE(s.guard.margin,
+                kMismatchMarginFactor * EstimateChainMismatch(s).largest_tracking_error);
     }
     EXPECT_EQ(s.duration, base.duration);
     bool leaves = false;
@@ -82,7 +83,8 @@ TEST(ChainCampaignScenario, DependsOnlyOnSeedAndIndexAndStaysInItsRanges) {
   for (long long i = 0; i < 50; ++i) {
     const ChainScenario s = ChainCampaignScenario(puma, ChainCampaignArms::kBase, 7, i);
     EXPECT_NE(s.controller_payload, s.chain.payload);
-    EXPECT_GE(s.guard.margin, std::max(0.02, EstimateChainMismatch(s).largest_tracking_error));
+    EXPECT_GE(s.guard.margin, std::max(0.02, kMismatchMarginFactor *
+                                                 EstimateChainMismatch(s).largest_tracking_error));
     EXPECT_LE(s.guard.margin, 0.1 * 2 * 100 * std::numbers::pi / 180);  // joint 5: +-100 deg
   }
   EXPECT_NE(ChainScenarioToYaml(ChainCampaignScenario(base, ChainCampaignArms::kBase, 8, 0)),
@@ -108,7 +110,8 @@ TEST(ChainCampaignScenario, RandomArmsAreValidAndInTheirRanges) {
       // A mismatched model comes with the margin for it (chain_campaign.h).
       if (s.controller_payload != s.chain.payload) {
         ++mismatched;
-        EXPECT_GE(s.guard.margin, EstimateChainMismatch(s).largest_tracking_error);
+        EXPECT_GE(s.guard.margin,
+                  kMismatchMarginFactor * EstimateChainMismatch(s).largest_tracking_error);
       }
       for (int j = 0; j < n; ++j) {
         const auto& l = s.chain.limits[j];
