@@ -71,11 +71,8 @@ ChainMismatchEstimate EstimateChainMismatch(const ChainScenario& s) {
     const double kp = 0.25 * s.kv[i] * s.kv[i];
     const double missed = estimate.payload_error * per_kg_torque[i];
     estimate.tracking_error.push_back(missed / (least_inertia[i] * kp));
-    estimate.torque_fraction.push_back(missed / chain.limits[i].torque);
     estimate.largest_tracking_error =
         std::max(estimate.largest_tracking_error, estimate.tracking_error.back());
-    estimate.largest_torque_fraction =
-        std::max(estimate.largest_torque_fraction, estimate.torque_fraction.back());
   }
   return estimate;
 }

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// What a payload mismatch does to a chain's tracking, estimated from the
-/// arm alone: the sizes a margin and a torque reserve must have when the
+/// arm alone: the size a margin must have when the
 /// computed-torque controller's model carries another payload than the arm
 /// (`controller.payload` against the guard's payload interval). The guard's
 /// plans stay inside the margin-limits whatever the payload in its interval
@@ -40,12 +40,8 @@ struct ChainMismatchEstimate {
   double payload_error = 0.0;
   /// e_i per joint (N entries), rad.
   std::vector<double> tracking_error;
-  /// D max |tau_kg,i| over joint i's torque limit (N entries).
-  std::vector<double> torque_fraction;
   /// max_i e_i, rad.
   double largest_tracking_error = 0.0;
-  /// max_i of torque_fraction.
-  double largest_torque_fraction = 0.0;
 };
 
 /// The estimate for `scenario` (its chain, limits, guard payload interval,
