@@ -45,9 +45,9 @@ struct ChainJoint {
   /// The joint's armature, kg m^2, >= 0: the inertia of what turns with the
   /// joint but is not a link, seen from the joint (a motor rotor of inertia
   /// J_m behind a gear of ratio G contributes J_m G^2). It adds to the
-  /// joint's own diagonal entry of M(q) only, the model of MuJoCo's
-  /// and Pinocchio's `armature` and of Corke's Robotics Toolbox, which leaves out the rotors'
-  /// gyroscopic coupling (a fraction 1/G of the term kept).
+  /// joint's own diagonal entry of M(q) only: the model of MuJoCo's and
+  /// Pinocchio's `armature` and of Corke's Robotics Toolbox, which leaves
+  /// out the rotors' gyroscopic coupling (a fraction 1/G of the term kept).
   double armature = 0.0;
 };
 
