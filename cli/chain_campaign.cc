@@ -138,20 +138,20 @@ ChainScenario ChainCampaignScenario(const ChainScenario& base, ChainCampaignArms
   for (const multibody::ChainJointLimits& l : s.chain.limits) {
     shortest_range = std::min(shortest_range, l.position_upper - l.position_lower);
   }
-  const auto margin_for_mismatch = [&] {
+  // The margin a model payload needs (it sets s.controller_payload).
+  const auto margin_for = [&](double model_payload) {
+    s.controller_payload = model_payload;
     return kMismatchMarginFactor * EstimateChainMismatch(s).largest_tracking_error;
   };
-  const auto fits = [&] {
-    return margin_for_mismatch() <= kMismatchRangeFraction * shortest_range;
-  };
-  s.controller_payload = R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper));
-  s.controller_payload =
-      std::clamp(s.controller_payload, base.guard.payload_lower, base.guard.payload_upper);
-  if (!fits()) {
-    s.controller_payload = R(0.5 * (base.guard.payload_lower + base.guard.payload_upper));
+  const double widest = kMismatchRangeFraction * shortest_range;
+  double margin =
+      margin_for(std::clamp(R(rng.Uniform(base.guard.payload_lower, base.guard.payload_upper)),
+                            base.guard.payload_lower, base.guard.payload_upper));
+  if (margin > widest) {
+    margin = margin_for(R(0.5 * (base.guard.payload_lower + base.guard.payload_upper)));
   }
-  if (fits()) {
-    s.guard.margin = std::max(base.guard.margin, R(NextUpMargin(margin_for_mismatch())));
+  if (margin <= widest) {
+    s.guard.margin = std::max(base.guard.margin, R(NextUpMargin(margin)));
   } else {
     s.controller_payload = s.chain.payload;
   }

@@ -1,7 +1,5 @@
 #include "armguard/cli/chain_simulate.h"
 
-#include "armguard/cli/chain_mismatch_estimate.h"
-
 #include <cmath>
 #include <fstream>
 #include <stdexcept>

@@ -93,14 +93,6 @@ struct SimbodyChain::Impl {
     return body_forces;
   }
 
-  // The armatures on M's diagonal (docs/chain_plants.md, "Armature"), and
-  // whether there is any.
-  Eigen::VectorXd Armature() const {
-    Eigen::VectorXd armature(size());
-    for (int i = 0; i < size(); ++i) armature[i] = chain.joints[i].armature;
-    return armature;
-  }
-  bool has_armature() const { return (Armature().array() != 0.0).any(); }
   // Simbody's M(q) of the links, payload included (state realized to Position).
   Eigen::MatrixXd LinkMass() {
     SimTK::Matrix mass;
@@ -113,6 +105,10 @@ struct SimbodyChain::Impl {
   }
 
   SerialChain chain;
+  // The joints' armatures, on M's diagonal (docs/chain_plants.md), and
+  // whether any is nonzero.
+  Eigen::VectorXd armature;
+  bool has_armature = false;
   bool has_stops = false;
   double stand_in_potential = 0.0;  // J, see kStandInMass
   SimTK::MultibodySystem system;
@@ -136,6 +132,9 @@ SimbodyChain::Impl::Impl(const SerialChain& description, const HardStopSettings*
   Validate(chain);
   if (stop_settings != nullptr) Validate(*stop_settings);
   const int n = size();
+  armature.resize(n);
+  for (int i = 0; i < n; ++i) armature[i] = chain.joints[i].armature;
+  has_armature = (armature.array() != 0.0).any();
   gravity = SimTK::Force::UniformGravity(forces, matter, ToSimTK(chain.gravity));
   SimTK::MobilizedBody parent = matter.updGround();
   for (int i = 0; i < n; ++i) {
@@ -190,7 +189,7 @@ Eigen::MatrixXd SimbodyChain::CalcMassMatrix(const Eigen::VectorXd& q) const {
   s.SetQ(q);
   s.system.realize(s.state, SimTK::Stage::Position);
   Eigen::MatrixXd m = s.LinkMass();
-  m.diagonal() += s.Armature();
+  m.diagonal() += s.armature;
   return m;
 }
 
@@ -208,7 +207,7 @@ Eigen::VectorXd SimbodyChain::CalcInverseDynamics(const Eigen::VectorXd& q,
   // M a + C v + G, equation (1)'s left-hand side.
   s.matter.calcResidualForceIgnoringConstraints(s.state, SimTK::Vector(), s.GravityForces(), udot,
                                                 s.mobility);
-  return s.ByJoint(s.mobility) + s.Armature().cwiseProduct(a);
+  return s.ByJoint(s.mobility) + s.armature.cwiseProduct(a);
 }
 
 Eigen::VectorXd SimbodyChain::CalcGravityTorque(const Eigen::VectorXd& q) const {
@@ -237,13 +236,13 @@ Eigen::VectorXd SimbodyChain::CalcForwardDynamics(const Eigen::VectorXd& q,
   s.system.realize(s.state, SimTK::Stage::Acceleration);
   Eigen::VectorXd a(s.size());
   for (int i = 0; i < s.size(); ++i) a[i] = s.joints[i].getOneUDot(s.state, 0);
-  if (!s.has_armature()) return a;
+  if (!s.has_armature) return a;
   // Simbody's links alone accelerate at a0 with M a0 = f - b (every force,
   // the stops' included); with the armatures D on the diagonal,
   // (M + D) a = f - b = M a0.
   const Eigen::MatrixXd m = s.LinkMass();
   Eigen::MatrixXd with_armature = m;
-  with_armature.diagonal() += s.Armature();
+  with_armature.diagonal() += s.armature;
   return with_armature.llt().solve(m * a);
 }
 
@@ -276,7 +275,7 @@ double SimbodyChain::CalcKineticEnergy(const Eigen::VectorXd& q, const Eigen::Ve
   s.SetQ(q);
   s.SetU(v);
   s.system.realize(s.state, SimTK::Stage::Velocity);
-  return s.system.calcKineticEnergy(s.state) + 0.5 * v.dot(s.Armature().cwiseProduct(v));
+  return s.system.calcKineticEnergy(s.state) + 0.5 * v.dot(s.armature.cwiseProduct(v));
 }
 
 double SimbodyChain::CalcPotentialEnergy(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
