@@ -134,6 +134,40 @@ TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
   EXPECT_FALSE(emulator.failed());
 }
 
+// A moving start is refused on N axes as on two, and the refusal names the
+// joint that moves (here the seventh, on axis B): the arm coasts, the
+// motors stay off. (armguard-galil-sim starts a chain scenario's arm at
+// rest, so this case has no command-line form.)
+TEST(GalilAxes, StartUpRefusesAnEightAxisArmWhoseSeventhJointMoves) {
+  const multibody::SerialChain chain = EightLinks();
+  const int n = chain.size();
+  test::LogLines log;
+  GalilEmulatorOptions emulated = EmulatorFor(chain, &log);
+  emulated.initial_velocity[6] = 0.4;
+  GalilEmulator emulator(emulated);
+  emulator.Start();
+  GalilArmDriverOptions options;
+  options.port = emulator.port();
+  options.axes = ReversedAxes(chain);
+  options.initial_position = emulator.options().initial_position;
+  options.position_lower.assign(n, -2.2);
+  options.position_upper.assign(n, 2.2);
+  options.max_speed.assign(n, 10.0);
+  options.log = log.Sink();
+  GalilArmDriver driver(options);
+  std::string what;
+  try {
+    driver.StartUp();
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("the arm is moving with the motors off: joint 7 at q' = "), std::string::npos)
+      << what;
+  EXPECT_FALSE(driver.started());
+  EXPECT_EQ(emulator.servo_on_commands(), 0) << "SH was sent";
+  EXPECT_FALSE(emulator.failed());
+}
+
 TEST(GalilAxes, TheSixAxisCycleAllocatesNothing) {
   // The PUMA 560's scenario emulated by armguard-galil-sim, a process of
   // its own: every allocation counted here is this process's.
