@@ -81,13 +81,11 @@ GalilEmulatorOptions EmulatorFor(const multibody::SerialChain& chain, test::LogL
   return options;
 }
 
-TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
-  const multibody::SerialChain chain = EightLinks();
+// The driver of EmulatorFor()'s emulator: its axes and start angles,
+// limits inside the emulated hard stops.
+GalilArmDriverOptions DriverFor(const multibody::SerialChain& chain,
+                                const GalilEmulator& emulator) {
   const int n = chain.size();
-  test::LogLines log;
-  GalilEmulator emulator(EmulatorFor(chain, &log));
-  emulator.Start();
-
   GalilArmDriverOptions options;
   options.port = emulator.port();
   options.axes = ReversedAxes(chain);
@@ -95,6 +93,17 @@ TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
   options.position_lower.assign(n, -2.2);
   options.position_upper.assign(n, 2.2);
   options.max_speed.assign(n, 10.0);
+  return options;
+}
+
+TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
+  const multibody::SerialChain chain = EightLinks();
+  const int n = chain.size();
+  test::LogLines log;
+  GalilEmulator emulator(EmulatorFor(chain, &log));
+  emulator.Start();
+
+  GalilArmDriverOptions options = DriverFor(chain, emulator);
   options.max_consecutive_deadline_misses = 1000;
   options.log = log.Sink();
   // Torque on joints 1 and 8 only, opposite signs; the others get none.
@@ -140,19 +149,12 @@ TEST(GalilAxes, EightJointsOnAxesHToAReadAndCommandTheirOwnJoint) {
 // rest, so this case has no command-line form.)
 TEST(GalilAxes, StartUpRefusesAnEightAxisArmWhoseSeventhJointMoves) {
   const multibody::SerialChain chain = EightLinks();
-  const int n = chain.size();
   test::LogLines log;
   GalilEmulatorOptions emulated = EmulatorFor(chain, &log);
   emulated.initial_velocity[6] = 0.4;
   GalilEmulator emulator(emulated);
   emulator.Start();
-  GalilArmDriverOptions options;
-  options.port = emulator.port();
-  options.axes = ReversedAxes(chain);
-  options.initial_position = emulator.options().initial_position;
-  options.position_lower.assign(n, -2.2);
-  options.position_upper.assign(n, 2.2);
-  options.max_speed.assign(n, 10.0);
+  GalilArmDriverOptions options = DriverFor(chain, emulator);
   options.log = log.Sink();
   GalilArmDriver driver(options);
   std::string what;
