@@ -479,10 +479,12 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
   } else {
     message +=
         "the motors could not be commanded off (" + why_not +
-        "); the controller's heartbeat watchdog turns them off once the heartbeat "
-        "stops" +
+        "); once the heartbeat stops" +
         (std::isnan(r.watchdog_timeout_ms) ? std::string()
-                                           : " (after " + Format(r.watchdog_timeout_ms) + " ms)");
+                                           : " (after " + Format(r.watchdog_timeout_ms) + " ms)") +
+        (r.controller_brake ? " the controller's brake program brakes the arm to rest and then "
+                              "turns them off"
+                            : " the controller's heartbeat watchdog turns them off");
   }
   throw DriverFault(kind, time, confirmed, message);
 }

@@ -155,6 +155,16 @@ void Validate(const GalilControllerModelOptions& o) {
   if (!(o.program_loop_ms > 0.0 && o.program_loop_ms <= 100.0)) {
     reject("program_loop_ms", std::to_string(o.program_loop_ms), "must be in (0, 100] ms");
   }
+  if (!o.program.empty()) {
+    if (!(o.program_line_us > 0.0 && o.program_line_us <= 1000.0)) {
+      reject("program_line_us", std::to_string(o.program_line_us), "must be in (0, 1000] us");
+    }
+    if (o.heartbeat_variable != "HB" || o.timeout_variable != "WDT") {
+      reject("heartbeat_variable", "'" + o.heartbeat_variable + "'",
+             "must be HB, with timeout_variable WDT, for a generated program");
+    }
+    return;  // the program carries its own constants
+  }
   if (!o.brake_program) return;  // the motors-off watchdog needs no constants
   Validate(o.brake);
   for (const char axis : o.brake.axes) {
@@ -164,12 +174,18 @@ void Validate(const GalilControllerModelOptions& o) {
   }
 }
 
+double NearLimitTimeoutMs(const GalilControllerModelOptions& o) {
+  if (o.near_limit_timeout_ms > 0.0) return o.near_limit_timeout_ms;
+  return std::min(o.watchdog_timeout_ms, std::max(30.0, 0.3 * o.watchdog_timeout_ms));
+}
+
 GalilControllerModel::GalilControllerModel(GalilControllerModelOptions options)
     : options_(std::move(options)) {
   Validate(options_);
   program_loop_ticks_ =
       std::max(1, static_cast<int>(std::lround(options_.program_loop_ms /
                                                (options_.servo_period_us * 0.0009765625))));
+  if (!options_.program.empty()) program_.emplace(options_.program, options_.program_line_us);
   if (options_.watchdog) {
     // The program runs from #AUTO at power-up.
     watchdog_running_ = true;
@@ -555,7 +571,11 @@ const std::array<double, GalilControllerModel::kMaxAxes>& GalilControllerModel::
 
   // The program's loop, one pass every program_loop_ticks_ (its WT and its
   // lines); what it writes (OF, MO) acts from the next servo update on.
-  if (watchdog_running_ && ticks_ % program_loop_ticks_ == 0) RunProgramLoop();
+  if (watchdog_running_ && program_) {
+    AdvanceProgram();
+  } else if (watchdog_running_ && ticks_ % program_loop_ticks_ == 0) {
+    RunProgramLoop();
+  }
   return output_;
 }
 
@@ -574,6 +594,10 @@ void GalilControllerModel::Set(const char* name, double value) {
 }
 
 void GalilControllerModel::RunAutoSection() {
+  if (program_) {
+    program_->Start("#AUTO", static_cast<double>(ticks_) * options_.servo_period_us * 0.0009765625);
+    return;
+  }
   if (!options_.brake_program) {
     RunMotorsOffAutoSection();
     return;
@@ -584,12 +608,7 @@ void GalilControllerModel::RunAutoSection() {
     Set(name, std::round(value * 1e4) / 1e4);
   };
   constant(options_.timeout_variable.c_str(), options_.watchdog_timeout_ms);
-  // WDTS by default: 0.3 WDT, never below 30 ms (the heartbeat comes every
-  // 10 ms) nor above WDT.
-  constant("WDTS", options_.near_limit_timeout_ms > 0.0
-                       ? options_.near_limit_timeout_ms
-                       : std::min(options_.watchdog_timeout_ms,
-                                  std::max(30.0, 0.3 * options_.watchdog_timeout_ms)));
+  constant("WDTS", NearLimitTimeoutMs(options_));
   constant("CPR1", c.counts_per_radian[0]);
   constant("CPR2", c.counts_per_radian[1]);
   constant("QZ1", c.angle_at_zero[0]);
@@ -879,6 +898,114 @@ void GalilControllerModel::RunBrake(double ms_per_tick) {
                     elapsed_ms, Var("BTMX"), v1, v2);
     }
     Event(text);
+  }
+}
+
+// ---- a generated program (chain_brake_program.h), run by DmcProgram ---------------
+
+// The controller as a running program sees it: its operands and variables,
+// OF and MO.
+class GalilControllerModel::ProgramMachine final : public DmcMachine {
+ public:
+  explicit ProgramMachine(GalilControllerModel* model) : model_(*model) {}
+  bool Read(std::string_view operand, double* value) const override {
+    return model_.Operand(operand, value);
+  }
+  bool Assign(std::string_view name, double value) override {
+    const std::string key(name);
+    const auto found = model_.variables_.find(key);
+    if (found != model_.variables_.end()) {
+      found->second = value;
+      return true;
+    }
+    if (static_cast<int>(model_.variables_.size()) >= model_.options_.max_variables) return false;
+    model_.variables_.emplace(key, value);
+    return true;
+  }
+  bool SetOffset(int axis, double volts) override {
+    if (axis >= model_.options_.axes) return false;
+    model_.axes_[axis].of = volts;
+    return true;
+  }
+  void MotorsOff(std::string_view letters) override {
+    for (int i = 0; i < model_.options_.axes; ++i) {
+      if (!letters.empty() && letters.find(static_cast<char>('A' + i)) == std::string_view::npos) {
+        continue;
+      }
+      Axis& axis = model_.axes_[i];
+      axis.servo = false;
+      axis.of = 0.0;
+      axis.integral = axis.previous_error = 0.0;
+    }
+  }
+
+ private:
+  GalilControllerModel& model_;
+};
+
+void GalilControllerModel::AdvanceProgram() {
+  auto value = [this](const std::string& name) { return variable(name).value_or(0.0); };
+  const int joints = std::clamp(static_cast<int>(value("NJ")), 0, kMaxAxes);
+  const double trips_before = value("WDTRIP"), braking_before = value("BRKON");
+  std::array<double, kMaxAxes> rest_before{};
+  for (int j = 0; j < joints; ++j) rest_before[j] = value("RS" + std::to_string(j + 1));
+  ProgramMachine machine(this);
+  const double ms_per_tick = options_.servo_period_us * 0.0009765625;
+  program_->Advance(static_cast<double>(ticks_) * ms_per_tick, machine);
+  if (!program_->running()) {
+    watchdog_running_ = false;
+    braking_ = false;
+    Event("program stopped: " + (program_->error().empty() ? std::string("it ended (EN)")
+                                                             : program_->error()));
+    return;
+  }
+  // The events watchdog.dmc's model logs, from the program's variables.
+  std::string speeds;
+  for (int j = 0; j < joints; ++j) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%s%.4f", j == 0 ? "" : ", ",
+                  value("VL" + std::to_string(j + 1)));
+    speeds += text;
+  }
+  if (value("WDTRIP") > trips_before) ++watchdog_trips_;
+  if (braking_before == 0.0 && value("BRKON") == 1.0) {
+    braking_ = true;
+    const bool requested = value("BRK") == 1.0;  // else the heartbeat was stale
+    GalilBrakeRecord record;
+    record.start_time = time_;
+    record.requested = requested;
+    for (int j = 0; j < joints; ++j) record.start_speed[j] = value("VL" + std::to_string(j + 1));
+    if (brakes_.size() < 10000) brakes_.push_back(record);
+    char text[160];
+    if (!requested) {
+      std::snprintf(text, sizeof(text), "watchdog: heartbeat HB unchanged for %.1f ms (> %.1f ms%s)",
+                    value("SIL"), value("WDL"), value("ZN") == 1.0 ? ", WDTS: near a limit" : "");
+      Event(std::string(text) + ": brake started at v = " + speeds + " rad/s");
+    } else {
+      Event("brake: BRK=1 from the host: brake started at v = " + speeds + " rad/s");
+    }
+  }
+  for (int j = 0; j < joints; ++j) {
+    if (rest_before[j] == 0.0 && value("RS" + std::to_string(j + 1)) == 1.0) {
+      char text[120];
+      std::snprintf(text, sizeof(text), "brake: joint %d at rest after %.1f ms", j + 1,
+                    (value("TNW") - value("BRT0")) * ms_per_tick);
+      Event(text);
+    }
+  }
+  if (braking_before == 1.0 && value("BRKON") == 0.0) {
+    braking_ = false;
+    const bool at_rest = value("BST") == 1.0;
+    if (!brakes_.empty()) {
+      brakes_.back().motors_off_time = time_;
+      if (at_rest) brakes_.back().rest_time = time_;
+      brakes_.back().timed_out = !at_rest;
+    }
+    char text[120];
+    std::snprintf(text, sizeof(text), "brake: %s after %.1f ms: motors off (MO)",
+                  at_rest ? "arm at rest (held a count still)" : "NOT at rest (> BTMX)",
+                  value("BRKT"));
+    Event(at_rest ? std::string(text) : std::string(text) + ", v = " + speeds + " rad/s");
   }
 }
 

@@ -52,12 +52,15 @@
 /// fixed-point variables (1/65536) at every assignment, and logs an event
 /// when a brake starts, when each joint comes to rest and at MO.
 ///
-/// For an arm other than the two-link one there is no brake program yet
-/// (its law is the two-link computed torque): with brake_program off the
-/// model runs drivers/galil/watchdog_motors_off.dmc instead, whose
-/// watchdog turns every motor off (MO) when the heartbeat has not changed
-/// for WDT ms; BRKON and BRK are then undefined, so the driver knows there
-/// is no brake to hand a stop to (docs/drivers.md, "Stops").
+/// For a serial chain (any number of joints) the brake program is generated
+/// (chain_brake_program.h) and given as `program`: the model then runs that
+/// text itself, line by line in the controller's time (dmc_program.h), and
+/// logs the same events from its variables (BRKON, WDTRIP, RSj, BST). With
+/// brake_program off and no `program` the model runs
+/// drivers/galil/watchdog_motors_off.dmc instead, whose watchdog turns
+/// every motor off (MO) when the heartbeat has not changed for WDT ms;
+/// BRKON and BRK are then undefined, so the driver knows there is no brake
+/// to hand a stop to (docs/drivers.md, "Stops").
 ///
 /// Servo loop: every tick, with the motor on, the output is
 ///   volts = OF + (KP e + KD (e - e_prev) + KI sum(e) / 8) * 10 / 2048,
@@ -74,6 +77,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "armguard/drivers/galil/dmc_program.h"
 #include "armguard/drivers/galil/galil_brake_program.h"
 
 namespace armguard::drivers {
@@ -105,13 +109,20 @@ struct GalilControllerModelOptions {
   /// the time its lines take (an assumption of about 40 us a line; the
   /// program measures its own loop with TIME). Rounded to servo ticks.
   double program_loop_ms = 4.0;
+  /// A DMC program to run from #AUTO instead of both (non-empty: a chain's
+  /// brake program, MakeChainBrakeProgram()); its heartbeat and timeout
+  /// variables are HB and WDT.
+  std::string program;
+  /// Controller time one line of `program` takes, us (the same assumption
+  /// of about 40 us a line as program_loop_ms).
+  double program_line_us = 40.0;
 };
 
 /// One brake of the controller's program, for the emulator's record.
 struct GalilBrakeRecord {
   double start_time = 0.0;              ///< s (controller time, TIME x TM / 1024 us)
   bool requested = false;               ///< BRK=1 from the host (else a stale heartbeat)
-  std::array<double, 2> start_speed{};  ///< measured joint speeds at the start, rad/s
+  std::array<double, 8> start_speed{};  ///< measured joint speeds at the start, rad/s
   double rest_time = -1.0;              ///< s at MO with both joints at rest; -1 if not (yet)
   double motors_off_time = -1.0;        ///< s at the program's MO; -1 if not (yet)
   bool timed_out = false;               ///< MO after BTMX without rest
@@ -119,6 +130,11 @@ struct GalilBrakeRecord {
 
 /// Throws std::invalid_argument naming the field.
 void Validate(const GalilControllerModelOptions& options);
+
+/// The near-limit heartbeat timeout (WDTS) the options make, ms:
+/// near_limit_timeout_ms, or by default 0.3 WDT, never below 30 ms (three
+/// heartbeats of 10 ms) nor above WDT.
+double NearLimitTimeoutMs(const GalilControllerModelOptions& options);
 
 /// One Ethernet handle as TH reports it.
 struct GalilEthernetHandle {
@@ -234,6 +250,9 @@ class GalilControllerModel {
   void RunProgramLoop();
   /// The #BRAKE subroutine (watchdog.dmc).
   void RunBrake(double now_ticks);
+  /// Runs options_.program's lines due by now, and logs what they did.
+  void AdvanceProgram();
+  class ProgramMachine;
   /// #AUTO and one pass of #WDOG of watchdog_motors_off.dmc.
   void RunMotorsOffAutoSection();
   void RunMotorsOffLoop();
@@ -257,6 +276,7 @@ class GalilControllerModel {
   bool braking_ = false;
   int program_loop_ticks_ = 4;
   std::vector<GalilBrakeRecord> brakes_;
+  std::optional<DmcProgram> program_;  // options_.program, parsed
   std::vector<std::string> events_;
   GalilEthernetStatus ethernet_;
 };

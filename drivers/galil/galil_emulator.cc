@@ -13,6 +13,7 @@
 
 #include <boost/asio.hpp>
 
+#include "armguard/drivers/galil/chain_brake_program.h"
 #include "armguard/drivers/galil/galil_servo_amplifier.h"
 #include "armguard/drivers/galil/realtime_priority.h"
 #include "armguard/multibody/analytic_arm_plant.h"
@@ -487,10 +488,23 @@ class GalilEmulator::Server {
 
 GalilEmulator::GalilEmulator(GalilEmulatorOptions options) : options_(std::move(options)) {
   Validate(options_);
-  if (options_.chain) {
-    // The brake program brakes the two-link arm: a chain's controller runs
-    // the motors-off watchdog (watchdog_motors_off.dmc).
-    options_.controller.brake_program = false;
+  if (options_.chain && options_.controller.brake_program) {
+    // A chain's controller runs the brake program generated for it, aiming
+    // brake_margin inside the hard stops, its model carrying brake_payload
+    // (or what the arm carries).
+    multibody::SerialChain believed = *options_.chain;
+    if (options_.brake_payload >= 0.0) believed.payload = options_.brake_payload;
+    for (int j = 0; j < believed.size(); ++j) {
+      believed.limits[j].position_lower = options_.stop_lower[j];
+      believed.limits[j].position_upper = options_.stop_upper[j];
+    }
+    ChainBrakeConstants constants =
+        MakeChainBrakeConstants(believed, options_.axes, options_.brake_margin);
+    constants.watchdog_ms = options_.controller.watchdog_timeout_ms;
+    constants.near_limit_watchdog_ms = NearLimitTimeoutMs(options_.controller);
+    options_.controller.program = MakeChainBrakeProgram(believed, constants).text;
+  } else if (options_.chain) {
+    options_.controller.program.clear();  // the motors-off watchdog (watchdog_motors_off.dmc)
   } else if (options_.brake_from_arm) {
     multibody::ArmParameters believed = options_.arm;
     if (options_.brake_payload >= 0.0) believed.payload = options_.brake_payload;

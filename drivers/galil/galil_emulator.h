@@ -23,8 +23,9 @@
 ///
 /// The arm is the two-link `arm` by default, or a serial chain of up to 8
 /// joints (`chain`: SimbodyChainPlant or AnalyticChainPlant), joint j on
-/// axes[j]. The controller behind a chain runs watchdog_motors_off.dmc
-/// (galil_controller_model.h): the brake program is the two-link arm's.
+/// axes[j]. The controller behind a chain runs the brake program generated
+/// for it (chain_brake_program.h; with controller.brake_program off, the
+/// motors-off watchdog of watchdog_motors_off.dmc).
 ///
 /// with the servo tick at TM (1000 us by default; as on the controller,
 /// "TM1000 actually specifies a servo update rate of 976 us", DMC-40x0
@@ -90,8 +91,10 @@ struct GalilEmulatorOptions {
   multibody::ArmParameters arm = multibody::PaperArmParameters();
   /// Set: the emulated arm is this chain instead of `arm` (its payload is
   /// carried; its joint limits are replaced by the hard stops and the
-  /// amplifiers' torque), and the controller runs watchdog_motors_off.dmc
-  /// (controller.brake_program and brake_from_arm do not apply).
+  /// amplifiers' torque), and the controller runs the chain's brake program
+  /// (MakeChainBrakeProgram for this chain, brake_payload, these axes and
+  /// the hard stops pulled in by brake_margin; controller.brake_program
+  /// off: watchdog_motors_off.dmc; brake_from_arm does not apply).
   std::optional<multibody::SerialChain> chain;
   /// Mechanical hard stops (rad), outside the guard's limits (+-2 pi / 3).
   /// Lower stops.
