@@ -123,6 +123,17 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
       return kExitFailure;
     }
   }
+  // The controller's brake program this run expects (start-up refuses
+  // another): written first, so that a refused start-up leaves it to load.
+  const std::string brake_path = folder.writing() + "/brake_program.dmc";
+  {
+    std::ofstream brake(brake_path);
+    brake << diagrams::ChainBrakeProgramOf(options).text;
+    if (!brake) {
+      err << "armguard hardware: cannot write " << brake_path << "\n";
+      return kExitFailure;
+    }
+  }
   auto driver_log = std::make_shared<std::ofstream>(driver_log_path);
   std::ofstream log(log_csv);
   if (!*driver_log || !log) {
@@ -205,7 +216,8 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
       << " after " << FormatNumber(std::round(run.stop_seconds * 1e3) / 1e3) << " s\n"
       << "loop: " << run.loop.Summary() << "\n"
       << DescribeWritten(
-             {log_csv, folder.writing() + "/summary.json", scenario_yaml, driver_log_path},
+             {log_csv, folder.writing() + "/summary.json", scenario_yaml, driver_log_path,
+              brake_path},
              folder.final())
       << "\n";
   if (run.faulted) {

@@ -166,6 +166,9 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
           std::clamp(start[j], l.position_lower + 0.2, l.position_upper - 0.2);
     }
   }
+  if (options.require_brake_program) {
+    driver.expected_brake_program_id = ChainBrakeProgramOf(options).id;
+  }
   if (!options.driver_limits_from_chain) return driver;
   driver.position_lower.resize(n);
   driver.position_upper.resize(n);
@@ -183,11 +186,19 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
   return driver;
 }
 
+drivers::ChainBrakeProgram ChainBrakeProgramOf(const ChainHardwareOptions& run) {
+  return drivers::MakeChainBrakeProgram(
+      run.chain, drivers::MakeChainBrakeConstants(run.chain, run.driver.axes));
+}
+
 drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions& run) {
   const multibody::SerialChain& chain = run.chain;
   const int n = chain.size();
   drivers::GalilEmulatorOptions options;
   options.chain = chain;
+  // Its brake program is ChainBrakeProgramOf(run): the controller's model
+  // carries what the computed-torque controller assumes.
+  options.brake_payload = chain.payload;
   int axes = n;
   for (const drivers::GalilAxisScaling& a : run.driver.axes)
     axes = std::max(axes, a.axis - 'A' + 1);

@@ -23,9 +23,12 @@
 /// (the link is gone or the controller took over); everything recorded
 /// until then is kept.
 ///
-/// The controller behind an N-joint arm runs no brake program
-/// (drivers/galil/watchdog_motors_off.dmc): a lost link ends with the
-/// controller's watchdog turning the motors off (docs/drivers.md, "Stops").
+/// The controller behind an N-joint arm runs the brake program generated
+/// for it (ChainBrakeProgramOf, drivers/galil/chain_brake_program.h): a
+/// lost link ends with the controller braking the arm to rest short of its
+/// limits, then the motors off (docs/drivers.md, "Stops"). Start-up
+/// refuses a controller that runs another program, or none
+/// (require_brake_program).
 
 #include <functional>
 #include <memory>
@@ -35,6 +38,7 @@
 
 #include "armguard/diagrams/chain_simulation.h"
 #include "armguard/diagrams/hardware_diagram.h"
+#include "armguard/drivers/galil/chain_brake_program.h"
 #include "armguard/drivers/galil/galil_arm_driver.h"
 #include "armguard/drivers/galil/galil_emulator.h"
 #include "armguard/drivers/galil/realtime_priority.h"
@@ -64,6 +68,10 @@ struct ChainHardwareOptions {
   /// chain's limits (ChainDriverOptionsOf). False: on driver's own
   /// position_lower, position_upper and max_speed as given (one per joint).
   bool driver_limits_from_chain = true;
+  /// Start-up refuses a controller that does not run ChainBrakeProgramOf()
+  /// (BRKID). False: any program, or none (a lost link is then the
+  /// watchdog's motors off, category 0).
+  bool require_brake_program = true;
   /// The controlled stop before the motors go off: its time constant, s
   /// (> 0)...
   double stop_time_constant = 0.1;
@@ -123,6 +131,13 @@ struct ChainHardwareResult {
 /// each range, 1.5 x the speeds).
 drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& options);
 
+/// The controller's brake program for `run`: for its chain (the payload
+/// its controller assumes, its joint limits as the hard stops), on its
+/// driver's axes, aiming 0.02 rad inside the limits, with the 30 ms
+/// heartbeat timeout of the hardware scenarios (a deployment may set its
+/// own WDT: the identity leaves it out).
+drivers::ChainBrakeProgram ChainBrakeProgramOf(const ChainHardwareOptions& run);
+
 /// The emulated hardware for `run` (armguard-galil-sim and the tests): the
 /// chain with its payload behind a DMC-40x0 with as many axes as the
 /// highest axis letter needs, on run.driver's axes (the true scaling the
@@ -130,7 +145,8 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
 /// contact), at rest at the run's start pose; for an arm under gravity
 /// holding brakes of twice each joint's torque limit that slip at
 /// 0.01 rad/s, with the implicit integrator their stiffness needs
-/// (galil_servo_amplifier.h).
+/// (galil_servo_amplifier.h); its controller runs ChainBrakeProgramOf(run)
+/// (the emulator generates it from the same chain, payload, axes and stops).
 drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions& run);
 
 /// Builds and runs the diagram of the file comment in real time, stops the

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 #include "armguard/drivers/galil/dmc_program.h"
@@ -91,6 +93,33 @@ double LeastDecelerationScale(const multibody::SerialChain& chain,
 }
 
 std::string Joint(const char* name, int j) { return name + std::to_string(j + 1); }
+
+// Where the program's identity goes, once the rest is written.
+constexpr const char* kIdPlaceholder = "BRKID=?";
+
+// The program's identity: FNV-1a over its downloaded lines but the
+// heartbeat timeouts (a deployment may set its own) and the identity's own,
+// reduced to 6 decimal digits (an exact Galil integer).
+long ProgramId(const std::string& text) {
+  std::uint32_t hash = 2166136261u;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    if (line.substr(0, 4) == "REM " || line.substr(0, 4) == "WDT=" ||
+        line.substr(0, 5) == "WDTS=" || line.substr(0, 6) == "BRKID=") {
+      continue;
+    }
+    for (const char c : line) {
+      hash ^= static_cast<unsigned char>(c);
+      hash *= 16777619u;
+    }
+    hash ^= '\n';
+    hash *= 16777619u;
+  }
+  return static_cast<long>(hash % 1000000u);
+}
 
 // Builds the program's lines; counts them and checks each against the
 // controller's 80 characters.
@@ -282,6 +311,7 @@ ChainBrakeProgram MakeChainBrakeProgram(const multibody::SerialChain& chain,
   p.Constant("BTMX", c.timeout_ms);
   p.Constant("BHLD", c.hold_ms);
   p.Constant("NJ", n);
+  p.Line(kIdPlaceholder);
   for (const char* zero : {"BRK", "HB", "WDTRIP", "BRKON", "BRKN", "BRKT", "RH"}) {
     p.Line(std::string(zero) + "=0");
   }
@@ -473,6 +503,9 @@ ChainBrakeProgram MakeChainBrakeProgram(const multibody::SerialChain& chain,
 
   ChainBrakeProgram program;
   program.text = p.text();
+  program.id = ProgramId(program.text);
+  program.text.replace(program.text.find(kIdPlaceholder), std::string_view(kIdPlaceholder).size(),
+                       "BRKID=" + std::to_string(program.id));
   program.lines = p.lines();
   program.torque_lines = static_cast<int>(torque.size());
   const DmcProgram parsed(program.text);  // every line in the subset the emulator runs

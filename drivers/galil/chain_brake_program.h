@@ -89,6 +89,11 @@ struct ChainBrakeProgram {
   int lines = 0;             ///< downloaded lines (REM lines are not)
   int torque_lines = 0;      ///< of which the computed torque
   int variables = 0;         ///< distinct variables it defines
+  /// Its identity, BRKID in the program (0 to 999999): a hash of every
+  /// downloaded line but WDT and WDTS, so that the driver can tell the
+  /// program for this arm, axes and limits from any other
+  /// (GalilArmDriverOptions::expected_brake_program_id).
+  long id = 0;
 };
 
 /// The program for `chain` (its payload as the model's) with `constants`.

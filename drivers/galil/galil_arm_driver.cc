@@ -616,6 +616,37 @@ void GalilArmDriver::CheckSoleClient(std::string* step) const {
   }
 }
 
+void GalilArmDriver::CheckBrakeProgramId() const {
+  Runtime& r = *runtime_;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const long expected = *options_.expected_brake_program_id;
+  const std::string load =
+      " Download the brake program armguard generates for this arm (brake_program.dmc, which "
+      "armguard hardware writes into its run folder) and run it from #AUTO.";
+  if (!r.controller_brake) {
+    Fault(DriverFaultKind::kStartUp, nan,
+          "the controller runs no brake program (MG BRKON was rejected): a lost link would "
+          "turn the motors off with the arm moving." +
+              load);
+  }
+  std::array<double, 1> id{};
+  try {
+    r.connection.CommandNumbers("MG BRKID", id, options_.setup_timeout);
+  } catch (const GalilCommandRejected&) {
+    Fault(DriverFaultKind::kStartUp, nan,
+          "the controller's brake program has no BRKID: it is not one generated for an arm of "
+          "N joints (expected BRKID = " +
+              std::to_string(expected) + ")." + load);
+  }
+  if (id[0] != static_cast<double>(expected)) {
+    Fault(DriverFaultKind::kStartUp, nan,
+          "the controller's brake program is BRKID = " + Format(id[0]) + ", the one for this arm, "
+          "its axes and its limits is BRKID = " + std::to_string(expected) + "." + load);
+  }
+  Log("start-up: the controller's brake program is this arm's (BRKID = " +
+      std::to_string(expected) + ")");
+}
+
 void GalilArmDriver::CheckControllerBrakeProgram() const {
   Runtime& r = *runtime_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -857,6 +888,10 @@ void GalilArmDriver::StartUp() const {
     if (options_.expected_brake) {
       step = "check the controller's brake against the guard's (MG QLO1,...)";
       CheckControllerBrakeProgram();
+    }
+    if (options_.expected_brake_program_id) {
+      step = "check the controller's brake program (MG BRKID)";
+      CheckBrakeProgramId();
     }
 
     if (options_.define_positions) {

@@ -251,6 +251,12 @@ struct GalilArmDriverOptions {
   std::optional<GalilBrakeConstants> expected_brake;
   /// The longest heartbeat timeout the guard's condition allows, ms.
   double expected_watchdog_ms = 0.0;
+  /// The identity (BRKID) of the brake program generated for this arm
+  /// (MakeChainBrakeProgram(...).id, chain_brake_program.h). Set: start-up
+  /// refuses a controller without a brake program (BRKON undefined) or
+  /// whose BRKID differs (a program for another arm, other axes or other
+  /// limits), so that a lost link is always the brake's category-1 stop.
+  std::optional<long> expected_brake_program_id;
   /// When the encoders' positions are compared with initial_position.
   GalilStartPoseCheck start_pose_check = GalilStartPoseCheck::kAuto;
   /// Largest |q - initial_position| of the pose check, rad (> 0, at least
@@ -414,6 +420,8 @@ class GalilArmDriver final : public systems::LeafSystem {
   /// Start-up: refuses (Fault) a controller whose brake program is not the
   /// one expected_brake describes (see there).
   void CheckControllerBrakeProgram() const;
+  /// Start-up: the controller runs the brake program expected_brake_program_id names.
+  void CheckBrakeProgramId() const;
 
   GalilArmDriverOptions options_;
   std::unique_ptr<Runtime> runtime_;

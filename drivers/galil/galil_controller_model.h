@@ -123,7 +123,7 @@ struct GalilBrakeRecord {
   double start_time = 0.0;              ///< s (controller time, TIME x TM / 1024 us)
   bool requested = false;               ///< BRK=1 from the host (else a stale heartbeat)
   std::array<double, 8> start_speed{};  ///< measured joint speeds at the start, rad/s
-  double rest_time = -1.0;              ///< s at MO with both joints at rest; -1 if not (yet)
+  double rest_time = -1.0;              ///< s at MO with every joint at rest; -1 if not (yet)
   double motors_off_time = -1.0;        ///< s at the program's MO; -1 if not (yet)
   bool timed_out = false;               ///< MO after BTMX without rest
 };

@@ -120,6 +120,15 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_NE(driver_log.find("shutdown: at rest after"), std::string::npos) << driver_log;
   // The written scenario reads back and runs as the same chain.
   EXPECT_EQ(Run({"check", (out / "scenario.yaml").string()}).status, 0);
+  // The brake program the run wrote is the one the emulated controller
+  // runs (start-up compared their identities, BRKID).
+  const std::string program = ReadFile(out / "brake_program.dmc");
+  const std::size_t id_at = program.find("\nBRKID=");
+  ASSERT_NE(id_at, std::string::npos) << program.substr(0, 400);
+  const std::string id = program.substr(id_at + 7, program.find('\n', id_at + 1) - id_at - 7);
+  EXPECT_NE(driver_log.find("the controller's brake program is this arm's (BRKID = " + id + ")"),
+            std::string::npos)
+      << driver_log;
 }
 
 TEST_F(ChainHardwareCli, AnInterruptStopsThePumaUnderControlAndExits4) {

@@ -190,16 +190,17 @@ TEST(ChainHardware, AnInterruptStopsTheSixAxisArmUnderControl) {
   ExpectMotorsOffAtRest(outcome, chain.name);
 }
 
-TEST(ChainHardware, ALostLinkOnTheSixAxisArmEndsWithTheWatchdogsMotorsOff) {
-  // No brake program drives an N-joint arm yet (watchdog_motors_off.dmc):
-  // the host's stop needs the link, so a lost link leaves the controller's
-  // watchdog to turn the motors off (IEC 60204-1 category 0). This test
-  // holds the emulated controller to that: the driver reports the fault,
-  // and the watchdog trips and turns every motor off.
+TEST(ChainHardware, ALostLinkOnTheSixAxisArmEndsWithTheControllersBrakeAtRest) {
+  // The host's stop needs the link; a lost link leaves the arm to the
+  // controller's brake program (drivers/galil/chain_brake_program.h): the
+  // watchdog's timeout after the last heartbeat it brakes every joint to
+  // rest short of its limits, holds it, and turns the motors off (IEC
+  // 60204-1 category 1). The watchdog as the hardware scenarios set it.
   const SerialChain chain = Arm(multibody::Puma560Chain());
   test::LogLines log;
   const ChainHardwareOptions options = RunOptions(chain, true, 4.0, &log);
   drivers::GalilEmulatorOptions emulated = EmulatorFor(options, &log);
+  emulated.controller.watchdog_timeout_ms = 30.0;
   emulated.drop_after_commands = 1500;  // about 0.5 s into the run
   drivers::GalilEmulator emulator(std::move(emulated));
   emulator.Start();
@@ -209,14 +210,73 @@ TEST(ChainHardware, ALostLinkOnTheSixAxisArmEndsWithTheWatchdogsMotorsOff) {
   EXPECT_TRUE(r.faulted);
   EXPECT_EQ(r.end, HardwareEnd::kDriverFault);
   EXPECT_NE(r.fault.find("connection"), std::string::npos) << r.fault;
+  EXPECT_NE(r.fault.find("the controller's brake program brakes the arm to rest"),
+            std::string::npos)
+      << r.fault;
   EXPECT_FALSE(r.motors_off_confirmed);
-  // The watchdog's timeout (300 ms here) later, every motor is off.
-  for (int wait = 0; wait < 200 && emulator.watchdog_trips() == 0; ++wait) {
+  auto finished = [&emulator] {
+    const auto brakes = emulator.brakes();
+    return !brakes.empty() && brakes.back().motors_off_time >= 0.0;
+  };
+  for (int wait = 0; wait < 500 && !finished(); ++wait) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_EQ(emulator.watchdog_trips(), 1);
+  const auto brakes = emulator.brakes();
+  ASSERT_EQ(brakes.size(), 1u);
+  EXPECT_FALSE(brakes[0].requested);
+  EXPECT_GE(brakes[0].rest_time, 0.0) << "not at rest when the motors went off";
+  EXPECT_FALSE(brakes[0].timed_out);
+  double fastest = 0.0;
+  for (int j = 0; j < chain.size(); ++j) fastest = std::max(fastest, std::abs(brakes[0].start_speed[j]));
+  std::printf("link lost: brake from %.3f rad/s at most, motors off %.3f s later, %zu contacts\n",
+              fastest, brakes[0].motors_off_time - brakes[0].start_time, emulator.collisions().size());
+  EXPECT_GT(fastest, 0.1) << "the arm was not moving when the link was lost";
+  EXPECT_EQ(emulator.collisions().size(), 0u);
   for (int j = 0; j < chain.size(); ++j) EXPECT_TRUE(emulator.motor_off(j)) << "joint " << j + 1;
-  EXPECT_TRUE(log.Contains("no brake program"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // its log drains every 10 ms
+  EXPECT_TRUE(log.Contains("brake: arm at rest"));
+}
+
+TEST(ChainHardware, StartUpRefusesAControllerWithoutThisArmsBrakeProgram) {
+  const SerialChain chain = Arm(multibody::Planar3Chain());
+  test::LogLines log;
+  const ChainHardwareOptions options = RunOptions(chain, true, 1.0, &log);
+  {
+    SCOPED_TRACE("no brake program (the motors-off watchdog)");
+    drivers::GalilEmulatorOptions emulated = EmulatorFor(options, &log);
+    emulated.controller.brake_program = false;
+    const Outcome outcome = RunAgainstEmulator(options, emulated);
+    EXPECT_TRUE(outcome.result.faulted);
+    EXPECT_NE(outcome.result.fault.find("the controller runs no brake program"),
+              std::string::npos)
+        << outcome.result.fault;
+    EXPECT_NE(outcome.result.fault.find("brake_program.dmc"), std::string::npos);
+    EXPECT_EQ(outcome.result.sample_count, 0);
+  }
+  {
+    SCOPED_TRACE("the program for other limits (its targets 0.03 rad inside them)");
+    drivers::GalilEmulatorOptions emulated = EmulatorFor(options, &log);
+    emulated.brake_margin = 0.03;
+    const long expected = ChainBrakeProgramOf(options).id;
+    const Outcome outcome = RunAgainstEmulator(options, emulated);
+    EXPECT_TRUE(outcome.result.faulted);
+    EXPECT_NE(outcome.result.fault.find("the one for this arm, its axes and its limits is "
+                                        "BRKID = " +
+                                        std::to_string(expected)),
+              std::string::npos)
+        << outcome.result.fault;
+    EXPECT_EQ(outcome.result.sample_count, 0);
+  }
+  {
+    SCOPED_TRACE("this arm's program");
+    test::LogLines accepted;
+    const Outcome outcome =
+        RunAgainstEmulator(RunOptions(chain, true, 0.2, &accepted), EmulatorFor(options, &accepted));
+    EXPECT_FALSE(outcome.result.faulted) << outcome.result.fault;
+    EXPECT_TRUE(accepted.Contains("the controller's brake program is this arm's (BRKID = " +
+                                  std::to_string(ChainBrakeProgramOf(options).id) + ")"));
+  }
 }
 
 }  // namespace

@@ -295,6 +295,9 @@ TEST(GalilAxes, HoldingBrakesHoldAnArmThatCarriesItsWeight) {
     // what the brakes can do.
     GalilEmulatorOptions weak_motors = braked;
     for (GalilAxisScaling& axis : weak_motors.axes) axis.torque_constant *= 0.1;
+    // No brake program can be made for such axes (MakeChainBrakeConstants
+    // refuses them): the controller runs the motors-off watchdog.
+    weak_motors.controller.brake_program = false;
     GalilEmulator emulator(weak_motors);
     emulator.Start();
     std::this_thread::sleep_for(400ms);

@@ -176,6 +176,9 @@ int main(int argc, char** argv) {
           armguard::cli::ChainHardwareOptionsOf(chain, "127.0.0.1", 23));
       options.chain = emulated.chain;
       options.chain->payload = chain.chain.payload;  // what the arm really carries
+      // Its controller's brake program, the one the scenario's run expects
+      // (diagrams::ChainBrakeProgramOf): its model carries the controller's payload.
+      options.brake_payload = emulated.brake_payload;
       options.controller.axes = emulated.controller.axes;
       options.controller.model = emulated.controller.model;
       options.axes = emulated.axes;
@@ -187,7 +190,7 @@ int main(int argc, char** argv) {
       options.holding_brake = emulated.holding_brake;
       options.brake_slip_speed = emulated.brake_slip_speed;
       options.integrator = emulated.integrator;
-      // The heartbeat timeout drivers/galil/watchdog_motors_off.dmc writes.
+      // The heartbeat timeout of the hardware scenarios (the brake program's WDT).
       if (!given("watchdog-ms")) options.controller.watchdog_timeout_ms = 30.0;
       options.plant = chain.plant == armguard::diagrams::ChainPlantKind::kAnalytic
                           ? GalilEmulatedPlant::kAnalytic
