@@ -215,10 +215,9 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
                                 : "NOT at rest")
       << " after " << FormatNumber(std::round(run.stop_seconds * 1e3) / 1e3) << " s\n"
       << "loop: " << run.loop.Summary() << "\n"
-      << DescribeWritten(
-             {log_csv, folder.writing() + "/summary.json", scenario_yaml, driver_log_path,
-              brake_path},
-             folder.final())
+      << DescribeWritten({log_csv, folder.writing() + "/summary.json", scenario_yaml,
+                          driver_log_path, brake_path},
+                         folder.final())
       << "\n";
   if (run.faulted) {
     err << "armguard hardware: driver fault: " << run.fault << "\n";

@@ -128,8 +128,7 @@ class ProgramText {
   void Remark(const std::string& text) { text_ += "REM " + text + "\n"; }
   void Line(const std::string& line) {
     if (line.size() > 80) {
-      throw std::invalid_argument("MakeChainBrakeProgram: line longer than 80 characters: " +
-                                  line);
+      throw std::invalid_argument("MakeChainBrakeProgram: line longer than 80 characters: " + line);
     }
     text_ += line + "\n";
     ++lines_;
@@ -155,14 +154,16 @@ void Validate(const ChainBrakeConstants& c) {
   for (int j = 0; j < c.joints; ++j) {
     const std::string i = "[" + std::to_string(j) + "]";
     if (c.axes[j] < 'A' || c.axes[j] > 'H') Reject("axes" + i, c.axes[j], "a letter A to H");
-    if (!used.insert(c.axes[j]).second) Reject("axes" + i, c.axes[j], "an axis no other joint uses");
+    if (!used.insert(c.axes[j]).second)
+      Reject("axes" + i, c.axes[j], "an axis no other joint uses");
     if (!(std::isfinite(c.counts_per_radian[j]) && std::abs(c.counts_per_radian[j]) >= 1.0)) {
       Reject("counts_per_radian" + i, c.counts_per_radian[j], "finite, |value| >= 1");
     }
     if (!(std::isfinite(c.torque_per_volt[j]) && std::abs(c.torque_per_volt[j]) > 1e-3)) {
       Reject("torque_per_volt" + i, c.torque_per_volt[j], "finite, |value| > 0.001 Nm/V");
     }
-    if (!std::isfinite(c.angle_at_zero[j])) Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
+    if (!std::isfinite(c.angle_at_zero[j]))
+      Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
     if (!(c.target_lower[j] < c.target_upper[j])) {
       Reject("target_lower" + i, c.target_lower[j], "below target_upper");
     }
@@ -175,7 +176,8 @@ void Validate(const ChainBrakeConstants& c) {
       Reject("damping", c.damping, ">= 0 with damping x rest_speed <= each min_deceleration");
     }
   }
-  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0)) Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
+  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0))
+    Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
   if (!(c.damping >= 0.0)) Reject("damping", c.damping, ">= 0");
   if (!(c.loop_wait_ms >= 1.0 && c.loop_wait_ms <= 100.0)) {
     Reject("loop_wait_ms", c.loop_wait_ms, "1 to 100 ms");
@@ -183,7 +185,8 @@ void Validate(const ChainBrakeConstants& c) {
   if (!(c.timeout_ms > 0.0 && c.timeout_ms <= 60000.0)) {
     Reject("timeout_ms", c.timeout_ms, "in (0, 60000] ms");
   }
-  if (!(c.hold_ms >= 0.0 && c.hold_ms < c.timeout_ms)) Reject("hold_ms", c.hold_ms, ">= 0 and below timeout_ms");
+  if (!(c.hold_ms >= 0.0 && c.hold_ms < c.timeout_ms))
+    Reject("hold_ms", c.hold_ms, ">= 0 and below timeout_ms");
   if (!(c.watchdog_ms > 0.0 && c.watchdog_ms <= 60000.0)) {
     Reject("watchdog_ms", c.watchdog_ms, "in (0, 60000] ms");
   }
@@ -193,8 +196,7 @@ void Validate(const ChainBrakeConstants& c) {
 }
 
 ChainBrakeConstants MakeChainBrakeConstants(const multibody::SerialChain& chain,
-                                            std::span<const GalilAxisScaling> axes,
-                                            double margin) {
+                                            std::span<const GalilAxisScaling> axes, double margin) {
   multibody::Validate(chain);
   const int n = chain.size();
   if (static_cast<int>(axes.size()) != n) {
@@ -247,8 +249,8 @@ std::vector<std::string> ChainTorqueLines(const multibody::SerialChain& chain) {
   const auto model = InProgramUnits(
       multibody::MakeChainModel<double>(multibody::MakeCanonicalChain(chain), chain.payload));
   const multibody::JointVector<DmcTraceValue> tau = multibody::InverseDynamics(model, q, v, a);
-  std::vector<std::string> names;
-  for (int j = 0; j < n; ++j) names.push_back(Joint("TQ", j));
+  std::vector<std::string> names(n);
+  for (int j = 0; j < n; ++j) names[j] = Joint("TQ", j);
   return trace.Emit(std::span<const DmcTraceValue>(tau.data(), n), names, "T");
 }
 

@@ -42,8 +42,8 @@ namespace armguard::drivers {
 /// The brake program's constants for a chain (per joint j = 1..N in the
 /// program: CPRj, QZj, NMVj, QLOj, QHIj, BMNj, AMXj).
 struct ChainBrakeConstants {
-  int joints = 0;                ///< N
-  std::array<char, 8> axes{};    ///< joint j on axis axes[j]
+  int joints = 0;                             ///< N
+  std::array<char, 8> axes{};                 ///< joint j on axis axes[j]
   std::array<double, 8> counts_per_radian{};  ///< direction x counts per rad: q = QZ + TP / CPR
   std::array<double, 8> angle_at_zero{};      ///< rad at TP = 0
   std::array<double, 8> torque_per_volt{};    ///< direction x N m per volt
@@ -56,13 +56,13 @@ struct ChainBrakeConstants {
   /// postures within the limits (a sampled value, not a bound).
   std::array<double, 8> min_deceleration{};
   std::array<double, 8> max_deceleration{};  ///< most deceleration asked for, rad/s^2
-  double rest_speed = 0.01;  ///< rad/s [VRS]
-  double damping = 20.0;     ///< 1/s [KRS], a = -KRS v once at rest
-  double loop_wait_ms = 2.0;    ///< WT of the loop [BLW]
-  double timeout_ms = 3000.0;   ///< MO regardless after braking this long [BTMX]
-  double hold_ms = 100.0;       ///< at rest within a count this long before MO [BHLD]
-  double watchdog_ms = 30.0;    ///< heartbeat timeout [WDT]
-  double near_limit_watchdog_ms = 30.0;  ///< the same near a limit [WDTS], <= watchdog_ms
+  double rest_speed = 0.01;                  ///< rad/s [VRS]
+  double damping = 20.0;                     ///< 1/s [KRS], a = -KRS v once at rest
+  double loop_wait_ms = 2.0;                 ///< WT of the loop [BLW]
+  double timeout_ms = 3000.0;                ///< MO regardless after braking this long [BTMX]
+  double hold_ms = 100.0;                    ///< at rest within a count this long before MO [BHLD]
+  double watchdog_ms = 30.0;                 ///< heartbeat timeout [WDT]
+  double near_limit_watchdog_ms = 30.0;      ///< the same near a limit [WDTS], <= watchdog_ms
 };
 
 /// The constants for `chain` (its `payload` is the one the program's model
@@ -85,10 +85,10 @@ std::vector<std::string> ChainTorqueLines(const multibody::SerialChain& chain);
 
 /// The generated program and what it costs.
 struct ChainBrakeProgram {
-  std::string text;          ///< the program, REM lines included
-  int lines = 0;             ///< downloaded lines (REM lines are not)
-  int torque_lines = 0;      ///< of which the computed torque
-  int variables = 0;         ///< distinct variables it defines
+  std::string text;      ///< the program, REM lines included
+  int lines = 0;         ///< downloaded lines (REM lines are not)
+  int torque_lines = 0;  ///< of which the computed torque
+  int variables = 0;     ///< distinct variables it defines
   /// Its identity, BRKID in the program (0 to 999999): a hash of every
   /// downloaded line but WDT and WDTS, so that the driver can tell the
   /// program for this arm, axes and limits from any other

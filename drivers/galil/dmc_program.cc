@@ -153,8 +153,9 @@ class DmcProgram::Parser {
       }
       out.expression = WholeExpression(line.substr(equals + 1));
     } else {
-      Fail("not in the subset armguard runs (labels, NAME=expression, IF/ELSE/ENDIF, JP, JS, "
-           "EN, WT, OF, MO, REM)");
+      Fail(
+          "not in the subset armguard runs (labels, NAME=expression, IF/ELSE/ENDIF, JP, JS, "
+          "EN, WT, OF, MO, REM)");
     }
     program_.lines_.push_back(std::move(out));
   }
@@ -355,9 +356,7 @@ void DmcProgram::Execute(const Line& line, DmcMachine& machine) {
     case Line::Kind::kIf:
       next_ = Evaluate(line.expression, machine) != 0.0 ? next_ + 1 : line.target;
       return;
-    case Line::Kind::kElse:
-      next_ = line.target;
-      return;
+    case Line::Kind::kElse:  // to its ENDIF
     case Line::Kind::kJump:
       next_ = line.target;
       return;

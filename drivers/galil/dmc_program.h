@@ -89,8 +89,19 @@ class DmcProgram {
     int lhs = -1, rhs = -1;
   };
   struct Line {
-    enum class Kind { kLabel, kAssign, kIf, kElse, kEndIf, kJump, kCall, kEnd, kWait, kOffset,
-                      kMotorsOff };
+    enum class Kind {
+      kLabel,
+      kAssign,
+      kIf,
+      kElse,
+      kEndIf,
+      kJump,
+      kCall,
+      kEnd,
+      kWait,
+      kOffset,
+      kMotorsOff
+    };
     Kind kind = Kind::kLabel;
     std::string name;         // label, assigned variable, MO's axes
     int expression = -1;      // assignment, IF, WT

@@ -192,7 +192,8 @@ std::vector<std::string> DmcTrace::Emit(std::span<const DmcTraceValue> outputs,
   for (int i = 0; i < n; ++i) {
     if (!needed[i]) continue;
     for (const int operand : {nodes_[i].a, nodes_[i].b}) {
-      if (operand >= 0 && own[operand]) last_read[operand] = std::max(last_read[operand], line_of[i]);
+      if (operand >= 0 && own[operand])
+        last_read[operand] = std::max(last_read[operand], line_of[i]);
     }
   }
   // Names: outputs keep theirs; temporaries are reused from the line that

@@ -478,8 +478,7 @@ void GalilArmDriver::Fault(DriverFaultKind kind, double time, const std::string&
     message += "zero torque and motors off acknowledged by the controller";
   } else {
     message +=
-        "the motors could not be commanded off (" + why_not +
-        "); once the heartbeat stops" +
+        "the motors could not be commanded off (" + why_not + "); once the heartbeat stops" +
         (std::isnan(r.watchdog_timeout_ms) ? std::string()
                                            : " (after " + Format(r.watchdog_timeout_ms) + " ms)") +
         (r.controller_brake ? " the controller's brake program brakes the arm to rest and then "
@@ -640,8 +639,10 @@ void GalilArmDriver::CheckBrakeProgramId() const {
   }
   if (id[0] != static_cast<double>(expected)) {
     Fault(DriverFaultKind::kStartUp, nan,
-          "the controller's brake program is BRKID = " + Format(id[0]) + ", the one for this arm, "
-          "its axes and its limits is BRKID = " + std::to_string(expected) + "." + load);
+          "the controller's brake program is BRKID = " + Format(id[0]) +
+              ", the one for this arm, "
+              "its axes and its limits is BRKID = " +
+              std::to_string(expected) + "." + load);
   }
   Log("start-up: the controller's brake program is this arm's (BRKID = " +
       std::to_string(expected) + ")");

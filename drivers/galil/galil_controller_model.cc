@@ -955,8 +955,8 @@ void GalilControllerModel::AdvanceProgram() {
   if (!program_->running()) {
     watchdog_running_ = false;
     braking_ = false;
-    Event("program stopped: " + (program_->error().empty() ? std::string("it ended (EN)")
-                                                             : program_->error()));
+    Event("program stopped: " +
+          (program_->error().empty() ? std::string("it ended (EN)") : program_->error()));
     return;
   }
   // The events watchdog.dmc's model logs, from the program's variables.
@@ -978,8 +978,9 @@ void GalilControllerModel::AdvanceProgram() {
     if (brakes_.size() < 10000) brakes_.push_back(record);
     char text[160];
     if (!requested) {
-      std::snprintf(text, sizeof(text), "watchdog: heartbeat HB unchanged for %.1f ms (> %.1f ms%s)",
-                    value("SIL"), value("WDL"), value("ZN") == 1.0 ? ", WDTS: near a limit" : "");
+      std::snprintf(text, sizeof(text),
+                    "watchdog: heartbeat HB unchanged for %.1f ms (> %.1f ms%s)", value("SIL"),
+                    value("WDL"), value("ZN") == 1.0 ? ", WDTS: near a limit" : "");
       Event(std::string(text) + ": brake started at v = " + speeds + " rad/s");
     } else {
       Event("brake: BRK=1 from the host: brake started at v = " + speeds + " rad/s");

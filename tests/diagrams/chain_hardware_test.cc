@@ -228,9 +228,11 @@ TEST(ChainHardware, ALostLinkOnTheSixAxisArmEndsWithTheControllersBrakeAtRest) {
   EXPECT_GE(brakes[0].rest_time, 0.0) << "not at rest when the motors went off";
   EXPECT_FALSE(brakes[0].timed_out);
   double fastest = 0.0;
-  for (int j = 0; j < chain.size(); ++j) fastest = std::max(fastest, std::abs(brakes[0].start_speed[j]));
+  for (int j = 0; j < chain.size(); ++j)
+    fastest = std::max(fastest, std::abs(brakes[0].start_speed[j]));
   std::printf("link lost: brake from %.3f rad/s at most, motors off %.3f s later, %zu contacts\n",
-              fastest, brakes[0].motors_off_time - brakes[0].start_time, emulator.collisions().size());
+              fastest, brakes[0].motors_off_time - brakes[0].start_time,
+              emulator.collisions().size());
   EXPECT_GT(fastest, 0.1) << "the arm was not moving when the link was lost";
   EXPECT_EQ(emulator.collisions().size(), 0u);
   for (int j = 0; j < chain.size(); ++j) EXPECT_TRUE(emulator.motor_off(j)) << "joint " << j + 1;
@@ -248,8 +250,7 @@ TEST(ChainHardware, StartUpRefusesAControllerWithoutThisArmsBrakeProgram) {
     emulated.controller.brake_program = false;
     const Outcome outcome = RunAgainstEmulator(options, emulated);
     EXPECT_TRUE(outcome.result.faulted);
-    EXPECT_NE(outcome.result.fault.find("the controller runs no brake program"),
-              std::string::npos)
+    EXPECT_NE(outcome.result.fault.find("the controller runs no brake program"), std::string::npos)
         << outcome.result.fault;
     EXPECT_NE(outcome.result.fault.find("brake_program.dmc"), std::string::npos);
     EXPECT_EQ(outcome.result.sample_count, 0);
@@ -271,8 +272,8 @@ TEST(ChainHardware, StartUpRefusesAControllerWithoutThisArmsBrakeProgram) {
   {
     SCOPED_TRACE("this arm's program");
     test::LogLines accepted;
-    const Outcome outcome =
-        RunAgainstEmulator(RunOptions(chain, true, 0.2, &accepted), EmulatorFor(options, &accepted));
+    const Outcome outcome = RunAgainstEmulator(RunOptions(chain, true, 0.2, &accepted),
+                                               EmulatorFor(options, &accepted));
     EXPECT_FALSE(outcome.result.faulted) << outcome.result.fault;
     EXPECT_TRUE(accepted.Contains("the controller's brake program is this arm's (BRKID = " +
                                   std::to_string(ChainBrakeProgramOf(options).id) + ")"));

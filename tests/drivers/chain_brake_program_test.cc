@@ -90,8 +90,8 @@ double WorstTorqueError(const SerialChain& chain, std::mt19937_64& rng, int stat
     const JointVector<double> tau = multibody::InverseDynamics(model, q, v, a);
     for (int j = 0; j < n; ++j) {
       const double program = 1e-4 * machine.values.at("TQ" + std::to_string(j + 1));
-      worst = std::max(worst,
-                       std::abs(program - tau[j]) / std::max(chain.limits[j].torque, std::abs(tau[j])));
+      worst = std::max(
+          worst, std::abs(program - tau[j]) / std::max(chain.limits[j].torque, std::abs(tau[j])));
     }
   }
   return worst;
@@ -156,10 +156,10 @@ TEST(ChainBrakeProgram, ThePumaProgramFitsTheController) {
 // integrated densely (RK4, 4 steps a servo tick, torque held over the tick
 // as the amplifiers hold it) on the chain's own dynamics.
 struct BrakeOutcome {
-  bool at_rest = false;       // the program's MO with every joint held still
-  bool timed_out = false;     // MO after BTMX without rest
-  double seconds = 0.0;       // brake start to MO
-  double closest = 1e9;       // least distance to a joint limit over the brake, rad
+  bool at_rest = false;    // the program's MO with every joint held still
+  bool timed_out = false;  // MO after BTMX without rest
+  double seconds = 0.0;    // brake start to MO
+  double closest = 1e9;    // least distance to a joint limit over the brake, rad
   int closest_joint = -1;
 };
 
@@ -193,8 +193,8 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
     controller.ExecuteLine(line, &reply);
     EXPECT_EQ(reply, ":") << line;
   };
-  for (const std::string& line : {"KP " + zeros, "KI " + zeros, "KD " + zeros, "OF " + zeros,
-                                  "SH " + letters}) {
+  for (const std::string& line :
+       {"KP " + zeros, "KI " + zeros, "KD " + zeros, "OF " + zeros, "SH " + letters}) {
     command(line);
   }
   const auto model =
@@ -209,7 +209,8 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
   read_encoders();
   for (int k = 0; k < 6000; ++k) {
     if (k < kApproachTicks) {
-      const JointVector<double> hold = multibody::InverseDynamics(model, q, v, JointVector<double>{});
+      const JointVector<double> hold =
+          multibody::InverseDynamics(model, q, v, JointVector<double>{});
       std::string of = "OF ";
       for (int j = 0; j < n; ++j) {
         char field[32];
@@ -242,8 +243,8 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
       for (int j = 0; j < n; ++j) {
         q[j] += h / 6.0 * (v[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
         v[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
-        const double room = std::min(q[j] - arm.limits[j].position_lower,
-                                     arm.limits[j].position_upper - q[j]);
+        const double room =
+            std::min(q[j] - arm.limits[j].position_lower, arm.limits[j].position_upper - q[j]);
         if (room < out.closest) {
           out.closest = room;
           out.closest_joint = j;
@@ -284,8 +285,8 @@ void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, std::mt199
     for (int j = 0; j < n; ++j) {
       const double speed = arm.limits[j].velocity * (0.2 + 0.8 * unit(rng));
       const double need = c.min_deceleration[j] * (0.1 + 1.4 * unit(rng));
-      const double room = std::min(speed * speed / (2.0 * need),
-                                   0.45 * (c.target_upper[j] - c.target_lower[j]));
+      const double room =
+          std::min(speed * speed / (2.0 * need), 0.45 * (c.target_upper[j] - c.target_lower[j]));
       const bool up = unit(rng) < 0.5;
       q[j] = up ? c.target_upper[j] - room : c.target_lower[j] + room;
       v[j] = up ? speed : -speed;
@@ -299,9 +300,10 @@ void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, std::mt199
     closest = std::min(closest, o.closest);
     slowest = std::max(slowest, o.seconds);
   }
-  std::printf("%s: %d of %d brakes short of every limit (closest %.4f rad), %d at rest, "
-              "slowest %.2f s to MO\n",
-              arm.name.c_str(), short_of_limits, states, closest, at_rest, slowest);
+  std::printf(
+      "%s: %d of %d brakes short of every limit (closest %.4f rad), %d at rest, "
+      "slowest %.2f s to MO\n",
+      arm.name.c_str(), short_of_limits, states, closest, at_rest, slowest);
 }
 
 TEST(ChainBrakeProgram, BrakesThePumaAndPlanar3ToRestShortOfTheirLimits) {

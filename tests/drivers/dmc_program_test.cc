@@ -67,11 +67,11 @@ FakeMachine RunProgram(const std::string& text, double ms = 1000.0) {
 TEST(DmcProgram, EvaluatesStrictlyLeftToRightInGalilNumbers) {
   const FakeMachine m = RunProgram(
       "#AUTO\n"
-      "A=2+3*4\n"           // (2 + 3) * 4: no precedence
-      "B=2+(3*4)\n"         // parenthesised
-      "C=1/3\n"             // 1/65536 resolution
-      "D=-2.5*2\n"          // a negative literal
-      "E=(A>B)|(B=14)\n"    // comparisons and logic give 1 or 0
+      "A=2+3*4\n"         // (2 + 3) * 4: no precedence
+      "B=2+(3*4)\n"       // parenthesised
+      "C=1/3\n"           // 1/65536 resolution
+      "D=-2.5*2\n"        // a negative literal
+      "E=(A>B)|(B=14)\n"  // comparisons and logic give 1 or 0
       "F=@ABS[0-7]+@COS[60]+@SIN[30]\n"
       "G=@SQR[16]\n"
       "EN\n");

@@ -558,8 +558,9 @@ TEST(GalilArmDriver, EmulatorKilledMidRun) {
               fault.kind() == DriverFaultKind::kTimeout)
       << fault.what();
   EXPECT_FALSE(fault.motors_off_confirmed());
-  EXPECT_NE(std::string(fault.what()).find("the controller's brake program brakes the arm to "
-                                            "rest and then turns them off"),
+  EXPECT_NE(std::string(fault.what())
+                .find("the controller's brake program brakes the arm to "
+                      "rest and then turns them off"),
             std::string::npos)
       << fault.what();
   // The log up to the fault is kept.

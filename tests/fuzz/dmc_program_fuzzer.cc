@@ -70,8 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (double ms = 0.0; ms <= 100.0 && program.running(); ms += 1.0) program.Advance(ms, machine);
     // 40 us a line: at most 2501 lines in 100 ms.
     Check(program.lines_executed() <= 2501, "more lines than the controller's time allows");
-    Check(program.running() || program.error().empty() ||
-              program.error().substr(0, 5) == "line ",
+    Check(program.running() || program.error().empty() || program.error().substr(0, 5) == "line ",
           "an error that does not name its line");
   } catch (const std::invalid_argument& e) {
     Check(std::string(e.what()).substr(0, 17) == "DMC program line ", "a refusal without its line");
