@@ -960,13 +960,16 @@ void GalilControllerModel::AdvanceProgram() {
     return;
   }
   // The events watchdog.dmc's model logs, from the program's variables.
-  std::string speeds;
-  for (int j = 0; j < joints; ++j) {
-    char text[32];
-    std::snprintf(text, sizeof(text), "%s%.4f", j == 0 ? "" : ", ",
-                  value("VL" + std::to_string(j + 1)));
-    speeds += text;
-  }
+  auto speeds = [&] {
+    std::string text;
+    for (int j = 0; j < joints; ++j) {
+      char speed[32];
+      std::snprintf(speed, sizeof(speed), "%s%.4f", j == 0 ? "" : ", ",
+                    value("VL" + std::to_string(j + 1)));
+      text += speed;
+    }
+    return text;
+  };
   if (value("WDTRIP") > trips_before) ++watchdog_trips_;
   if (braking_before == 0.0 && value("BRKON") == 1.0) {
     braking_ = true;
@@ -981,9 +984,9 @@ void GalilControllerModel::AdvanceProgram() {
       std::snprintf(text, sizeof(text),
                     "watchdog: heartbeat HB unchanged for %.1f ms (> %.1f ms%s)", value("SIL"),
                     value("WDL"), value("ZN") == 1.0 ? ", WDTS: near a limit" : "");
-      Event(std::string(text) + ": brake started at v = " + speeds + " rad/s");
+      Event(std::string(text) + ": brake started at v = " + speeds() + " rad/s");
     } else {
-      Event("brake: BRK=1 from the host: brake started at v = " + speeds + " rad/s");
+      Event("brake: BRK=1 from the host: brake started at v = " + speeds() + " rad/s");
     }
   }
   for (int j = 0; j < joints; ++j) {
@@ -1006,7 +1009,7 @@ void GalilControllerModel::AdvanceProgram() {
     std::snprintf(text, sizeof(text), "brake: %s after %.1f ms: motors off (MO)",
                   at_rest ? "arm at rest (held a count still)" : "NOT at rest (> BTMX)",
                   value("BRKT"));
-    Event(at_rest ? std::string(text) : std::string(text) + ", v = " + speeds + " rad/s");
+    Event(at_rest ? std::string(text) : std::string(text) + ", v = " + speeds() + " rad/s");
   }
 }
 
