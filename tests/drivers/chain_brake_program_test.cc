@@ -154,7 +154,10 @@ TEST(ChainBrakeProgram, ThePumaProgramFitsTheController) {
 
 // One brake of the emulated controller, from (q0, v0), with the arm
 // integrated densely (RK4, 4 steps a servo tick, torque held over the tick
-// as the amplifiers hold it) on the chain's own dynamics.
+// as the amplifiers hold it) on the chain's own dynamics. The host drives
+// the arm at constant speed to (q0, v0) and then asks for the brake
+// (BRK=1), or with `lost_link` falls silent there: its last command stays
+// applied until the watchdog's timeout starts the brake.
 struct BrakeOutcome {
   bool at_rest = false;    // the program's MO with every joint held still
   bool timed_out = false;  // MO after BTMX without rest
@@ -165,7 +168,7 @@ struct BrakeOutcome {
 
 BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const std::string& program,
                    const std::vector<GalilAxisScaling>& axes, const JointVector<double>& q0,
-                   const JointVector<double>& v0) {
+                   const JointVector<double>& v0, bool lost_link) {
   const int n = arm.size();
   GalilControllerModelOptions options;
   options.axes = n;
@@ -220,7 +223,7 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
       }
       command(of);
       command("HB=" + std::to_string(k + 1));
-    } else if (k == kApproachTicks) {
+    } else if (k == kApproachTicks && !lost_link) {
       command("BRK=1");
     }
     const auto& volts = controller.ServoTick(t, counts);
@@ -260,6 +263,7 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
   EXPECT_EQ(controller.brakes().size(), 1u);
   if (!controller.brakes().empty()) {
     const GalilBrakeRecord& record = controller.brakes().back();
+    EXPECT_EQ(record.requested, !lost_link);
     out.at_rest = record.rest_time >= 0.0;
     out.timed_out = record.timed_out;
     out.seconds = record.motors_off_time - record.start_time;
@@ -267,12 +271,21 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
   return out;
 }
 
+// The longest a lost link leaves the last command applied before the
+// brake's first output: the watchdog's 30 ms and two program loops (one to
+// notice, one to act) of up to 20.5 ms, the PUMA's loop while it brakes
+// (docs/method.md, "The controller's brake for a chain").
+constexpr double kLostLinkDelay = 0.030 + 2.0 * 0.0205;
+
 // From moving states that need up to 1.5 times the least deceleration to
 // stop before the brake's targets (each joint moving towards the nearer
-// limit at up to its speed limit), the program on the emulated controller
-// brings the arm to rest short of every joint limit, then turns the motors
-// off.
-void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, std::mt19937_64& rng) {
+// limit at 0.2 to 1 of its speed limit), the program on the emulated
+// controller brings the arm to rest short of every joint limit, then turns
+// the motors off. With `lost_link` the states are those at the loss, and
+// the distance each joint travels during kLostLinkDelay at its speed is
+// added to its room.
+void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, bool lost_link,
+                                  std::mt19937_64& rng) {
   const int n = arm.size();
   const std::vector<GalilAxisScaling> axes = AxesFor(arm);
   const ChainBrakeConstants c = MakeChainBrakeConstants(arm, axes);
@@ -285,13 +298,14 @@ void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, std::mt199
     for (int j = 0; j < n; ++j) {
       const double speed = arm.limits[j].velocity * (0.2 + 0.8 * unit(rng));
       const double need = c.min_deceleration[j] * (0.1 + 1.4 * unit(rng));
-      const double room =
-          std::min(speed * speed / (2.0 * need), 0.45 * (c.target_upper[j] - c.target_lower[j]));
+      const double delay = lost_link ? speed * kLostLinkDelay : 0.0;
+      const double room = std::min(speed * speed / (2.0 * need) + delay,
+                                   0.45 * (c.target_upper[j] - c.target_lower[j]));
       const bool up = unit(rng) < 0.5;
       q[j] = up ? c.target_upper[j] - room : c.target_lower[j] + room;
       v[j] = up ? speed : -speed;
     }
-    const BrakeOutcome o = Brake(arm, c, program, axes, q, v);
+    const BrakeOutcome o = Brake(arm, c, program, axes, q, v, lost_link);
     if (o.closest > 0.0) ++short_of_limits;
     if (o.at_rest) ++at_rest;
     EXPECT_GT(o.closest, 0.0) << arm.name << " state " << k << ": joint " << o.closest_joint + 1
@@ -301,17 +315,26 @@ void ExpectBrakesShortOfTheLimits(const SerialChain& arm, int states, std::mt199
     slowest = std::max(slowest, o.seconds);
   }
   std::printf(
-      "%s: %d of %d brakes short of every limit (closest %.4f rad), %d at rest, "
+      "%s, %s: %d of %d brakes short of every limit (closest %.4f rad), %d at rest, "
       "slowest %.2f s to MO\n",
-      arm.name.c_str(), short_of_limits, states, closest, at_rest, slowest);
+      arm.name.c_str(), lost_link ? "link lost" : "BRK=1", short_of_limits, states, closest,
+      at_rest, slowest);
 }
 
 TEST(ChainBrakeProgram, BrakesThePumaAndPlanar3ToRestShortOfTheirLimits) {
   std::mt19937_64 rng(7);
   SerialChain puma = multibody::Puma560Chain();
   puma.payload = 1.0;
-  ExpectBrakesShortOfTheLimits(puma, 200, rng);
-  ExpectBrakesShortOfTheLimits(multibody::Planar3Chain(), 100, rng);
+  ExpectBrakesShortOfTheLimits(puma, 200, false, rng);
+  ExpectBrakesShortOfTheLimits(multibody::Planar3Chain(), 100, false, rng);
+}
+
+TEST(ChainBrakeProgram, ALostLinkIsBrakedShortOfTheLimitsAfterTheWatchdogsDelay) {
+  std::mt19937_64 rng(8);
+  SerialChain puma = multibody::Puma560Chain();
+  puma.payload = 1.0;
+  ExpectBrakesShortOfTheLimits(puma, 100, true, rng);
+  ExpectBrakesShortOfTheLimits(multibody::Planar3Chain(), 50, true, rng);
 }
 
 }  // namespace
