@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 
 #include "armguard/drivers/galil/dmc_program.h"
 #include "armguard/drivers/galil/dmc_trace.h"
+#include "armguard/drivers/galil/galil_brake_program.h"
 #include "armguard/multibody/chain_dynamics.h"
 #include "armguard/multibody/chain_model.h"
 #include "armguard/systems/framework/configuration_error.h"
@@ -151,42 +153,22 @@ class ProgramText {
 void Validate(const ChainBrakeConstants& c) {
   if (c.joints < 1 || c.joints > 8) Reject("joints", c.joints, "1 to 8");
   std::set<char> used;
+  double least = std::numeric_limits<double>::infinity();
   for (int j = 0; j < c.joints; ++j) {
-    const std::string i = "[" + std::to_string(j) + "]";
-    if (c.axes[j] < 'A' || c.axes[j] > 'H') Reject("axes" + i, c.axes[j], "a letter A to H");
-    if (!used.insert(c.axes[j]).second)
-      Reject("axes" + i, c.axes[j], "an axis no other joint uses");
-    if (!(std::isfinite(c.counts_per_radian[j]) && std::abs(c.counts_per_radian[j]) >= 1.0)) {
-      Reject("counts_per_radian" + i, c.counts_per_radian[j], "finite, |value| >= 1");
+    // The program's torques (1e-4 N m) must stay within Galil's numbers:
+    // 1e4 rad/s^2 on the PUMA's largest inertia is 5e8 of them.
+    ValidateBrakeJoint(
+        "ChainBrakeConstants", j,
+        {c.axes[j], c.counts_per_radian[j], c.angle_at_zero[j], c.torque_per_volt[j],
+         c.target_lower[j], c.target_upper[j], c.min_deceleration[j], c.max_deceleration[j]},
+        1e4);
+    if (!used.insert(c.axes[j]).second) {
+      Reject("axes[" + std::to_string(j) + "]", c.axes[j], "an axis no other joint uses");
     }
-    if (!(std::isfinite(c.torque_per_volt[j]) && std::abs(c.torque_per_volt[j]) > 1e-3)) {
-      Reject("torque_per_volt" + i, c.torque_per_volt[j], "finite, |value| > 0.001 Nm/V");
-    }
-    if (!std::isfinite(c.angle_at_zero[j]))
-      Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
-    if (!(c.target_lower[j] < c.target_upper[j])) {
-      Reject("target_lower" + i, c.target_lower[j], "below target_upper");
-    }
-    if (!(c.min_deceleration[j] > 0.0 && c.min_deceleration[j] <= c.max_deceleration[j] &&
-          c.max_deceleration[j] < 1e4)) {
-      Reject("min_deceleration" + i, c.min_deceleration[j],
-             "> 0 and <= max_deceleration (< 1e4 rad/s^2)");
-    }
-    if (!(c.damping * c.rest_speed <= c.min_deceleration[j])) {
-      Reject("damping", c.damping, ">= 0 with damping x rest_speed <= each min_deceleration");
-    }
+    least = std::min(least, c.min_deceleration[j]);
   }
-  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0))
-    Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
-  if (!(c.damping >= 0.0)) Reject("damping", c.damping, ">= 0");
-  if (!(c.loop_wait_ms >= 1.0 && c.loop_wait_ms <= 100.0)) {
-    Reject("loop_wait_ms", c.loop_wait_ms, "1 to 100 ms");
-  }
-  if (!(c.timeout_ms > 0.0 && c.timeout_ms <= 60000.0)) {
-    Reject("timeout_ms", c.timeout_ms, "in (0, 60000] ms");
-  }
-  if (!(c.hold_ms >= 0.0 && c.hold_ms < c.timeout_ms))
-    Reject("hold_ms", c.hold_ms, ">= 0 and below timeout_ms");
+  ValidateBrakeTiming("ChainBrakeConstants", c.rest_speed, c.damping, least, c.loop_wait_ms,
+                      c.timeout_ms, c.hold_ms);
   if (!(c.watchdog_ms > 0.0 && c.watchdog_ms <= 60000.0)) {
     Reject("watchdog_ms", c.watchdog_ms, "in (0, 60000] ms");
   }

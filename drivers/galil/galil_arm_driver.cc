@@ -615,6 +615,12 @@ void GalilArmDriver::CheckSoleClient(std::string* step) const {
   }
 }
 
+void GalilArmDriver::RequireBrakeProgram(const std::string& refusal) const {
+  if (!runtime_->controller_brake) {
+    Fault(DriverFaultKind::kStartUp, std::numeric_limits<double>::quiet_NaN(), refusal);
+  }
+}
+
 void GalilArmDriver::CheckBrakeProgramId() const {
   Runtime& r = *runtime_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -622,12 +628,10 @@ void GalilArmDriver::CheckBrakeProgramId() const {
   const std::string load =
       " Download the brake program armguard generates for this arm (brake_program.dmc, which "
       "armguard hardware writes into its run folder) and run it from #AUTO.";
-  if (!r.controller_brake) {
-    Fault(DriverFaultKind::kStartUp, nan,
-          "the controller runs no brake program (MG BRKON was rejected): a lost link would "
-          "turn the motors off with the arm moving." +
-              load);
-  }
+  RequireBrakeProgram(
+      "the controller runs no brake program (MG BRKON was rejected): a lost link would turn the "
+      "motors off with the arm moving." +
+      load);
   std::array<double, 1> id{};
   try {
     r.connection.CommandNumbers("MG BRKID", id, options_.setup_timeout);
@@ -656,12 +660,10 @@ void GalilArmDriver::CheckControllerBrakeProgram() const {
       " The guard keeps the arm where that brake stops it if the link is lost "
       "(hardware.controller_brake); load drivers/galil/watchdog.dmc with the constants "
       "BrakeConstantsAsDmc() prints for this scenario, or set guard_keeps: false.";
-  if (!r.controller_brake) {
-    Fault(DriverFaultKind::kStartUp, nan,
-          "the guard relies on the controller's brake program, but the controller runs none "
-          "(MG BRKON was rejected)." +
-              refuse);
-  }
+  RequireBrakeProgram(
+      "the guard relies on the controller's brake program, but the controller runs none "
+      "(MG BRKON was rejected)." +
+      refuse);
   if (!(r.watchdog_timeout_ms <= options_.expected_watchdog_ms)) {
     Fault(DriverFaultKind::kStartUp, nan,
           "the controller's heartbeat timeout " + options_.watchdog_timeout_variable + " = " +

@@ -422,6 +422,8 @@ class GalilArmDriver final : public systems::LeafSystem {
   void CheckControllerBrakeProgram() const;
   /// Start-up: the controller runs the brake program expected_brake_program_id names.
   void CheckBrakeProgramId() const;
+  /// Start-up: refuses (Fault, `refusal`) a controller without a brake program (BRKON).
+  void RequireBrakeProgram(const std::string& refusal) const;
 
   GalilArmDriverOptions options_;
   std::unique_ptr<Runtime> runtime_;

@@ -1,5 +1,6 @@
 #include "armguard/drivers/galil/galil_brake_program.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -17,45 +18,67 @@ namespace {
 
 }  // namespace
 
+void ValidateBrakeJoint(const char* owner, int joint, const BrakeJointConstants& c,
+                        double deceleration_bound) {
+  const std::string i = "[" + std::to_string(joint) + "]";
+  auto reject = [&](const char* field, double value, const std::string& accepted) {
+    systems::RejectValue(owner, field + i, value, accepted.c_str());
+  };
+  if (c.axis < 'A' || c.axis > 'H') reject("axes", c.axis, "a letter A to H");
+  if (!(std::isfinite(c.counts_per_radian) && std::abs(c.counts_per_radian) >= 1.0)) {
+    reject("counts_per_radian", c.counts_per_radian, "finite, |value| >= 1");
+  }
+  if (!(std::isfinite(c.torque_per_volt) && std::abs(c.torque_per_volt) > 1e-3)) {
+    reject("torque_per_volt", c.torque_per_volt, "finite, |value| > 0.001 Nm/V");
+  }
+  if (!std::isfinite(c.angle_at_zero)) reject("angle_at_zero", c.angle_at_zero, "finite");
+  if (!(c.target_lower < c.target_upper)) {
+    reject("target_lower", c.target_lower, "below target_upper");
+  }
+  if (!(c.min_deceleration > 0.0 && c.min_deceleration <= c.max_deceleration &&
+        c.max_deceleration < deceleration_bound)) {
+    char bound[32];
+    std::snprintf(bound, sizeof(bound), "%g", deceleration_bound);
+    reject("min_deceleration", c.min_deceleration,
+           std::string("> 0 and <= max_deceleration (< ") + bound + " rad/s^2)");
+  }
+}
+
+void ValidateBrakeTiming(const char* owner, double rest_speed, double damping,
+                         double least_deceleration, double loop_wait_ms, double timeout_ms,
+                         double hold_ms) {
+  if (!(rest_speed > 0.0 && rest_speed < 1.0)) {
+    systems::RejectValue(owner, "rest_speed", rest_speed, "in (0, 1) rad/s");
+  }
+  if (!(damping >= 0.0 && damping * rest_speed <= least_deceleration)) {
+    systems::RejectValue(owner, "damping", damping,
+                         ">= 0 with damping x rest_speed <= each min_deceleration");
+  }
+  if (!(loop_wait_ms >= 1.0 && loop_wait_ms <= 100.0)) {
+    systems::RejectValue(owner, "loop_wait_ms", loop_wait_ms, "1 to 100 ms");
+  }
+  if (!(timeout_ms > 0.0 && timeout_ms <= 60000.0)) {
+    systems::RejectValue(owner, "timeout_ms", timeout_ms, "in (0, 60000] ms");
+  }
+  if (!(hold_ms >= 0.0 && hold_ms < timeout_ms)) {
+    systems::RejectValue(owner, "hold_ms", hold_ms, ">= 0 and below timeout_ms");
+  }
+}
+
 void Validate(const GalilBrakeConstants& c) {
   for (int j = 0; j < 2; ++j) {
-    const std::string i = "[" + std::to_string(j) + "]";
-    if (c.axes[j] < 'A' || c.axes[j] > 'H') Reject("axes" + i, c.axes[j], "a letter A to H");
-    if (!(std::isfinite(c.counts_per_radian[j]) && std::abs(c.counts_per_radian[j]) >= 1.0)) {
-      Reject("counts_per_radian" + i, c.counts_per_radian[j], "finite, |value| >= 1");
-    }
-    if (!(std::isfinite(c.torque_per_volt[j]) && std::abs(c.torque_per_volt[j]) > 1e-3)) {
-      Reject("torque_per_volt" + i, c.torque_per_volt[j], "finite, |value| > 0.001 Nm/V");
-    }
-    if (!std::isfinite(c.angle_at_zero[j]))
-      Reject("angle_at_zero" + i, c.angle_at_zero[j], "finite");
-    if (!(c.target_lower[j] < c.target_upper[j])) {
-      Reject("target_lower" + i, c.target_lower[j], "below target_upper");
-    }
-    if (!(c.min_deceleration[j] > 0.0 && c.min_deceleration[j] <= c.max_deceleration[j] &&
-          c.max_deceleration[j] < 1e5)) {
-      Reject("min_deceleration" + i, c.min_deceleration[j],
-             "> 0 and <= max_deceleration (< 1e5 rad/s^2)");
-    }
+    ValidateBrakeJoint(
+        "GalilBrakeConstants", j,
+        {c.axes[j], c.counts_per_radian[j], c.angle_at_zero[j], c.torque_per_volt[j],
+         c.target_lower[j], c.target_upper[j], c.min_deceleration[j], c.max_deceleration[j]},
+        1e5);
   }
-  if (!(c.rest_speed > 0.0 && c.rest_speed < 1.0))
-    Reject("rest_speed", c.rest_speed, "in (0, 1) rad/s");
-  if (!(c.damping >= 0.0 && c.damping * c.rest_speed <= c.min_deceleration[0] &&
-        c.damping * c.rest_speed <= c.min_deceleration[1])) {
-    Reject("damping", c.damping, ">= 0 with damping x rest_speed <= each min_deceleration");
-  }
+  ValidateBrakeTiming("GalilBrakeConstants", c.rest_speed, c.damping,
+                      std::min(c.min_deceleration[0], c.min_deceleration[1]), c.loop_wait_ms,
+                      c.timeout_ms, c.hold_ms);
   if (!(c.alpha > 0.0 && c.delta > 0.0 && c.beta >= 0.0 && std::isfinite(c.gravity1) &&
         std::isfinite(c.gravity2))) {
     Reject("alpha", c.alpha, "a model with alpha, delta > 0, beta >= 0, finite gravity terms");
-  }
-  if (!(c.loop_wait_ms >= 1.0 && c.loop_wait_ms <= 100.0)) {
-    Reject("loop_wait_ms", c.loop_wait_ms, "1 to 100 ms");
-  }
-  if (!(c.hold_ms >= 0.0 && c.hold_ms < c.timeout_ms)) {
-    Reject("hold_ms", c.hold_ms, ">= 0 and below timeout_ms");
-  }
-  if (!(c.timeout_ms > 0.0 && c.timeout_ms <= 60000.0)) {
-    Reject("timeout_ms", c.timeout_ms, "in (0, 60000] ms");
   }
 }
 

@@ -81,6 +81,30 @@ GalilBrakeConstants DefaultGalilBrakeConstants();
 /// Throws std::invalid_argument naming the field.
 void Validate(const GalilBrakeConstants& constants);
 
+/// One joint's constants, as both brake programs have them (this one and
+/// the N-joint one of chain_brake_program.h), for their Validate().
+struct BrakeJointConstants {
+  char axis = 'A';
+  double counts_per_radian = 0.0, angle_at_zero = 0.0, torque_per_volt = 0.0;
+  double target_lower = 0.0, target_upper = 0.0;
+  double min_deceleration = 0.0, max_deceleration = 0.0;
+};
+
+/// Throws std::invalid_argument naming `owner`'s field of joint `joint`
+/// (e.g. "min_deceleration[1]"); `deceleration_bound` is the largest
+/// max_deceleration the program's numbers carry, rad/s^2.
+void ValidateBrakeJoint(const char* owner, int joint, const BrakeJointConstants& constants,
+                        double deceleration_bound);
+
+/// The timing both programs share: at rest below rest_speed (0 to 1 rad/s),
+/// damped by damping (>= 0, damping x rest_speed <= least_deceleration),
+/// the loop's wait (1 to 100 ms), the timeout (up to 60 s) and the hold
+/// before MO (below the timeout). Throws std::invalid_argument naming
+/// `owner`'s field.
+void ValidateBrakeTiming(const char* owner, double rest_speed, double damping,
+                         double least_deceleration, double loop_wait_ms, double timeout_ms,
+                         double hold_ms);
+
 /// The constants as the DMC assignments of watchdog.dmc's #AUTO section,
 /// one per line ("CPR1=260760.5855"), with 4 decimals as a program's
 /// literals have them. The program works in mNm: NMV (mNm/V), MAL, MBE,
