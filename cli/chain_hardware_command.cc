@@ -126,9 +126,10 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
   // The controller's brake program this run expects (start-up refuses
   // another): written first, so that a refused start-up leaves it to load.
   const std::string brake_path = folder.writing() + "/brake_program.dmc";
+  const drivers::ChainBrakeProgram brake_program = diagrams::ChainBrakeProgramOf(options);
   {
     std::ofstream brake(brake_path);
-    brake << diagrams::ChainBrakeProgramOf(options).text;
+    brake << brake_program.text;
     if (!brake) {
       err << "armguard hardware: cannot write " << brake_path << "\n";
       return kExitFailure;
@@ -187,6 +188,11 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
     json_summary["driver"] = DriverJson(run, host, port, options.driver.period);
     json_summary["stop"] = StopJson(run);
     json_summary["hardware"] = HardwareJson(scenario.hardware, false);
+    json_summary["brake_program"] = {{"file", "brake_program.dmc"},
+                                     {"id", brake_program.id},
+                                     {"lines", brake_program.lines},
+                                     {"torque_lines", brake_program.torque_lines},
+                                     {"variables", brake_program.variables}};
     json_summary["scheduling"] = run_scheduling.Json();
     WriteJsonFile(folder.writing() + "/summary.json", json_summary);
     if (run.sample_count > 1) {

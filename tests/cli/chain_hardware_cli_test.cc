@@ -129,6 +129,8 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_NE(driver_log.find("the controller's brake program is this arm's (BRKID = " + id + ")"),
             std::string::npos)
       << driver_log;
+  EXPECT_EQ(std::to_string(summary["brake_program"]["id"].get<long>()), id);
+  EXPECT_GT(summary["brake_program"]["torque_lines"].get<int>(), 0);
 }
 
 TEST_F(ChainHardwareCli, AnInterruptStopsThePumaUnderControlAndExits4) {
