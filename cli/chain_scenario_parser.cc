@@ -11,6 +11,7 @@
 #include "armguard/cli/scenario_parser.h"
 #include "armguard/cli/scenario_reader.h"
 #include "armguard/cli/scenario_sections.h"
+#include "armguard/drivers/galil/chain_brake_program.h"
 #include "armguard/multibody/chain_presets.h"
 #include "armguard/systems/framework/configuration_error.h"
 
@@ -401,6 +402,20 @@ void CheckChainHardware(const Reader& r, const ChainScenario& s) {
       r, s.hardware, TorqueLimitsOf(s.chain),
       [](int j) { return Index("chain.joints", j) + ".torque"; }, s.guard.period,
       s.initial_state.on_reference ? std::vector<double>(n, 0.0) : s.initial_state.v);
+  // The controller's brake program (docs/drivers.md, "Arms of more than two
+  // joints") must exist for these axes: `hardware` writes it and start-up
+  // requires it.
+  multibody::SerialChain believed = s.chain;
+  believed.payload = s.controller_payload;
+  try {
+    drivers::MakeChainBrakeConstants(believed, s.hardware.axes);
+  } catch (const std::invalid_argument& e) {
+    r.FailCombination("hardware.axes", "(" + std::to_string(n) + " axes)",
+                      std::string("make no brake program for the controller: ") + e.what(),
+                      "axes whose torque holds the arm against gravity, with room to brake, at "
+                      "every posture within the joint limits",
+                      {"hardware.axes", "chain"});
+  }
 }
 
 // The libraries' own checks (the chain, the guard's settings and model),

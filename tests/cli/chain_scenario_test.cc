@@ -149,6 +149,10 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
        2},
       {"chain: {preset: planar3}\nhardware: {controller_brake: {margin: 0.02}}\n",
        "hardware.controller_brake", "", 2},
+      // Axes that cannot hold 5 kg up at every posture: no brake program.
+      {"chain: {preset: planar3, payload: 5}\nguard: {payload: [5, 5]}\n"
+       "hardware: {address: \"127.0.0.1:23\"}\n",
+       "hardware.axes", "3 axes", 3},
       {"chain: {preset: planar3}\ninitial_state: {q: [0, 9, 0]}\n", "initial_state.q[1]", "9", 2},
       {"chain: {preset: planar3}\nsimulation: {duration: 0}\n", "simulation.duration", "0", 2},
       {"chain: {preset: planar3}\nguard: {stop_horizon: 0}\n", "guard.stop_horizon", "0", 2},
