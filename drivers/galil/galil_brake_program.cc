@@ -22,7 +22,7 @@ void ValidateBrakeJoint(const char* owner, int joint, const BrakeJointConstants&
                         double deceleration_bound) {
   const std::string i = "[" + std::to_string(joint) + "]";
   auto reject = [&](const char* field, double value, const std::string& accepted) {
-    systems::RejectValue(owner, field + i, value, accepted.c_str());
+    systems::RejectValue(owner, field + i, value, accepted);
   };
   if (c.axis < 'A' || c.axis > 'H') reject("axes", c.axis, "a letter A to H");
   if (!(std::isfinite(c.counts_per_radian) && std::abs(c.counts_per_radian) >= 1.0)) {
