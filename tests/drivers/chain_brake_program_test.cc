@@ -272,10 +272,12 @@ BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c, const s
 }
 
 // The longest a lost link leaves the last command applied before the
-// brake's first output: the watchdog's 30 ms and two program loops (one to
-// notice, one to act) of up to 20.5 ms, the PUMA's loop while it brakes
-// (docs/method.md, "The controller's brake for a chain").
-constexpr double kLostLinkDelay = 0.030 + 2.0 * 0.0205;
+// brake's first output on the PUMA: the last heartbeat (the host here sends
+// one every 1 ms tick), the watchdog's 30 ms, the rest of the loop in which
+// the timeout passes (5.9 ms when the program does not brake), and the
+// lines of its first braking pass up to OF (at most 21.5 ms for a whole
+// braking pass; docs/method.md, "The controller's brake for a chain").
+constexpr double kLostLinkDelay = 0.001 + 0.030 + 0.0059 + 0.0215;
 
 // From moving states that need up to 1.5 times the least deceleration to
 // stop before the brake's targets (each joint moving towards the nearer
