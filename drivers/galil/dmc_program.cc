@@ -23,7 +23,7 @@ double GalilNumber(double value) {
   if (!std::isfinite(value) || std::abs(value) > kLargestNumber) {
     throw RunError{"number out of range"};
   }
-  return std::round(value * 65536.0) / 65536.0;
+  return RoundToGalilFraction(value);
 }
 
 std::string_view Trim(std::string_view text) {
@@ -241,7 +241,7 @@ class DmcProgram::Parser {
       } catch (const std::exception&) {
         Fail("bad number '" + std::string(text_.substr(start, at_ - start)) + "'");
       }
-      number.number = std::round(number.number * 65536.0) / 65536.0;
+      number.number = RoundToGalilFraction(number.number);
       return Add(std::move(number));
     }
     if (IsGalilUpper(c) || c == '_') {

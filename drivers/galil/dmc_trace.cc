@@ -6,6 +6,8 @@
 #include <functional>
 #include <stdexcept>
 
+#include "armguard/drivers/galil/galil_language.h"
+
 namespace armguard::drivers {
 namespace {
 
@@ -20,7 +22,7 @@ constexpr const char* kDegreesPerRadian = "57.2958";
 }  // namespace
 
 double DmcTrace::Literal(double value) {
-  return std::round(std::round(value * 1e4) / 1e4 * 65536.0) / 65536.0;
+  return RoundToGalilFraction(std::round(value * 1e4) / 1e4);
 }
 
 DmcTraceValue::DmcTraceValue(double constant) : constant_(DmcTrace::Literal(constant)) {}

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "armguard/drivers/galil/galil_language.h"
 #include "armguard/multibody/arm_model.h"
 #include "armguard/multibody/arm_presets.h"
 #include "armguard/systems/framework/configuration_error.h"
@@ -142,7 +143,7 @@ std::string BrakeConstantsAsDmc(const GalilBrakeConstants& c) {
   std::string text;
   auto put = [&text](const char* name, double value) {
     char line[64];
-    std::snprintf(line, sizeof(line), "%s=%.4f\n", name, std::round(value * 65536.0) / 65536.0);
+    std::snprintf(line, sizeof(line), "%s=%.4f\n", name, RoundToGalilFraction(value));
     text += line;
   };
   put("CPR1", c.counts_per_radian[0]);

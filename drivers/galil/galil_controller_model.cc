@@ -36,7 +36,7 @@ bool ParseNumber(std::string_view text, double* value) {
 // Galil's 4.2 fixed point: 32-bit integer part, 1/65536 fraction.
 double ToFixedPoint(double value) {
   value = std::clamp(value, -2147483648.0, 2147483647.9999);
-  return std::round(value * 65536.0) / 65536.0;
+  return RoundToGalilFraction(value);
 }
 
 // As MG prints a variable: a space in place of '+', 4 decimals.

@@ -5,6 +5,7 @@
 /// emulated controller when it parses one.
 
 #include <algorithm>
+#include <cmath>
 #include <string_view>
 
 namespace armguard::drivers {
@@ -22,5 +23,9 @@ constexpr bool IsGalilVariableName(std::string_view name) {
   return std::all_of(name.begin(), name.end(),
                      [](char c) { return IsGalilUpper(c) || IsGalilDigit(c); });
 }
+
+/// `value` rounded to a Galil number's fraction, 1/65536 (its 16 bits of
+/// fraction; the range, 32 bits of integer, is the caller's to check).
+inline double RoundToGalilFraction(double value) { return std::round(value * 65536.0) / 65536.0; }
 
 }  // namespace armguard::drivers
