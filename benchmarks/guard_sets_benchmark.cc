@@ -35,7 +35,9 @@
 //   runs, samples
 // A table of the same figures is printed to stdout after each set.
 // ARMGUARD_MAX_ENCLOSURES=N and ARMGUARD_BISECTION_STOP_PIECES=N replace
-// those settings of every run.
+// those settings of every run; ARMGUARD_CAMPAIGN_RUNS=N takes the first N
+// scenarios of the campaign generator instead of kCampaignCount (a larger
+// sample for figures, such as BRAKE counts, that move with the trajectory).
 //
 // Run: ninja -C build guard_sets_benchmark &&
 //      build/benchmarks/guard_sets_benchmark
@@ -190,7 +192,9 @@ std::vector<diagrams::SimulationOptions> SetOptions(int set) {
     }
   } else if (set == 2) {
     const cli::Scenario base = cli::DefaultCampaignBase();
-    for (int index = 0; index < kCampaignCount; ++index) {
+    const int requested = EnvironmentCount("ARMGUARD_CAMPAIGN_RUNS");
+    const int count = requested > 0 ? requested : kCampaignCount;
+    for (int index = 0; index < count; ++index) {
       const cli::Scenario scenario = cli::CampaignScenario(base, kCampaignSeed, index);
       if (!scenario.guard.enabled) continue;
       runs.push_back(cli::SimulationOptionsOf(scenario, cli::RunOutputs{}));

@@ -26,7 +26,7 @@ enum class CheckMethod {
 inline constexpr double kDefaultFeedbackReserve = 1e-4;
 
 /// Default of GuardSettings::max_enclosures (docs/safety.md, "Work bound").
-inline constexpr int kDefaultMaxEnclosures = 1500;
+inline constexpr int kDefaultMaxEnclosures = 1000;
 
 /// The controller's own brake for a lost link (drivers/galil/watchdog.dmc),
 /// which the guard keeps able to stop the arm: docs/method.md section 7,
@@ -108,11 +108,12 @@ struct GuardSettings {
   int max_step_pieces = 16;
   /// Stop-check budget of the search's bisection points (velocity_search.h,
   /// step 3): a point near the boundary of the valid set that needs more is
-  /// read as not valid and the bisection moves on. The budgets count
-  /// enclosures, and a piece the centred forms decide costs three to five
-  /// (stop_check.h), so 64 is about the 32 pieces of the natural form alone
+  /// read as not valid and the bisection moves on, epsilon further from the
+  /// boundary at most. Smaller than max_stop_pieces because a bisection
+  /// point that needs that much lies within a few epsilon of the boundary,
+  /// and the search then keeps its work for the rest of the sample
   /// (docs/safety.md, "Work bound").
-  int bisection_stop_pieces = 64;
+  int bisection_stop_pieces = 24;
   /// The payload interval [payload_lower, payload_upper] (kg) the guard is
   /// safe for: every check holds for every payload in it. Lower end, kg.
   double payload_lower = 0.0;

@@ -98,13 +98,45 @@ inline Interval PowerOnUnit(double lower_base, double upper_base, const Interval
 inline Interval Multiply(const Interval& x, const Interval& y) {
   const double a = x.lower() * y.lower(), b = x.lower() * y.upper();
   const double c = x.upper() * y.lower(), d = x.upper() * y.upper();
-  if (std::isnan(a) || std::isnan(b) || std::isnan(c) || std::isnan(d)) return x * y;
+  if (std::isunordered(a, b) || std::isunordered(c, d)) return x * y;  // a NaN corner
   // Boost's exact [0, 0] for a zero operand (a joint at rest).
   if ((x.lower() == 0.0 && x.upper() == 0.0) || (y.lower() == 0.0 && y.upper() == 0.0)) {
     return Interval(0.0, 0.0);
   }
+  // No NaN and lower <= upper: Boost's unchecked constructor.
   return Interval(multibody::NextDown(std::min(std::min(a, b), std::min(c, d))),
-                  multibody::NextUp(std::max(std::max(a, b), std::max(c, d))));
+                  multibody::NextUp(std::max(std::max(a, b), std::max(c, d))), true);
+}
+
+/// c x for a double c > 0 with Boost's rule for a double times an interval
+/// (each bound the round-to-nearest product stepped one double outward),
+/// bit for bit, without its sign analysis. An empty x stays empty.
+/// interval_tools_test.cc checks it against Boost's operator*.
+inline Interval ScalePositive(double c, const Interval& x) {
+  if (!(x.lower() <= x.upper())) return Interval::empty();
+  return Interval(multibody::NextDown(c * x.lower()), multibody::NextUp(c * x.upper()), true);
+}
+
+/// x / y for a divisor wholly above 0 (y.lower() > 0) with Boost's bounds,
+/// bit for bit (its division of an interval by a positive one, which is
+/// also its division by a positive double), without the case analysis on
+/// the divisor's sign and zero. The guard divides by the period, by a
+/// stop's distance and by a piece of the stop's path, each positive. An
+/// empty operand gives empty. interval_tools_test.cc checks it against
+/// Boost's operator/.
+inline Interval DividePositive(const Interval& x, const Interval& y) {
+  const double xl = x.lower(), xu = x.upper(), yl = y.lower(), yu = y.upper();
+  if (!(xl <= xu) || !(yl <= yu)) return Interval::empty();
+  using multibody::NextDown;
+  using multibody::NextUp;
+  if (xu < 0.0) return Interval(NextDown(xl / yl), NextUp(xu / yu), true);
+  if (xl < 0.0) return Interval(NextDown(xl / yl), NextUp(xu / yl), true);
+  return Interval(NextDown(xl / yu), NextUp(xu / yl), true);
+}
+
+/// x / y for a double y > 0 (Boost's x / y, bit for bit).
+inline Interval DividePositive(const Interval& x, double y) {
+  return DividePositive(x, Interval(y, y, true));
 }
 
 namespace internal {
@@ -126,22 +158,36 @@ inline TorqueTrigonometry EncloseTrigonometry(const Vec2<Interval>& q, bool has_
   return trig;
 }
 
+/// What the torque (1) needs of the velocities and accelerations, also
+/// computed once for every set of constants: the accelerations and the
+/// velocity products of C q' = [-h (2 q0' q1' + q1'^2), h q0'^2].
+struct TorqueMotion {
+  Vec2<Interval> a;
+  Interval coriolis0;  ///< 2 q0' q1' + q1'^2
+  Interval coriolis1;  ///< q0'^2
+};
+
+inline TorqueMotion EncloseMotion(const Vec2<Interval>& v, const Vec2<Interval>& a) {
+  return {a, Multiply(ScalePositive(2.0, v[0]), v[1]) + Square(v[1]), Square(v[0])};
+}
+
 /// The torque (1) of one set of constants, in the arrangement
 /// EncloseTorque() describes.
 inline Vec2<Interval> TorqueOfConstants(const multibody::ArmModel<Interval>& arm,
-                                        const TorqueTrigonometry& trig, const Vec2<Interval>& v,
-                                        const Vec2<Interval>& a, bool has_gravity) {
+                                        const TorqueTrigonometry& trig, const TorqueMotion& motion,
+                                        bool has_gravity) {
+  const Vec2<Interval>& a = motion.a;
   const Interval bc = Multiply(arm.beta, trig.cos_q2);  // beta cos q2
   const Interval h = Multiply(arm.beta, trig.sin_q2);   // beta sin q2
-  const Interval m11 = arm.alpha + 2.0 * bc;
+  const Interval m11 = arm.alpha + ScalePositive(2.0, bc);
   const Interval m12 = arm.delta + bc;
-  // C q' = [-h (2 q0' q1' + q1'^2), h q0'^2]
-  Vec2<Interval> tau{Multiply(m11, a[0]) + Multiply(m12, a[1]) -
-                         Multiply(h, Multiply(2.0 * v[0], v[1]) + Square(v[1])),
-                     Multiply(m12, a[0]) + Multiply(arm.delta, a[1]) + Multiply(h, Square(v[0]))};
+  Vec2<Interval> tau{
+      Multiply(m11, a[0]) + Multiply(m12, a[1]) - Multiply(h, motion.coriolis0),
+      Multiply(m12, a[0]) + Multiply(arm.delta, a[1]) + Multiply(h, motion.coriolis1)};
   if (has_gravity) {
-    tau[0] += arm.gravity1 * trig.cos_q1 + arm.gravity2 * trig.cos_q12;
-    tau[1] += arm.gravity2 * trig.cos_q12;
+    const Interval gravity12 = Multiply(arm.gravity2, trig.cos_q12);
+    tau[0] += Multiply(arm.gravity1, trig.cos_q1) + gravity12;
+    tau[1] += gravity12;
   }
   return tau;
 }
@@ -189,14 +235,15 @@ inline Vec2<Interval> EncloseTorque(const GuardModel& model, const Vec2<Interval
                                     CheckCounters* counters) {
   ++counters->torque_enclosures;
   const internal::TorqueTrigonometry trig = internal::EncloseTrigonometry(q, model.has_gravity);
+  const internal::TorqueMotion motion = internal::EncloseMotion(v, a);
   if (!model.payload_split) {
-    return internal::TorqueOfConstants(model.arm, trig, v, a, model.has_gravity);
+    return internal::TorqueOfConstants(model.arm, trig, motion, model.has_gravity);
   }
   const multibody::PayloadSplitModel<Interval>& split = *model.payload_split;
   const Vec2<Interval> base =
-      internal::TorqueOfConstants(split.base, trig, v, a, model.has_gravity);
+      internal::TorqueOfConstants(split.base, trig, motion, model.has_gravity);
   const Vec2<Interval> per_kg =
-      internal::TorqueOfConstants(split.per_kg, trig, v, a, model.has_gravity);
+      internal::TorqueOfConstants(split.per_kg, trig, motion, model.has_gravity);
   return {base[0] + Multiply(split.payload, per_kg[0]),
           base[1] + Multiply(split.payload, per_kg[1])};
 }
@@ -226,18 +273,19 @@ inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Int
   multibody::SinCos(q[1], &sin_q2, &cos_q2);
   const Interval bc = Multiply(arm.beta, cos_q2);
   const Interval h = Multiply(arm.beta, sin_q2);
-  const Interval m11 = arm.alpha + 2.0 * bc;
+  const Interval m11 = arm.alpha + ScalePositive(2.0, bc);
   const Interval m12 = arm.delta + bc;
   const Interval h_dq2 = Multiply(h, dq[1]);    // -dM12 = -dM11 / 2
   const Interval bc_dq2 = Multiply(bc, dq[1]);  // dh
-  const Interval coriolis0 = Multiply(2.0 * v[0], v[1]) + Square(v[1]);
+  const Interval coriolis0 = Multiply(ScalePositive(2.0, v[0]), v[1]) + Square(v[1]);
   const Interval coriolis1 = Square(v[0]);
   // d(2 q0' q1' + q1'^2) = 2 (dq0' q1' + (q0' + q1') dq1'), d(q0'^2) = 2 q0' dq0'.
-  const Interval dcoriolis0 = 2.0 * (Multiply(dv[0], v[1]) + Multiply(v[0] + v[1], dv[1]));
-  const Interval dcoriolis1 = 2.0 * Multiply(v[0], dv[0]);
-  Vec2<Interval> slope{-2.0 * Multiply(h_dq2, a[0]) + Multiply(m11, da[0]) - Multiply(h_dq2, a[1]) +
-                           Multiply(m12, da[1]) - Multiply(bc_dq2, coriolis0) -
-                           Multiply(h, dcoriolis0),
+  const Interval dcoriolis0 =
+      ScalePositive(2.0, Multiply(dv[0], v[1]) + Multiply(v[0] + v[1], dv[1]));
+  const Interval dcoriolis1 = ScalePositive(2.0, Multiply(v[0], dv[0]));
+  Vec2<Interval> slope{-ScalePositive(2.0, Multiply(h_dq2, a[0])) + Multiply(m11, da[0]) -
+                           Multiply(h_dq2, a[1]) + Multiply(m12, da[1]) -
+                           Multiply(bc_dq2, coriolis0) - Multiply(h, dcoriolis0),
                        -Multiply(h_dq2, a[0]) + Multiply(m12, da[0]) + Multiply(arm.delta, da[1]) +
                            Multiply(bc_dq2, coriolis1) + Multiply(h, dcoriolis1)};
   if (model.has_gravity) {

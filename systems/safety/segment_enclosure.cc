@@ -11,28 +11,33 @@ constexpr int kMaxDepth = 30;
 
 Interval HullOf(const Interval& a, const Interval& b) { return Hull(a, b); }
 
-Interval Middle(const Interval& a, const Interval& b) { return 0.5 * (a + b); }
+Interval Middle(const Interval& a, const Interval& b) { return ScalePositive(0.5, a + b); }
 
 }  // namespace
 
 SegmentEnclosure EncloseHermite(const Vec2<double>& q0, const Vec2<double>& v0,
                                 const Vec2<double>& q1, const Vec2<double>& v1, double period) {
+  // The products and quotients by positive constants go through the
+  // helpers of interval_tools.h: Boost's bounds bit for bit, faster.
   SegmentEnclosure s;
   const Interval t = Point(period);
+  const Interval t_squared = Square(t);
   for (int i = 0; i < 2; ++i) {
     const Interval a = Point(q0[i]), b = Point(q1[i]);
     const Interval va = Point(v0[i]), vb = Point(v1[i]);
     const Interval delta = b - a;
     s.position[0][i] = a;
-    s.position[1][i] = a + t * va / 3.0;
-    s.position[2][i] = b - t * vb / 3.0;
+    s.position[1][i] = a + DividePositive(Multiply(t, va), 3.0);
+    s.position[2][i] = b - DividePositive(Multiply(t, vb), 3.0);
     s.position[3][i] = b;
     s.velocity[0][i] = va;
-    s.velocity[1][i] = 3.0 * delta / t - va - vb;
+    s.velocity[1][i] = DividePositive(ScalePositive(3.0, delta), t) - va - vb;
     s.velocity[2][i] = vb;
-    const Interval shape = 6.0 * delta / Square(t);
-    s.acceleration[0][i] = shape - 2.0 * (2.0 * va + vb) / t;
-    s.acceleration[1][i] = 2.0 * (va + 2.0 * vb) / t - shape;
+    const Interval shape = DividePositive(ScalePositive(6.0, delta), t_squared);
+    s.acceleration[0][i] =
+        shape - DividePositive(ScalePositive(2.0, ScalePositive(2.0, va) + vb), t);
+    s.acceleration[1][i] =
+        DividePositive(ScalePositive(2.0, va + ScalePositive(2.0, vb)), t) - shape;
   }
   return s;
 }
@@ -43,15 +48,16 @@ SegmentEnclosure EncloseConstantAcceleration(const Vec2<double>& q0, const Vec2<
   const Interval t = Point(period);
   for (int i = 0; i < 2; ++i) {
     const Interval a = Point(q0[i]), va = Point(v0[i]);
-    const Interval coast = a + t * va / 2.0;  // q0 + v0 T / 2
+    const Interval coast = a + DividePositive(Multiply(t, va), 2.0);  // q0 + v0 T / 2
+    const Interval t_v1 = Multiply(t, v1[i]);
     s.position[0][i] = a;
-    s.position[1][i] = a + t * va / 3.0;
-    s.position[2][i] = coast + t * v1[i] / 6.0;
-    s.position[3][i] = coast + t * v1[i] / 2.0;
+    s.position[1][i] = a + DividePositive(Multiply(t, va), 3.0);
+    s.position[2][i] = coast + DividePositive(t_v1, 6.0);
+    s.position[3][i] = coast + DividePositive(t_v1, 2.0);
     s.velocity[0][i] = va;
-    s.velocity[1][i] = 0.5 * (va + v1[i]);
+    s.velocity[1][i] = ScalePositive(0.5, va + v1[i]);
     s.velocity[2][i] = v1[i];
-    s.acceleration[0][i] = (v1[i] - va) / t;
+    s.acceleration[0][i] = DividePositive(v1[i] - va, t);
     s.acceleration[1][i] = s.acceleration[0][i];
   }
   return s;

@@ -83,7 +83,8 @@ Verdict CentredStopPiece(const GuardModel& model, const Vec2<JointStopEnclosure>
   const Interval r(lower, upper);
   Vec2<Interval> drho;
   for (int i = 0; i < 2; ++i) {
-    drho[i] = joints[i].direction != 0 ? Multiply(exponent[i], rho[i]) / r : Interval(0.0);
+    drho[i] =
+        joints[i].direction != 0 ? DividePositive(Multiply(exponent[i], rho[i]), r) : Interval(0.0);
   }
   Vec2<Interval> q, v, a, dq, dv, da;
   StopStates(joints, rho, &q, &v, &a, false);
@@ -234,8 +235,11 @@ Verdict CheckStopPoint(const GuardModel& model, const Vec2<double>& q, const Vec
     // it explicit).
     joint.distance = Hull(exact_distance, Point(plan.distance[i]));
     joint.speed = Point(plan.speed[i]);
-    joint.gain = Hull(2.0 * joint.speed / joint.distance, Point(plan.gain[i]));
-    joint.deceleration = Square(joint.speed) / joint.distance;
+    // The distance is positive (checked above): the quotients of
+    // interval_tools.h, Boost's bounds bit for bit.
+    joint.gain =
+        Hull(DividePositive(ScalePositive(2.0, joint.speed), joint.distance), Point(plan.gain[i]));
+    joint.deceleration = DividePositive(Square(joint.speed), joint.distance);
   }
   return CheckStopTorque(model, joints, method, max_pieces, counters, &plan);
 }

@@ -16,17 +16,18 @@ namespace {
 Verdict StartTorqueVerdict(const GuardModel& model, const TransitionStart& start,
                            const Vec2<Interval>& velocity) {
   const Interval t = Point(start.period);
-  const Interval a0 = (velocity[0] - start.v[0]) / t;
-  const Interval a1 = (velocity[1] - start.v[1]) / t;
-  const Vec2<Interval> tau{start.mass(0, 0) * a0 + start.mass(0, 1) * a1 + start.bias[0],
-                           start.mass(1, 0) * a0 + start.mass(1, 1) * a1 + start.bias[1]};
+  const Interval a0 = DividePositive(velocity[0] - start.v[0], t);
+  const Interval a1 = DividePositive(velocity[1] - start.v[1], t);
+  const Vec2<Interval> tau{
+      Multiply(start.mass(0, 0), a0) + Multiply(start.mass(0, 1), a1) + start.bias[0],
+      Multiply(start.mass(1, 0), a0) + Multiply(start.mass(1, 1), a1) + start.bias[1]};
   return TorqueVerdict(tau, model.torque_limit);
 }
 
 Vec2<Interval> EndPositionBox(const TransitionStart& start, const Vec2<Interval>& velocity) {
   const Interval half_t = Point(0.5 * start.period);  // exact: T / 2
-  return {start.q[0] + half_t * (start.v[0] + velocity[0]),
-          start.q[1] + half_t * (start.v[1] + velocity[1])};
+  return {start.q[0] + Multiply(half_t, start.v[0] + velocity[0]),
+          start.q[1] + Multiply(half_t, start.v[1] + velocity[1])};
 }
 
 Verdict EndLimitsVerdict(const GuardModel& model, const TransitionStart& start,
@@ -152,7 +153,8 @@ Verdict CheckVelocityPoint(const GuardModel& model, const TransitionStart& start
   // rejects most steps too violent to be valid before the full checks.
   const Vec2<double> q1 = EndPosition(start, velocity);
   const Interval t = Point(start.period);
-  const Vec2<Interval> end_acceleration{(v[0] - start.v[0]) / t, (v[1] - start.v[1]) / t};
+  const Vec2<Interval> end_acceleration{DividePositive(v[0] - start.v[0], t),
+                                        DividePositive(v[1] - start.v[1], t)};
   if (counters->OutOfWork()) return Verdict::kUndecided;
   if (TorqueVerdict(
           EncloseTorque(model, {Point(q1[0]), Point(q1[1])}, v, end_acceleration, counters),

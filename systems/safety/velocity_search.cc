@@ -95,23 +95,28 @@ bool VelocitySearch::TryPoint(const Vec2<double>& v, int stop_pieces) {
 }
 
 void VelocitySearch::Bisect(const Vec2<double>& from, const Vec2<double>& to) {
-  // `from` is verified, `to` is not: keep a verified end, halve the rest.
+  // `from` is verified, `to` is not: keep a verified end, halve the rest
+  // until it is narrower than epsilon. The first point tried is epsilon
+  // from `from`: in most calls `from` is already within epsilon of the
+  // boundary (the warm start sits where the previous sample's search ended;
+  // each axis search starts where the search along the diagonal stopped),
+  // and halving the whole of [from, to] spent log2(|to - from| / epsilon)
+  // point checks, 8 to 12 on the benchmark sets, to learn that
+  // (docs/method.md section 4, "Bisection (armguard)").
   const double length = Distance(from, to);
+  const double epsilon = model_.settings.epsilon;
+  if (!(length > epsilon)) return;
   double valid = 0.0, invalid = 1.0;
-  while ((invalid - valid) * length > model_.settings.epsilon) {
+  double next = epsilon / length;
+  while ((invalid - valid) * length > epsilon) {
     if (evaluations_ >= model_.settings.max_boxes || counters_->Spent()) {
       cut_ = true;
       return;
     }
-    const double middle = 0.5 * (valid + invalid);
-    const Vec2<double> v{from[0] + middle * (to[0] - from[0]),
-                         from[1] + middle * (to[1] - from[1])};
+    const Vec2<double> v{from[0] + next * (to[0] - from[0]), from[1] + next * (to[1] - from[1])};
     // The bisection's points: their own stop budget (guard_settings.h).
-    if (TryPoint(v, model_.settings.bisection_stop_pieces)) {
-      valid = middle;
-    } else {
-      invalid = middle;
-    }
+    (TryPoint(v, model_.settings.bisection_stop_pieces) ? valid : invalid) = next;
+    next = 0.5 * (valid + invalid);
   }
 }
 

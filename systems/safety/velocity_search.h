@@ -23,8 +23,9 @@
 ///     of a 5 x 5 grid over the one-period box in order of objective; the
 ///     best verified one is the incumbent;
 ///  3. bisection on the segment from the incumbent to v*, then along each
-///     coordinate towards v*, keeping a verified end (about
-///     log2(|segment| / epsilon) point checks each);
+///     coordinate towards v*, keeping a verified end: its first point is
+///     epsilon from that end (where most bisections end), then halving
+///     (about log2(|segment| / epsilon) point checks more);
 ///  4. a budgeted best-first branch and bound (algorithm F with answers
 ///     1 / -1 / 0 and the epsilon threshold) over the one-period box, seeded
 ///     with the incumbent's objective: boxes whose lower bound is not below

@@ -225,6 +225,32 @@ TEST(Multiply, EnclosesTheExactCornersAndEqualsTheBoostProduct) {
   EXPECT_EQ(fallback.upper(), expected.upper());
 }
 
+// ScalePositive and DividePositive are Boost's c * x and x / y for
+// positive c and y, bit for bit (so the guard's plans do not move), on
+// operands of every sign, zeros, points, infinite bounds and empty ones.
+TEST(PositiveScalingAndDivision, EqualTheBoostOperators) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto same = [](const Interval& a, const Interval& b) {
+    const bool both_empty = std::isnan(a.lower()) && std::isnan(b.lower());
+    return both_empty || (a.lower() == b.lower() && a.upper() == b.upper());
+  };
+  const double infinity = std::numeric_limits<double>::infinity();
+  const long count = test::RandomCount(200000);
+  for (long k = 0; k < count; ++k) {
+    Interval x = RandomInterval(rng, 10.0, unit(rng) < 0.5 ? 1.0 : 30.0);
+    if (k % 7 == 0) x = Interval(0.0, 0.0);
+    if (k % 11 == 0) x = Interval(-infinity, x.upper());
+    if (k % 13 == 0) x = Interval::empty();
+    const double c = std::ldexp(0.5 + unit(rng), static_cast<int>(unit(rng) * 20.0) - 10);
+    const Interval y(c, c * (unit(rng) < 0.3 ? 1.0 : 1.0 + unit(rng)));
+    ASSERT_TRUE(same(ScalePositive(c, x), c * x)) << k;
+    ASSERT_TRUE(same(DividePositive(x, c), x / c)) << k;
+    ASSERT_TRUE(same(DividePositive(x, y), x / y)) << k;
+  }
+  EXPECT_TRUE(std::isnan(DividePositive(Interval(1.0, 2.0), Interval::empty()).lower()));
+}
+
 TEST(Verdicts, CombineAsTheirMeaningSays) {
   EXPECT_EQ(Both(Verdict::kValid, Verdict::kValid), Verdict::kValid);
   EXPECT_EQ(Both(Verdict::kValid, Verdict::kUndecided), Verdict::kUndecided);
