@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include <algorithm>
+#include <memory>
+#include <utility>
 
 namespace armguard::safety {
 
@@ -61,6 +63,11 @@ GuardModel MakeGuardModel(const multibody::ArmParameters& parameters,
   }
   const double scale = 2.0 / settings.period;
   model.search_tolerance = settings.objective_tolerance * scale * scale;
+  if (model.payload_split) {
+    GuardModel folded = model;
+    folded.payload_split.reset();
+    model.folded = std::make_shared<const GuardModel>(std::move(folded));
+  }
   return model;
 }
 

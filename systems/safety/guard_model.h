@@ -6,6 +6,7 @@
 /// limits in the form the checks use.
 
 #include <array>
+#include <memory>
 #include <optional>
 
 #include "armguard/multibody/arm_model.h"
@@ -45,6 +46,12 @@ struct GuardModel {
   /// BRAKE samples instead of 10 and an RMS distance to the reference of
   /// 0.382 rad instead of 0.361 (tests/safety/controller_brake_condition_test.cc).
   std::optional<multibody::PayloadSplitModel<Interval>> payload_split;
+  /// This model with the payload folded into the constants (no
+  /// payload_split), set whenever payload_split is: TRACK tries it first
+  /// with one enclosure per check (guard_step.cc, TryTrack()), since one set
+  /// of constants costs half the split's two, and far from every limit,
+  /// where most TRACK samples are, the folded enclosure already verifies.
+  std::shared_ptr<const GuardModel> folded;
   /// The arm in doubles at the two ends of the payload interval
   /// (payload_lower, payload_upper): the candidate screen's models
   /// (candidate_screen.h); the torque is affine in the payload, so its

@@ -26,7 +26,7 @@ enum class CheckMethod {
 inline constexpr double kDefaultFeedbackReserve = 1e-4;
 
 /// Default of GuardSettings::max_enclosures (docs/safety.md, "Work bound").
-inline constexpr int kDefaultMaxEnclosures = 1000;
+inline constexpr int kDefaultMaxEnclosures = 800;
 
 /// The controller's own brake for a lost link (drivers/galil/watchdog.dmc),
 /// which the guard keeps able to stop the arm: docs/method.md section 7,

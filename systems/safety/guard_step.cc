@@ -144,13 +144,41 @@ void ErrorOnePeriodAhead(double error_q, double error_v, int n, double period, d
   *e_dot = ((6.0 * s2 - 6.0 * s) * error_q + (3.0 * s2 - 4.0 * s + 1.0) * span * error_v) / span;
 }
 
+// TRACK's stop check of a state: on the folded model first with its whole
+// path only (one enclosure of one set of constants), and only when that
+// does not verify, the full check on the model itself (GuardModel::folded).
+// Each encloses the torque for every payload of the interval, so either one
+// verifying is enough; the TRACK samples far from every limit then cost
+// half as much.
+Verdict CheckTrackStop(const GuardModel& model, const Vec2<double>& q, const Vec2<double>& v,
+                       CheckCounters* counters) {
+  const GuardSettings& settings = model.settings;
+  if (model.folded &&
+      CheckStopPoint(*model.folded, q, v, settings.check_method, 1, counters) == Verdict::kValid) {
+    return Verdict::kValid;
+  }
+  return CheckStopPoint(model, q, v, settings.check_method, settings.max_stop_pieces, counters);
+}
+
+// TRACK's check of the Hermite join from (q0, v0) to (q1, v1) over the
+// period, in the same two stages: the whole segment on the folded model in
+// one enclosure, then the full check with its screen.
+Verdict CheckTrackStep(const GuardModel& model, const Vec2<double>& q0, const Vec2<double>& v0,
+                       const Vec2<double>& q1, const Vec2<double>& v1, CheckCounters* counters) {
+  const GuardSettings& settings = model.settings;
+  const SegmentEnclosure join = EncloseHermite(q0, v0, q1, v1, settings.period);
+  if (model.folded && !counters->OutOfWork() &&
+      CheckSegmentPiece(*model.folded, join, counters) == Verdict::kValid) {
+    return Verdict::kValid;
+  }
+  const CommittedSegment screen = HermiteSegment(q0, v0, q1, v1, 0.0, settings.period);
+  return CheckSegment(model, join, settings.max_step_pieces, counters, &screen);
+}
+
 bool TryTrack(const GuardModel& model, double time, const ReferenceSample& now,
               const ReferenceSample& next, GuardState* state, CheckCounters* counters) {
   const GuardSettings& settings = model.settings;
-  if (CheckStopPoint(model, next.q, next.v, settings.check_method, settings.max_stop_pieces,
-                     counters) != Verdict::kValid) {
-    return false;
-  }
+  if (CheckTrackStop(model, next.q, next.v, counters) != Verdict::kValid) return false;
   const Vec2<double> error_q{state->q[0] - now.q[0], state->q[1] - now.q[1]};
   const Vec2<double> error_v{state->v[0] - now.v[0], state->v[1] - now.v[1]};
   const bool on_reference =
@@ -175,10 +203,7 @@ bool TryTrack(const GuardModel& model, double time, const ReferenceSample& now,
     Verdict verdict;
     if (n == 1) {
       // The end is the reference's next state, already checked.
-      const CommittedSegment join =
-          HermiteSegment(state->q, state->v, q1, v1, 0.0, settings.period);
-      verdict = CheckSegment(model, EncloseHermite(state->q, state->v, q1, v1, settings.period),
-                             settings.max_step_pieces, counters, &join);
+      verdict = CheckTrackStep(model, state->q, state->v, q1, v1, counters);
     } else {
       for (int i = 0; i < 2; ++i) {
         double e, e_dot;
@@ -186,7 +211,11 @@ bool TryTrack(const GuardModel& model, double time, const ReferenceSample& now,
         q1[i] += e;
         v1[i] += e_dot;
       }
-      verdict = CheckJoin(model, state->q, state->v, q1, v1, settings.max_stop_pieces, counters);
+      // CheckJoin(), with TRACK's two checks.
+      verdict = CheckTrackStop(model, q1, v1, counters);
+      if (verdict == Verdict::kValid) {
+        verdict = CheckTrackStep(model, state->q, state->v, q1, v1, counters);
+      }
     }
     if (verdict == Verdict::kValid) {
       // The joins differ only by the catch-up error: one that the
