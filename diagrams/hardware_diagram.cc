@@ -157,8 +157,13 @@ void StopTheArm(const HardwareDiagram& diagram, const HardwareOptions& options,
   // Until a window is measured (and with a zero timeout): one cycle's speeds.
   StillWindow still(2, options.stop_speed);
   still.Start(start, driver.last_measurement());
-  for (double t = start; t < end;) {
-    t = std::min(end, t + guard->period());
+  // Whole periods, the last one cut at the timeout; counted, not summed:
+  // a sum of periods can fall short of `end` by a rounding error, and a
+  // last step of 1e-14 s divided the travel of one encoder count into a
+  // mean speed of 9e8 rad/s (StillWindow::mean_speed()).
+  const long periods = std::lround(std::ceil(options.stop_timeout / guard->period() - 1e-9));
+  for (long k = 1; k <= periods; ++k) {
+    const double t = std::min(end, start + static_cast<double>(k) * guard->period());
     simulator->AdvanceTo(t);
     guard->GetGuardState(context, &plan, &statistics);
     const bool plan_at_rest =

@@ -153,8 +153,13 @@ ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlle
   return state;
 }
 
-void RequestChainControlledStop(double time_constant, ChainGuardState* state) {
-  StartControlledStop(time_constant, state);
+void RequestChainControlledStop(const ChainGuardModel& model, double time_constant,
+                                ChainGuardState* state) {
+  ValidateControlledStopTimeConstant(time_constant);
+  StartControlledStop(
+      ControlledStopTimeConstant(time_constant, model.joints, state->q.data(), state->v.data(),
+                                 model.stop_lower.data(), model.stop_upper.data()),
+      state);
 }
 
 void ChainGuardStep(const ChainGuardModel& model, double time,

@@ -115,8 +115,11 @@ ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlle
 /// guard follows it instead of its reference, verified as any reference
 /// is (TRACK while the stop is feasible and its end can still stop inside
 /// the limits, else LIMIT or BRAKE), and comes to rest at q0 + 2 v0 tau or
-/// short of it. A second request while stopping changes nothing.
-void RequestChainControlledStop(double time_constant, ChainGuardState* state);
+/// short of it; tau is shortened where that rest would lie beyond a
+/// margin-limit (ControlledStopTimeConstant()). A second request while
+/// stopping changes nothing.
+void RequestChainControlledStop(const ChainGuardModel& model, double time_constant,
+                                ChainGuardState* state);
 
 /// One sample at `time` (the start of the period committed) with the
 /// reference's state at `time` and at time + T (ignored while a controlled

@@ -53,7 +53,7 @@ void ChainIntervalGuard::RequestStop(systems::Context* context, double time_cons
   ChainGuardStatistics statistics;
   double* x = context->get_mutable_discrete_state().data();
   UnpackChainGuardState(n, x, &state, &statistics);
-  RequestChainControlledStop(time_constant, &state);
+  RequestChainControlledStop(model_, time_constant, &state);
   PackChainGuardState(n, state, statistics, x);
   // The job in flight followed the reference: replan the next sample from
   // the stopping state (its reference inputs are ignored while stopping).

@@ -29,6 +29,18 @@ ReferenceSample EvaluateControlledStop(const ControlledStop& stop, double time) 
   return sample;
 }
 
+double ControlledStopTimeConstant(double requested, int joints, const double* q, const double* v,
+                                  const double* lower, const double* upper) {
+  double tau = requested;
+  for (int i = 0; i < joints; ++i) {
+    if (!(v[i] != 0.0)) continue;
+    const double room = v[i] > 0.0 ? upper[i] - q[i] : q[i] - lower[i];
+    if (!(room > 0.0)) continue;
+    tau = std::min(tau, kControlledStopRoomShare * room / (2.0 * std::fabs(v[i])));
+  }
+  return tau;
+}
+
 void ValidateControlledStopTimeConstant(double time_constant) {
   if (!(std::isfinite(time_constant) && time_constant > 0.0)) {
     throw std::invalid_argument(

@@ -248,8 +248,11 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
   return state;
 }
 
-void RequestControlledStop(double time_constant, GuardState* state) {
-  StartControlledStop(time_constant, state);
+void RequestControlledStop(const GuardModel& model, double time_constant, GuardState* state) {
+  ValidateControlledStopTimeConstant(time_constant);
+  StartControlledStop(ControlledStopTimeConstant(time_constant, 2, state->q.data(), state->v.data(),
+                                                 model.stop_lower.data(), model.stop_upper.data()),
+                      state);
 }
 
 void GuardStep(const GuardModel& model, VelocitySearch* search, double time,

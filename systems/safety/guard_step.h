@@ -98,9 +98,11 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
 /// `time_constant` (s, finite and > 0; std::invalid_argument otherwise),
 /// starting from the committed state at the end of the committed segment.
 /// From the next sample on GuardStep() follows it instead of the reference
-/// it is given, verified as any reference is. A stop already requested is
-/// kept as it is.
-void RequestControlledStop(double time_constant, GuardState* state);
+/// it is given, verified as any reference is. The time constant is
+/// shortened where the stop would come to rest beyond a margin-limit
+/// (ControlledStopTimeConstant()). A stop already requested is kept as it
+/// is.
+void RequestControlledStop(const GuardModel& model, double time_constant, GuardState* state);
 
 /// One sample at time `time` (the start of the committed period).
 /// `search` is the workspace (sized for `model`). While a controlled stop

@@ -60,7 +60,7 @@ void IntervalGuard::RequestStop(systems::Context* context, double time_constant)
   GuardStatistics statistics;
   double* x = context->get_mutable_discrete_state().data();
   UnpackGuardState(x, &state, &statistics);
-  RequestControlledStop(time_constant, &state);
+  RequestControlledStop(model_, time_constant, &state);
   PackGuardState(state, statistics, x);
   // The job in flight followed the reference: replan the next sample from
   // the stopping state (its reference inputs are ignored while stopping).

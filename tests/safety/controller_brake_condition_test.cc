@@ -13,13 +13,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "armguard/diagrams/galil_brake_condition.h"
+#include "armguard/drivers/galil/galil_axis_scaling.h"
 #include "armguard/multibody/arm_presets.h"
+#include "armguard/systems/primitives/reference_trajectories.h"
 #include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/guard_step.h"
 #include "armguard/testing/paper_arm.h"
@@ -68,22 +71,32 @@ struct Case {
 // condition is kept (TRACK and LIMIT, and BRAKE periods reported kept) gets
 // link losses at its start, middle and end, each with the shortest and the
 // longest delay.
-Counts RunAndLoseTheLink(bool condition, const Case& c) {
-  const auto axes = PaperHardwareAxes();
+// The controller's brake of the case's axes and watchdog.
+diagrams::GalilBrakeCondition BrakeOf(const Case& c) {
   const multibody::ArmLimits& limits = c.settings.limits;
-  const diagrams::GalilBrakeCondition brake =
-      diagrams::MakeGalilBrakeCondition(c.arm, axes, limits.position_lower, limits.position_upper,
-                                        0.02, c.watchdog_ms, kLoopMs, 0.0, 0.0);
+  return diagrams::MakeGalilBrakeCondition(c.arm, PaperHardwareAxes(), limits.position_lower,
+                                           limits.position_upper, 0.02, c.watchdog_ms, kLoopMs, 0.0,
+                                           0.0);
+}
+
+// The case's guard, with or without the condition.
+GuardModel ModelOf(const Case& c, bool condition) {
   GuardSettings settings = c.settings;
   // Like for like: with the condition the guard encloses the payload folded
   // (guard_model.h), so the run without it does too.
   settings.split_payload = false;
   if (condition) {
-    settings.controller_brake = brake.condition;
+    settings.controller_brake = BrakeOf(c).condition;
     // The oracle's arm commands the segments' torque on the plant's model.
     settings.controller_brake->command_payload = c.arm.payload;
   }
-  const GuardModel model = MakeGuardModel(c.arm, settings);
+  return MakeGuardModel(c.arm, settings);
+}
+
+Counts RunAndLoseTheLink(bool condition, const Case& c) {
+  const diagrams::GalilBrakeCondition brake = BrakeOf(c);
+  const GuardModel model = ModelOf(c, condition);
+  const GuardSettings& settings = model.settings;
   const auto plant = multibody::MakeArmModel(c.arm, c.arm.payload);
   VelocitySearch search(model);
   const Vec2<double> v0 = c.start_at_rest ? Vec2<double>{0.0, 0.0} : c.reference(0.0).v;
@@ -220,6 +233,93 @@ TEST(ControllerBrakeCondition, LinkLostAnywhereOnTheHardRunNeverReachesALimit) {
   Report("hard run, condition off", without);
   EXPECT_GT(with.losses, 1000);
   ExpectTrackingKept(with, without);
+}
+
+// A controlled stop requested as joint 1 nears its margin-limit: the end
+// of a 2 s hardware run of the paper's reference
+// (tests/cli/armguard_hardware_test.cc,
+// RunsTheScenarioOnTheEmulatorAndWritesEveryOutput), with that run's
+// condition. Asked for 0.1 s, the stop would come to rest 3.2 mrad beyond
+// the margin-limit; in that hardware run the plan then swung at up to
+// 0.07 rad/s by the margin-limit until the stop timed out and the motors
+// went off on a moving arm (which this replay of the guard alone does not
+// reproduce: the swing needs the states the closed loop reached).
+// RequestControlledStop() shortens the time constant so that the stop
+// ends inside (ControlledStopTimeConstant()): it must come to rest there,
+// on TRACK.
+TEST(ControllerBrakeCondition, AControlledStopNearAMarginLimitComesToRestInsideIt) {
+  Case c = PaperHardwareCase();
+  // That test's hardware section: the emulator's default axes, a 100 ms
+  // watchdog, and the condition with the command line's default tracking
+  // allowances (1 mrad, 0.02 rad/s) and the feedback they bound
+  // (cli/hardware.cc, HardwareOptionsOf()).
+  const double position_allowance = 0.001, velocity_allowance = 0.02;
+  const multibody::ArmLimits& limits = c.settings.limits;
+  const diagrams::GalilBrakeCondition brake = diagrams::MakeGalilBrakeCondition(
+      c.arm, drivers::DefaultGalilAxes(), limits.position_lower, limits.position_upper, 0.02, 100.0,
+      kLoopMs, position_allowance, velocity_allowance);
+  GuardSettings settings = c.settings;
+  settings.feedback_reserve = kDefaultFeedbackReserve;  // the command line's
+  settings.controller_brake = brake.condition;
+  settings.controller_brake->command_payload = c.arm.payload;
+  settings.controller_brake->feedback_torque = diagrams::FeedbackTorqueBound(
+      c.arm, settings.payload_lower, settings.payload_upper, {100.0, 100.0}, {20.0, 20.0},
+      position_allowance, velocity_allowance);
+  const GuardModel model = MakeGuardModel(c.arm, settings);
+  VelocitySearch search(model);
+  const double period = model.settings.period;
+  // The paper's reference as a run samples it, to 2 s.
+  const systems::PiecewisePolynomial reference = systems::MakePaperReference();
+  const auto sample = [&](double t) {
+    Eigen::VectorXd x(2);
+    ReferenceSample r;
+    reference.Eval(t, 0, x);
+    r.q = {x[0], x[1]};
+    reference.Eval(t, 1, x);
+    r.v = {x[0], x[1]};
+    reference.Eval(t, 2, x);
+    r.a = {x[0], x[1]};
+    return r;
+  };
+  GuardState state = MakeInitialGuardState(model, sample(0.0).q, sample(0.0).v, 0.0);
+  const int request = 200;
+  GuardStatistics statistics;
+  for (int k = 0; k < request; ++k) {
+    GuardStep(model, &search, k * period, sample(k * period), sample((k + 1) * period), &state,
+              &statistics);
+  }
+  const double tau = 0.1;
+  const double room = model.stop_upper[0] - state.q[0];
+  ASSERT_GT(state.v[0], 0.0);
+  ASSERT_GT(2.0 * state.v[0] * tau, room);  // asked for, it would end beyond
+  const double q_start = state.q[0], v_start = state.v[0];
+  RequestControlledStop(model, tau, &state);
+  const double shortened = kControlledStopRoomShare * room / (2.0 * v_start);
+  EXPECT_DOUBLE_EQ(state.controlled_stop.time_constant, shortened);
+  const Vec2<double> rest{q_start + 2.0 * v_start * shortened, state.q[1]};
+  int track = 0;
+  double at_rest_after = -1.0;
+  const int periods = 100;  // 1 s
+  for (int k = request; k < request + periods; ++k) {
+    const double t = k * period;
+    // The reference inputs are ignored while stopping.
+    GuardStep(model, &search, t, sample(t), sample(t + period), &state, &statistics);
+    track += statistics.mode == GuardMode::kTrack;
+    const double speed = std::max(std::abs(state.v[0]), std::abs(state.v[1]));
+    if (speed >= 1e-4) at_rest_after = -1.0;
+    if (speed < 1e-4 && at_rest_after < 0.0) at_rest_after = (k + 1 - request) * period;
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_LE(state.q[i], model.check_upper[i]) << "t = " << t;
+      ASSERT_GE(state.q[i], model.check_lower[i]) << "t = " << t;
+    }
+  }
+  std::printf(
+      "stop from %.6f rad at %.4f rad/s: tau %.4f s, at rest after %.2f s, %d of %d TRACK\n",
+      q_start, v_start, shortened, at_rest_after, track, periods);
+  EXPECT_EQ(track, periods);
+  EXPECT_GE(at_rest_after, 0.0);
+  EXPECT_LE(at_rest_after, 0.5);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(state.q[i], rest[i], 1e-6) << "joint " << i + 1;
 }
 
 }  // namespace

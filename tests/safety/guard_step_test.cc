@@ -513,7 +513,7 @@ std::vector<Sample> RunThenStop(const GuardModel& model, double stop_time, doubl
   std::vector<Sample> samples;
   const int before = static_cast<int>(std::lround(stop_time / period));
   for (int k = 0; k < before + periods; ++k) {
-    if (k == before) RequestControlledStop(time_constant, &state);
+    if (k == before) RequestControlledStop(model, time_constant, &state);
     const double t = k * period;
     GuardStep(model, &search, t, PaperReference(t), PaperReference(t + period), &state,
               &statistics);
@@ -541,34 +541,62 @@ TEST(GuardStepControlledStop, FromCruiseItComesToRestWhereTheRampEnds) {
   // The reference inputs (still moving on) were ignored, and the stop's
   // start was kept though requested again.
   GuardState again = end;
-  RequestControlledStop(1.0, &again);
+  RequestControlledStop(model, 1.0, &again);
   EXPECT_EQ(again.controlled_stop.time_constant, tau);
   for (const Sample& sample : samples) EXPECT_EQ(sample.statistics.fault, kFaultNone);
 }
 
-TEST(GuardStepControlledStop, TowardsANearLimitItIsCutShortInsideTheLimits) {
+TEST(GuardStepControlledStop, TowardsANearLimitItEndsInsideTheLimits) {
   const GuardModel model =
       MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kHighCapacity));
   // At 1.1 s joint 1 is at 1.7 rad moving at 2 rad/s towards its limit
   // 2.094: a slow ramp (tau = 0.5 s) would end 2 rad farther, beyond it.
+  // The time constant is shortened so that it ends inside
+  // (ControlledStopTimeConstant()), and every state stays inside.
   const std::vector<Sample> samples = RunThenStop(model, 1.1, 0.5, 300);
   ASSERT_EQ(samples.size(), 300u);
-  bool cut_short = false;
+  EXPECT_LT(samples.front().state.controlled_stop.time_constant, 0.5);
   for (const Sample& sample : samples) {
-    cut_short = cut_short || sample.statistics.mode != GuardMode::kTrack;
     for (int i = 0; i < 2; ++i) {
       EXPECT_LE(sample.state.q[i], model.stop_upper[i] + model.settings.position_slack);
       EXPECT_GE(sample.state.q[i], model.stop_lower[i] - model.settings.position_slack);
     }
   }
-  EXPECT_TRUE(cut_short);
-  EXPECT_LT(std::abs(samples.back().state.v[0]), 1e-3);
+  for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(samples.back().state.v[i]), 1e-3);
+}
+
+// The shortened time constant: each moving joint comes to rest within
+// kControlledStopRoomShare of its room; joints at rest, and joints with
+// no room, leave the requested one.
+TEST(GuardStepControlledStop, TheTimeConstantKeepsTheRestInsideTheMarginLimits) {
+  const double lower[2] = {-1.0, -1.0}, upper[2] = {1.0, 1.0};
+  {
+    const double q[2] = {0.5, 0.0}, v[2] = {2.0, 0.0};  // rest at 0.5 + 4 tau
+    const double tau = ControlledStopTimeConstant(0.5, 2, q, v, lower, upper);
+    EXPECT_DOUBLE_EQ(tau, kControlledStopRoomShare * 0.5 / 4.0);
+    EXPECT_LE(q[0] + 2.0 * v[0] * tau, upper[0]);
+  }
+  {
+    const double q[2] = {0.0, -0.8}, v[2] = {0.1, -1.0};  // joint 2 towards -1
+    EXPECT_DOUBLE_EQ(ControlledStopTimeConstant(0.5, 2, q, v, lower, upper),
+                     kControlledStopRoomShare * 0.2 / 2.0);
+  }
+  {
+    const double q[2] = {0.0, 0.0}, v[2] = {0.1, -0.1};  // both end inside
+    EXPECT_EQ(ControlledStopTimeConstant(0.5, 2, q, v, lower, upper), 0.5);
+  }
+  {
+    const double q[2] = {1.0, 0.0}, v[2] = {0.5, 0.0};  // on the limit, moving out
+    EXPECT_EQ(ControlledStopTimeConstant(0.5, 2, q, v, lower, upper), 0.5);
+  }
 }
 
 TEST(GuardStepControlledStop, RejectsABadTimeConstant) {
+  const GuardModel model =
+      MakeGuardModel(test::PaperArm(), test::PaperSettings(test::kHighCapacity));
   GuardState state;
   for (double bad : {0.0, -0.1, double{NAN}, double{INFINITY}}) {
-    EXPECT_THROW(RequestControlledStop(bad, &state), std::invalid_argument) << bad;
+    EXPECT_THROW(RequestControlledStop(model, bad, &state), std::invalid_argument) << bad;
     EXPECT_FALSE(state.stopping);
   }
 }
