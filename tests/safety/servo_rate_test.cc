@@ -6,7 +6,10 @@
 // feedback reserve (GuardSettings::feedback_reserve, docs/method.md) covers
 // it. The closed loop is the simulation diagram on the analytic plant; the
 // torque verdict is the run monitor's, on the commanded torque before any
-// saturation.
+// saturation. (A second test reproduced the excess without the reserve on
+// the high-capacity run; with the search's bisection starting epsilon from
+// its verified end, no paper run at T = 1 or 2 ms sits on the limit any
+// more, and it was removed: docs/method.md, "The feedback reserve".)
 
 #include <gtest/gtest.h>
 
@@ -24,16 +27,6 @@ diagrams::RunMetrics RunAtServoRate(multibody::Capacity capacity, double lambda,
   options.plant = diagrams::PlantKind::kAnalytic;
   options.guard.feedback_reserve = feedback_reserve;
   return diagrams::RunSimulation(options).metrics;
-}
-
-TEST(ServoRate, WithoutTheFeedbackReserveThePaperRunExceedsTheLimit) {
-  // The failure the reserve is for, reproduced: the commanded torque passes
-  // tau_max by a few parts in 1e8 on joint 1.
-  const diagrams::RunMetrics m = RunAtServoRate(multibody::Capacity::kHigh, 0.0, 0.0);
-  std::printf("no reserve: max torque ratio %.10f %.10f\n", m.max_torque_ratio[0],
-              m.max_torque_ratio[1]);
-  EXPECT_GT(m.torque_excess_steps, 0);
-  EXPECT_GT(m.max_torque_ratio[0], 1.0);
 }
 
 TEST(ServoRate, ThePaperRunsAreSafeWithTheDefaultReserve) {
