@@ -126,6 +126,12 @@ struct GuardSettings {
   /// condition whatever this says (guard_model.h), and what a comparison of
   /// runs with and without the condition needs on both sides.
   bool split_payload = true;
+  /// The search's bisections try a point epsilon from their verified end
+  /// first (velocity_search.h, step 3; docs/method.md section 4,
+  /// "Bisection"). Off, they start at the middle: as the guard does with a
+  /// controller-brake condition whatever this says, and what a comparison
+  /// of runs with and without the condition needs on both sides.
+  bool bisection_probe = true;
   /// Fraction of each torque limit kept free for feedback, in [0, 1): the
   /// guard plans with (1 - torque_reserve) * tau_max.
   double torque_reserve = 0.0;

@@ -102,12 +102,17 @@ void VelocitySearch::Bisect(const Vec2<double>& from, const Vec2<double>& to) {
   // each axis search starts where the search along the diagonal stopped),
   // and halving the whole of [from, to] spent log2(|to - from| / epsilon)
   // point checks, 8 to 12 on the benchmark sets, to learn that
-  // (docs/method.md section 4, "Bisection (armguard)").
+  // (docs/method.md section 4, "Bisection (armguard)"). Not with a
+  // controller-brake condition: the search's answer must keep it too,
+  // checked afterwards, and on the hard hardware scenario the probe's
+  // answers failed it so much more often that BRAKE samples went from 74
+  // to 134; there the first point is the middle, as it always was.
   const double length = Distance(from, to);
   const double epsilon = model_.settings.epsilon;
   if (!(length > epsilon)) return;
   double valid = 0.0, invalid = 1.0;
-  double next = epsilon / length;
+  const bool probe = model_.settings.bisection_probe && !model_.controller_brake;
+  double next = probe ? epsilon / length : 0.5;
   while ((invalid - valid) * length > epsilon) {
     if (evaluations_ >= model_.settings.max_boxes || counters_->Spent()) {
       cut_ = true;

@@ -24,8 +24,9 @@
 ///     best verified one is the incumbent;
 ///  3. bisection on the segment from the incumbent to v*, then along each
 ///     coordinate towards v*, keeping a verified end: its first point is
-///     epsilon from that end (where most bisections end), then halving
-///     (about log2(|segment| / epsilon) point checks more);
+///     epsilon from that end (where most bisections end; the middle with a
+///     controller-brake condition), then halving (about
+///     log2(|segment| / epsilon) point checks more);
 ///  4. a budgeted best-first branch and bound (algorithm F with answers
 ///     1 / -1 / 0 and the epsilon threshold) over the one-period box, seeded
 ///     with the incumbent's objective: boxes whose lower bound is not below

@@ -83,8 +83,10 @@ diagrams::GalilBrakeCondition BrakeOf(const Case& c) {
 GuardModel ModelOf(const Case& c, bool condition) {
   GuardSettings settings = c.settings;
   // Like for like: with the condition the guard encloses the payload folded
-  // (guard_model.h), so the run without it does too.
+  // (guard_model.h) and its bisections start at the middle
+  // (velocity_search.cc), so the run without it does too.
   settings.split_payload = false;
+  settings.bisection_probe = false;
   if (condition) {
     settings.controller_brake = BrakeOf(c).condition;
     // The oracle's arm commands the segments' torque on the plant's model.
