@@ -59,6 +59,7 @@
 #include "armguard/diagrams/paper_scenario.h"
 #include "armguard/systems/primitives/reference_trajectories.h"
 #include "armguard/systems/safety/guard_step.h"
+#include "armguard/testing/trajectory_sample.h"
 
 namespace armguard::safety {
 namespace {
@@ -78,18 +79,6 @@ double Quantile(std::vector<double> x, double q) {
   std::sort(x.begin(), x.end());
   const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(x.size())));
   return x[std::min(x.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
-
-ReferenceSample Sample(const systems::Trajectory& reference, double t) {
-  Eigen::VectorXd x(2);
-  ReferenceSample r;
-  reference.Eval(t, 0, x);
-  r.q = {x[0], x[1]};
-  reference.Eval(t, 1, x);
-  r.v = {x[0], x[1]};
-  reference.Eval(t, 2, x);
-  r.a = {x[0], x[1]};
-  return r;
 }
 
 // What a set's samples add up to.
@@ -134,7 +123,7 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
       options.reference
           ? options.reference
           : std::make_shared<systems::PiecewisePolynomial>(systems::MakePaperReference());
-  const ReferenceSample start = Sample(*reference, 0.0);
+  const ReferenceSample start = test::SampleOf(*reference, 0.0);
   Vec2<double> q0 = start.q, v0 = start.v;
   if (!options.initial_state_from_reference) {
     q0 = {options.initial_position[0], options.initial_position[1]};
@@ -146,7 +135,7 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
   ReferenceSample now = start;
   for (long k = 0; k < samples; ++k) {
     const double t = static_cast<double>(k) * period;
-    const ReferenceSample next = Sample(*reference, t + period);
+    const ReferenceSample next = test::SampleOf(*reference, t + period);
     GuardStatistics statistics;
     const double cpu_start = ThreadMicroseconds();
     GuardStep(model, &search, t, now, next, &guard, &statistics);

@@ -26,6 +26,7 @@
 #include "armguard/systems/safety/committed_segment.h"
 #include "armguard/systems/safety/guard_step.h"
 #include "armguard/testing/paper_arm.h"
+#include "armguard/testing/trajectory_sample.h"
 #include "armguard/tests/common/brake_program_simulation.h"
 
 namespace armguard::safety {
@@ -272,17 +273,7 @@ TEST(ControllerBrakeCondition, AControlledStopNearAMarginLimitComesToRestInsideI
   const double period = model.settings.period;
   // The paper's reference as a run samples it, to 2 s.
   const systems::PiecewisePolynomial reference = systems::MakePaperReference();
-  const auto sample = [&](double t) {
-    Eigen::VectorXd x(2);
-    ReferenceSample r;
-    reference.Eval(t, 0, x);
-    r.q = {x[0], x[1]};
-    reference.Eval(t, 1, x);
-    r.v = {x[0], x[1]};
-    reference.Eval(t, 2, x);
-    r.a = {x[0], x[1]};
-    return r;
-  };
+  const auto sample = [&](double t) { return test::SampleOf(reference, t); };
   GuardState state = MakeInitialGuardState(model, sample(0.0).q, sample(0.0).v, 0.0);
   const int request = 200;
   GuardStatistics statistics;
