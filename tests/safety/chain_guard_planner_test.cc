@@ -331,7 +331,9 @@ TEST(ChainGuardPlanner, AnUpdateDoesNotAllocate) {
     EXPECT_GT(statistics.torque_enclosures, 0);
     const PlannerStatistics planner = g.guard->GetPlannerStatistics(
         g.diagram->GetSubsystemContext(*g.guard, simulator.get_context()));
-    if (scheduling != GuardScheduling::kAtSample) EXPECT_GT(planner.samples_planned, 150);
+    if (scheduling != GuardScheduling::kAtSample) {
+      EXPECT_GT(planner.samples_planned, 150);
+    }
   }
 }
 
