@@ -242,7 +242,7 @@ TEST(ControllerBrakeCondition, LinkLostAnywhereOnTheHardRunNeverReachesALimit) {
 // of a 2 s hardware run of the paper's reference
 // (tests/cli/armguard_hardware_test.cc,
 // RunsTheScenarioOnTheEmulatorAndWritesEveryOutput), with that run's
-// condition. Asked for 0.1 s, the stop would come to rest 3.2 mrad beyond
+// condition. Asked for 0.1 s, the stop would come to rest 2.4 mrad beyond
 // the margin-limit; in that hardware run the plan then swung at up to
 // 0.07 rad/s by the margin-limit until the stop timed out and the motors
 // went off on a moving arm (which this replay of the guard alone does not
