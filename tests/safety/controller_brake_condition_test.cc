@@ -245,8 +245,10 @@ TEST(ControllerBrakeCondition, LinkLostAnywhereOnTheHardRunNeverReachesALimit) {
 // condition. Asked for 0.1 s, the stop would come to rest 2.4 mrad beyond
 // the margin-limit; in that hardware run the plan then swung at up to
 // 0.07 rad/s by the margin-limit until the stop timed out and the motors
-// went off on a moving arm (which this replay of the guard alone does not
-// reproduce: the swing needs the states the closed loop reached).
+// went off on a moving arm. (The guard alone, with its settings taken from
+// that scenario file through cli::HardwareOptionsOf(), swung the same way
+// from 2.15 s; this replay, its settings written out here, does not, for
+// a difference I did not find.)
 // RequestControlledStop() shortens the time constant so that the stop
 // ends inside (ControlledStopTimeConstant()): it must come to rest there,
 // on TRACK.
