@@ -155,11 +155,8 @@ ChainReferenceState EvaluateChainControlledStop(int joints, const ChainControlle
 
 void RequestChainControlledStop(const ChainGuardModel& model, double time_constant,
                                 ChainGuardState* state) {
-  ValidateControlledStopTimeConstant(time_constant);
-  StartControlledStop(
-      ControlledStopTimeConstant(time_constant, model.joints, state->q.data(), state->v.data(),
-                                 model.stop_lower.data(), model.stop_upper.data()),
-      state);
+  StartControlledStop(time_constant, model.joints, model.stop_lower.data(), model.stop_upper.data(),
+                      state);
 }
 
 void ChainGuardStep(const ChainGuardModel& model, double time,

@@ -71,17 +71,21 @@ double ControlledStopTimeConstant(double requested, int joints, const double* q,
 /// Starts a controlled stop with time constant `time_constant` in a
 /// guard's state (the two-joint GuardState or the N-joint
 /// ChainGuardState): from the committed state, where the committed segment
-/// ends. Nothing while one is under way. Throws std::invalid_argument for a
-/// time constant that is not finite and > 0.
+/// ends, with the time constant shortened as ControlledStopTimeConstant()
+/// says for the margin-limits `lower`, `upper` of its `joints` joints.
+/// Nothing while one is under way. Throws std::invalid_argument for a time
+/// constant that is not finite and > 0.
 template <typename GuardStateType>
-void StartControlledStop(double time_constant, GuardStateType* state) {
+void StartControlledStop(double time_constant, int joints, const double* lower, const double* upper,
+                         GuardStateType* state) {
   ValidateControlledStopTimeConstant(time_constant);
   if (state->stopping) return;
   state->stopping = true;
   state->controlled_stop.start_time = state->segment.start_time + state->segment.period;
   state->controlled_stop.q = state->q;
   state->controlled_stop.v = state->v;
-  state->controlled_stop.time_constant = time_constant;
+  state->controlled_stop.time_constant = ControlledStopTimeConstant(
+      time_constant, joints, state->q.data(), state->v.data(), lower, upper);
 }
 
 }  // namespace armguard::safety

@@ -249,10 +249,7 @@ GuardState MakeInitialGuardState(const GuardModel& model, const Vec2<double>& q,
 }
 
 void RequestControlledStop(const GuardModel& model, double time_constant, GuardState* state) {
-  ValidateControlledStopTimeConstant(time_constant);
-  StartControlledStop(ControlledStopTimeConstant(time_constant, 2, state->q.data(), state->v.data(),
-                                                 model.stop_lower.data(), model.stop_upper.data()),
-                      state);
+  StartControlledStop(time_constant, 2, model.stop_lower.data(), model.stop_upper.data(), state);
 }
 
 void GuardStep(const GuardModel& model, VelocitySearch* search, double time,
