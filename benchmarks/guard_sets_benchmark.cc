@@ -38,6 +38,10 @@
 // those settings of every run; ARMGUARD_CAMPAIGN_RUNS=N takes the first N
 // scenarios of the campaign generator instead of kCampaignCount (a larger
 // sample for figures, such as BRAKE counts, that move with the trajectory).
+// ARMGUARD_EPSILON=X replaces every run's GuardSettings::epsilon: the
+// campaign's RMS and BRAKE figures are chaotic (a plan a few ulps
+// different moves the trajectory, docs/safety.md "Work bound"), and runs
+// with epsilon perturbed by a percent give their spread.
 //
 // Run: ninja -C build guard_sets_benchmark &&
 //      build/benchmarks/guard_sets_benchmark
@@ -116,6 +120,9 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
   }
   if (const int n = EnvironmentCount("ARMGUARD_BISECTION_STOP_PIECES"); n > 0) {
     settings.bisection_stop_pieces = n;
+  }
+  if (const char* epsilon = std::getenv("ARMGUARD_EPSILON"); epsilon != nullptr) {
+    settings.epsilon = std::atof(epsilon);
   }
   const GuardModel model = MakeGuardModel(options.arm, settings);
   VelocitySearch search(model);

@@ -112,17 +112,48 @@ ArmModel<T> MakeArmModel(const ArmParameters& parameters, const T& payload) {
   return model;
 }
 
-/// M(q), the joint-space mass matrix.
+/// The sines and cosines of the joint angles that M(q), C(q, q') q' and
+/// G(q) use: computed once where several evaluations share a state (the
+/// guard's screens evaluate both ends of a payload interval at each).
 template <typename T>
-Mat2<T> MassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
+struct ArmTrigonometry {
+  // Not an aggregate: a call such as MassMatrix(model, {q1, q2}) must mean
+  // the angles.
+  ArmTrigonometry() = default;
+  T sin_q2{}, cos_q2{}, cos_q1{}, cos_q12{};
+};
+
+template <typename T>
+ArmTrigonometry<T> TrigonometryAt(const Vec2<T>& q) {
   using std::cos;
-  const T bc = model.beta * cos(q[1]);
+  using std::sin;
+  ArmTrigonometry<T> trig;
+  trig.sin_q2 = sin(q[1]);
+  trig.cos_q2 = cos(q[1]);
+  trig.cos_q1 = cos(q[0]);
+  trig.cos_q12 = cos(q[0] + q[1]);
+  return trig;
+}
+
+/// M(q), the joint-space mass matrix, from the trigonometry at q.
+template <typename T>
+Mat2<T> MassMatrix(const ArmModel<T>& model, const ArmTrigonometry<T>& trig) {
+  const T bc = model.beta * trig.cos_q2;
   Mat2<T> mass{};
   mass(0, 0) = model.alpha + 2.0 * bc;
   mass(0, 1) = model.delta + bc;
   mass(1, 0) = mass(0, 1);
   mass(1, 1) = model.delta;
   return mass;
+}
+
+/// M(q), the joint-space mass matrix.
+template <typename T>
+Mat2<T> MassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
+  using std::cos;
+  ArmTrigonometry<T> trig;
+  trig.cos_q2 = cos(q[1]);
+  return MassMatrix(model, trig);
 }
 
 /// det M(q) = det0 + beta^2 sin^2 q2 (positive for every q).
@@ -145,31 +176,57 @@ Mat2<T> InverseMassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
   return inverse;
 }
 
+/// C(q, q') q', the Coriolis and centrifugal torques, from the trigonometry at q.
+template <typename T>
+Vec2<T> CoriolisTimesVelocity(const ArmModel<T>& model, const ArmTrigonometry<T>& trig,
+                              const Vec2<T>& v) {
+  const T h = model.beta * trig.sin_q2;
+  return {-h * (2.0 * v[0] * v[1] + Square(v[1])), h * Square(v[0])};
+}
+
 /// C(q, q') q', the Coriolis and centrifugal torques.
 template <typename T>
 Vec2<T> CoriolisTimesVelocity(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v) {
   using std::sin;
-  const T h = model.beta * sin(q[1]);
-  return {-h * (2.0 * v[0] * v[1] + Square(v[1])), h * Square(v[0])};
+  ArmTrigonometry<T> trig;
+  trig.sin_q2 = sin(q[1]);
+  return CoriolisTimesVelocity(model, trig, v);
+}
+
+/// G(q), the gravity torques, from the trigonometry at q.
+template <typename T>
+Vec2<T> Gravity(const ArmModel<T>& model, const ArmTrigonometry<T>& trig) {
+  const T& c12 = trig.cos_q12;
+  return {model.gravity1 * trig.cos_q1 + model.gravity2 * c12, model.gravity2 * c12};
 }
 
 /// G(q), the gravity torques.
 template <typename T>
 Vec2<T> Gravity(const ArmModel<T>& model, const Vec2<T>& q) {
   using std::cos;
-  const T c12 = cos(q[0] + q[1]);
-  return {model.gravity1 * cos(q[0]) + model.gravity2 * c12, model.gravity2 * c12};
+  ArmTrigonometry<T> trig;
+  trig.cos_q1 = cos(q[0]);
+  trig.cos_q12 = cos(q[0] + q[1]);
+  return Gravity(model, trig);
+}
+
+/// tau = M(q) a + C(q, q') q' + G(q), equation (1), from the trigonometry
+/// at q.
+template <typename T>
+Vec2<T> InverseDynamics(const ArmModel<T>& model, const ArmTrigonometry<T>& trig, const Vec2<T>& v,
+                        const Vec2<T>& a) {
+  const Mat2<T> mass = MassMatrix(model, trig);
+  const Vec2<T> bias = CoriolisTimesVelocity(model, trig, v);
+  const Vec2<T> gravity = Gravity(model, trig);
+  return {mass(0, 0) * a[0] + mass(0, 1) * a[1] + bias[0] + gravity[0],
+          mass(1, 0) * a[0] + mass(1, 1) * a[1] + bias[1] + gravity[1]};
 }
 
 /// tau = M(q) a + C(q, q') q' + G(q), equation (1).
 template <typename T>
 Vec2<T> InverseDynamics(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
                         const Vec2<T>& a) {
-  const Mat2<T> mass = MassMatrix(model, q);
-  const Vec2<T> bias = CoriolisTimesVelocity(model, q, v);
-  const Vec2<T> gravity = Gravity(model, q);
-  return {mass(0, 0) * a[0] + mass(0, 1) * a[1] + bias[0] + gravity[0],
-          mass(1, 0) * a[0] + mass(1, 1) * a[1] + bias[1] + gravity[1]};
+  return InverseDynamics(model, TrigonometryAt(q), v, a);
 }
 
 /// q'' = M(q)^-1 (tau - C(q, q') q' - G(q)).

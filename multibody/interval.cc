@@ -38,6 +38,8 @@ PointEnclosure Enclose(double r) {
 struct PointSinCos {
   PointEnclosure sin;
   PointEnclosure cos;
+  double sin_value;  ///< the value the enclosure was made from
+  double cos_value;
 };
 
 // With EnclosePoint below, the only places that call the library, so the
@@ -46,7 +48,7 @@ struct PointSinCos {
 PointSinCos EncloseSinCos(double t) {
   double s = 0.0, c = 0.0;
   ::sincos(t, &s, &c);
-  return {Enclose(s), Enclose(c)};
+  return {Enclose(s), Enclose(c), s, c};
 }
 
 // The angle t on the unit circle, by quadrant: 0 = (0, pi/2), 1 = (pi/2, pi),
@@ -93,14 +95,13 @@ constexpr double kWrapThreshold = 3.0;             // between pi/2 and 3 pi/2
 // for 0 versus 4, which the width separates (n = 0 needs width < pi/2,
 // n = 4 needs width > 3 pi/2). From 2 pi on, both ranges are [-1, 1].
 // Point intervals are handled by the callers (one library call).
-void RangesOfSinCos(double a, double b, Interval* sin_range, Interval* cos_range) {
+//
+// This function applies the rule to the two endpoints' enclosures and an
+// enclosure [width_lower, width_upper] of the width b - a; every caller has
+// width_upper < 2 pi.
+void RangesFromEndpoints(const PointSinCos& at_a, const PointSinCos& at_b, double width_lower,
+                         double width_upper, Interval* sin_range, Interval* cos_range) {
   *sin_range = *cos_range = Interval(-1.0, 1.0);
-  if (!(std::isfinite(a) && std::isfinite(b))) return;
-  const double width_lower = NextDown(b - a);
-  const double width_upper = NextUp(b - a);
-  if (width_upper >= kTwoPiLower) return;
-  const PointSinCos at_a = EncloseSinCos(a);
-  const PointSinCos at_b = EncloseSinCos(b);
   const int quadrant_a = Quadrant(at_a, true);
   const int quadrant_b = Quadrant(at_b, false);
   if (quadrant_a < 0 || quadrant_b < 0) return;
@@ -133,6 +134,57 @@ void RangesOfSinCos(double a, double b, Interval* sin_range, Interval* cos_range
   *sin_range = Interval(sin_lower, sin_upper);
   *cos_range = Interval(cos_lower, cos_upper);
 }
+
+// The ranges over [a, b] (a < b, finite) from its endpoints' enclosures.
+void RangesOfSinCos(double a, double b, const PointSinCos& at_a, const PointSinCos& at_b,
+                    Interval* sin_range, Interval* cos_range) {
+  const double width_lower = NextDown(b - a);
+  const double width_upper = NextUp(b - a);
+  if (width_upper >= kTwoPiLower) {
+    *sin_range = *cos_range = Interval(-1.0, 1.0);
+    return;
+  }
+  RangesFromEndpoints(at_a, at_b, width_lower, width_upper, sin_range, cos_range);
+}
+
+void RangesOfSinCos(double a, double b, Interval* sin_range, Interval* cos_range) {
+  if (!(std::isfinite(a) && std::isfinite(b))) {
+    *sin_range = *cos_range = Interval(-1.0, 1.0);
+    return;
+  }
+  RangesOfSinCos(a, b, EncloseSinCos(a), EncloseSinCos(b), sin_range, cos_range);
+}
+
+// An error bound of SinCosOfSum's values: each library value v of an angle
+// is within d = 2^-51 of the exact one (the 2 ulps of Enclose(), for
+// |v| <= 1), so each product of two is within 2 d of the exact product and
+// the sum or difference of two products within 4 d = 2^-49; the two
+// products' and the sum's roundings add at most 2^-53 + 2^-53 + 2^-52
+// (2^-50 under a directed rounding). 2^-49 + 2^-50 < 2^-48.
+constexpr double kSumError = 0x1p-48;
+
+PointEnclosure EncloseWithin(double value, double error) {
+  return {std::max(-1.0, NextDown(value - error)), std::min(1.0, NextUp(value + error))};
+}
+
+// Enclosures of sin(s + t) and cos(s + t) for the exact real sum of two
+// doubles, by the angle-addition formulas from the library's values at s
+// and at t (no library call).
+PointSinCos SinCosOfSum(const PointSinCos& at_s, const PointSinCos& at_t) {
+  const double sin_sum = at_s.sin_value * at_t.cos_value + at_s.cos_value * at_t.sin_value;
+  const double cos_sum = at_s.cos_value * at_t.cos_value - at_s.sin_value * at_t.sin_value;
+  return {EncloseWithin(sin_sum, kSumError), EncloseWithin(cos_sum, kSumError), sin_sum, cos_sum};
+}
+
+// The interval [lower, upper] of an enclosure.
+Interval IntervalOf(const PointEnclosure& e) { return Interval(e.lower, e.upper, true); }
+
+// The sum's own ranges without a library call are used only below this
+// width: below pi/2 an angle crosses at most one axis, so even with both
+// ends' quadrants read one axis wide (an uncertain sign, which the
+// addition formulas leave 2^-48 wide instead of glibc's subnormals)
+// the crossings stay below 4 and their count modulo 4 is exact.
+constexpr double kSumWidthLimit = 1.5;
 
 Interval PointInterval(double value) {
   const PointEnclosure e = Enclose(value);
@@ -167,6 +219,43 @@ void SinCos(const Interval& x, Interval* sin_x, Interval* cos_x) {
   } else {
     RangesOfSinCos(x.lower(), x.upper(), sin_x, cos_x);
   }
+}
+
+TwoAngleSinCos SinCosOfTwoAngles(const Interval& x, const Interval& y) {
+  TwoAngleSinCos r;
+  const double xl = x.lower(), xu = x.upper(), yl = y.lower(), yu = y.upper();
+  if (!(std::isfinite(xl) && std::isfinite(xu) && std::isfinite(yl) && std::isfinite(yu))) {
+    // Empty or unbounded: the general functions' answers.
+    SinCos(x, &r.sin_x, &r.cos_x);
+    SinCos(y, &r.sin_y, &r.cos_y);
+    SinCos(x + y, &r.sin_sum, &r.cos_sum);
+    return r;
+  }
+  const PointSinCos at_xl = EncloseSinCos(xl);
+  const PointSinCos at_xu = xl == xu ? at_xl : EncloseSinCos(xu);
+  const PointSinCos at_yl = EncloseSinCos(yl);
+  const PointSinCos at_yu = yl == yu ? at_yl : EncloseSinCos(yu);
+  const auto ranges = [](double a, double b, const PointSinCos& at_a, const PointSinCos& at_b,
+                         Interval* sin_range, Interval* cos_range) {
+    if (a == b) {
+      *sin_range = IntervalOf(at_a.sin);
+      *cos_range = IntervalOf(at_a.cos);
+    } else {
+      RangesOfSinCos(a, b, at_a, at_b, sin_range, cos_range);
+    }
+  };
+  ranges(xl, xu, at_xl, at_xu, &r.sin_x, &r.cos_x);
+  ranges(yl, yu, at_yl, at_yu, &r.sin_y, &r.cos_y);
+  // The sum's endpoints are the exact sums xl + yl and xu + yu, its width
+  // (xu - xl) + (yu - yl), enclosed.
+  const Interval width = (Interval(xu) - Interval(xl)) + (Interval(yu) - Interval(yl));
+  if (width.upper() < kSumWidthLimit) {
+    RangesFromEndpoints(SinCosOfSum(at_xl, at_yl), SinCosOfSum(at_xu, at_yu), width.lower(),
+                        width.upper(), &r.sin_sum, &r.cos_sum);
+  } else {
+    SinCos(x + y, &r.sin_sum, &r.cos_sum);
+  }
+  return r;
 }
 
 }  // namespace armguard::multibody

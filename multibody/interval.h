@@ -79,12 +79,14 @@ namespace armguard::multibody {
 /// library call: for finite nonzero doubles, the IEEE bit patterns are
 /// ordered like the values within each sign.
 inline double NextUp(double x) {
-  if (!(x < std::numeric_limits<double>::infinity())) return x;  // +inf, NaN
-  if (x == 0.0) return std::numeric_limits<double>::denorm_min();
   const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
-  // Positive: one step away from 0. Negative (sign bit set): one step
-  // towards 0; -2^-1074 becomes -0, -inf becomes -DBL_MAX.
-  return std::bit_cast<double>(x > 0.0 ? bits + 1 : bits - 1);
+  // Positive: one step away from 0 (+1). Negative (sign bit set): one step
+  // towards 0 (-1); -2^-1074 becomes -0, -inf becomes -DBL_MAX. Written
+  // without branches (selects), since every interval operation calls it.
+  const std::uint64_t stepped = bits + 1 - ((bits >> 63) << 1);
+  const double up =
+      x == 0.0 ? std::numeric_limits<double>::denorm_min() : std::bit_cast<double>(stepped);
+  return x < std::numeric_limits<double>::infinity() ? up : x;  // +inf, NaN unchanged
 }
 
 /// The next double below x (x itself for -inf and NaN).
@@ -199,6 +201,25 @@ Interval cos(const Interval& x);
 /// sin(x) and cos(x) together, for the cost of one of them (both need the
 /// sine and cosine of the endpoints).
 void SinCos(const Interval& x, Interval* sin_x, Interval* cos_x);
+
+/// sin and cos over x, over y and over their sum {s + t : s in x, t in y}.
+struct TwoAngleSinCos {
+  Interval sin_x, cos_x, sin_y, cos_y, sin_sum, cos_sum;
+};
+
+/// The six ranges of TwoAngleSinCos for the cost of x's and y's (at most
+/// four glibc sincos calls, where SinCos(x + y) would add two): the sum's
+/// endpoints are the exact sums Lower(x) + Lower(y) and Upper(x) + Upper(y),
+/// whose sines and cosines the angle-addition formulas give, in interval
+/// arithmetic, from the endpoint values already computed; the rule of sin()
+/// then finds the extrema between them. The sum's ranges are as rigorous
+/// as SinCos(x + y) and within a few ulps of them (they omit the outward
+/// rounding of x + y and add that of four products). A sum wider than 1.5
+/// rad, or an unbounded or empty x or y, falls back to SinCos(x + y). For
+/// the two-link arm's torque, which needs cos q1, sin q2, cos q2 and
+/// cos(q1 + q2) (interval_tools.h). interval_test.cc checks every range
+/// against MPFR.
+TwoAngleSinCos SinCosOfTwoAngles(const Interval& x, const Interval& y);
 
 /// x^2 as one operation: [0, max(lo^2, hi^2)] when x contains 0, tighter
 /// than x * x (which would give [lo * hi, ...] < 0). The customisation point

@@ -7,11 +7,13 @@ namespace armguard::safety {
 namespace {
 
 // The torque (1) at one state for both ends of the payload interval; false
-// when either end's torque exceeds a limit by more than the tolerance.
+// when either end's torque exceeds a limit by more than the tolerance. The
+// sines and cosines are the state's, computed once for both ends.
 bool TorqueWithinLimits(const GuardModel& model, const Vec2<double>& q, const Vec2<double>& v,
                         const Vec2<double>& a) {
+  const multibody::ArmTrigonometry<double> trig = multibody::TrigonometryAt(q);
   for (const multibody::ArmModel<double>& arm : model.payload_end_arms) {
-    const Vec2<double> tau = multibody::InverseDynamics(arm, q, v, a);
+    const Vec2<double> tau = multibody::InverseDynamics(arm, trig, v, a);
     for (int j = 0; j < 2; ++j) {
       // NaN compares false: a NaN torque rules the candidate out.
       if (!(std::fabs(tau[j]) <= model.torque_limit[j] * (1.0 + kScreenTolerance))) return false;

@@ -117,6 +117,28 @@ inline Interval ScalePositive(double c, const Interval& x) {
   return Interval(multibody::NextDown(c * x.lower()), multibody::NextUp(c * x.upper()), true);
 }
 
+/// x c for an interval c wholly above 0 (c.lower() > 0) with Boost's
+/// bounds, bit for bit: the lower bound is x's lower bound times c's lower
+/// bound where x's is at least 0, else times c's upper bound, and the upper
+/// bound likewise. Two products instead of Multiply()'s four. An empty
+/// operand gives empty. interval_tools_test.cc checks it against Boost's
+/// operator*.
+inline Interval MultiplyPositive(const Interval& x, const Interval& c) {
+  const double xl = x.lower(), xu = x.upper(), cl = c.lower(), cu = c.upper();
+  if (!(xl <= xu) || !(cl <= cu)) return Interval::empty();
+  if (xl == 0.0 && xu == 0.0) return Interval(0.0, 0.0);  // Boost's exact zero
+  return Interval(multibody::NextDown(xl * (xl >= 0.0 ? cl : cu)),
+                  multibody::NextUp(xu * (xu >= 0.0 ? cu : cl)), true);
+}
+
+/// An enclosure of the real quotient x / y of two doubles, y != 0: the
+/// correctly rounded quotient stepped one double outward each way (one
+/// division where DividePositive(Point(x), Point(y)) makes two).
+inline Interval EncloseQuotient(double x, double y) {
+  const double r = x / y;
+  return Interval(multibody::NextDown(r), multibody::NextUp(r));
+}
+
 /// x / y for a divisor wholly above 0 (y.lower() > 0) with Boost's bounds,
 /// bit for bit (its division of an interval by a positive one, which is
 /// also its division by a positive double), without the case analysis on
@@ -149,12 +171,17 @@ struct TorqueTrigonometry {
 
 inline TorqueTrigonometry EncloseTrigonometry(const Vec2<Interval>& q, bool has_gravity) {
   TorqueTrigonometry trig;
-  multibody::SinCos(q[1], &trig.sin_q2, &trig.cos_q2);
-  if (has_gravity) {
-    using std::cos;
-    trig.cos_q1 = cos(q[0]);
-    trig.cos_q12 = cos(q[0] + q[1]);
+  if (!has_gravity) {
+    multibody::SinCos(q[1], &trig.sin_q2, &trig.cos_q2);
+    return trig;
   }
+  // cos(q1 + q2) from the endpoint values of q1 and q2 (interval.h): two
+  // library calls fewer than cos(q[0] + q[1]).
+  const multibody::TwoAngleSinCos angles = multibody::SinCosOfTwoAngles(q[0], q[1]);
+  trig.sin_q2 = angles.sin_y;
+  trig.cos_q2 = angles.cos_y;
+  trig.cos_q1 = angles.cos_x;
+  trig.cos_q12 = angles.cos_sum;
   return trig;
 }
 
@@ -269,8 +296,16 @@ inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Int
                                          const Vec2<Interval>& da, CheckCounters* counters) {
   ++counters->torque_enclosures;
   const multibody::ArmModel<Interval>& arm = model.arm;
-  Interval sin_q2, cos_q2;
-  multibody::SinCos(q[1], &sin_q2, &cos_q2);
+  // The sines and cosines of q1, q2 and q1 + q2 (interval.h); without
+  // gravity only those of q2 are used.
+  multibody::TwoAngleSinCos angles;
+  if (model.has_gravity) {
+    angles = multibody::SinCosOfTwoAngles(q[0], q[1]);
+  } else {
+    multibody::SinCos(q[1], &angles.sin_y, &angles.cos_y);
+  }
+  const Interval& sin_q2 = angles.sin_y;
+  const Interval& cos_q2 = angles.cos_y;
   const Interval bc = Multiply(arm.beta, cos_q2);
   const Interval h = Multiply(arm.beta, sin_q2);
   const Interval m11 = arm.alpha + ScalePositive(2.0, bc);
@@ -289,9 +324,8 @@ inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Int
                        -Multiply(h_dq2, a[0]) + Multiply(m12, da[0]) + Multiply(arm.delta, da[1]) +
                            Multiply(bc_dq2, coriolis1) + Multiply(h, dcoriolis1)};
   if (model.has_gravity) {
-    Interval sin_q1, cos_q1, sin_q12, cos_q12;
-    multibody::SinCos(q[0], &sin_q1, &cos_q1);
-    multibody::SinCos(q[0] + q[1], &sin_q12, &cos_q12);
+    const Interval& sin_q1 = angles.sin_x;
+    const Interval& sin_q12 = angles.sin_sum;
     const Interval dq12 = dq[0] + dq[1];
     slope[0] -= Multiply(Multiply(arm.gravity1, sin_q1), dq[0]) +
                 Multiply(Multiply(arm.gravity2, sin_q12), dq12);

@@ -13,51 +13,79 @@ Interval HullOf(const Interval& a, const Interval& b) { return Hull(a, b); }
 
 Interval Middle(const Interval& a, const Interval& b) { return ScalePositive(0.5, a + b); }
 
+// Enclosures of the period's constants the control points need, each
+// with one division: the real constants lie inside, so the control points
+// computed from them enclose the real control points.
+struct PeriodConstants {
+  Interval third;             // T / 3
+  Interval half;              // T / 2
+  Interval sixth;             // T / 6
+  Interval inverse;           // 1 / T
+  Interval two_over;          // 2 / T
+  Interval three_over;        // 3 / T
+  Interval four_over;         // 4 / T
+  Interval six_over_squared;  // 6 / T^2
+};
+
+PeriodConstants ConstantsOf(double period) {
+  PeriodConstants k;
+  k.third = EncloseQuotient(period, 3.0);
+  k.half = ScalePositive(0.5, Point(period));
+  k.sixth = EncloseQuotient(period, 6.0);
+  k.inverse = EncloseQuotient(1.0, period);
+  k.two_over = ScalePositive(2.0, k.inverse);
+  k.three_over = ScalePositive(3.0, k.inverse);
+  k.four_over = ScalePositive(4.0, k.inverse);
+  k.six_over_squared = MultiplyPositive(ScalePositive(6.0, k.inverse), k.inverse);
+  return k;
+}
+
+// x c for a double x and a positive constant c.
+Interval Times(double x, const Interval& c) { return MultiplyPositive(Point(x), c); }
+
 }  // namespace
 
 SegmentEnclosure EncloseHermite(const Vec2<double>& q0, const Vec2<double>& v0,
                                 const Vec2<double>& q1, const Vec2<double>& v1, double period) {
-  // The products and quotients by positive constants go through the
-  // helpers of interval_tools.h: Boost's bounds bit for bit, faster.
+  // The divisions by T, 3 and T^2 are products with the enclosed constants
+  // (three divisions a segment instead of twenty); the products by
+  // positive constants go through the helpers of interval_tools.h.
+  const PeriodConstants k = ConstantsOf(period);
   SegmentEnclosure s;
-  const Interval t = Point(period);
-  const Interval t_squared = Square(t);
   for (int i = 0; i < 2; ++i) {
     const Interval a = Point(q0[i]), b = Point(q1[i]);
-    const Interval va = Point(v0[i]), vb = Point(v1[i]);
+    const double va = v0[i], vb = v1[i];
     const Interval delta = b - a;
     s.position[0][i] = a;
-    s.position[1][i] = a + DividePositive(Multiply(t, va), 3.0);
-    s.position[2][i] = b - DividePositive(Multiply(t, vb), 3.0);
+    s.position[1][i] = a + Times(va, k.third);
+    s.position[2][i] = b - Times(vb, k.third);
     s.position[3][i] = b;
-    s.velocity[0][i] = va;
-    s.velocity[1][i] = DividePositive(ScalePositive(3.0, delta), t) - va - vb;
-    s.velocity[2][i] = vb;
-    const Interval shape = DividePositive(ScalePositive(6.0, delta), t_squared);
-    s.acceleration[0][i] =
-        shape - DividePositive(ScalePositive(2.0, ScalePositive(2.0, va) + vb), t);
-    s.acceleration[1][i] =
-        DividePositive(ScalePositive(2.0, va + ScalePositive(2.0, vb)), t) - shape;
+    s.velocity[0][i] = Point(va);
+    s.velocity[1][i] = MultiplyPositive(delta, k.three_over) - Point(va) - Point(vb);
+    s.velocity[2][i] = Point(vb);
+    const Interval shape = MultiplyPositive(delta, k.six_over_squared);  // 6 (q1 - q0) / T^2
+    s.acceleration[0][i] = shape - (Times(va, k.four_over) + Times(vb, k.two_over));
+    s.acceleration[1][i] = Times(va, k.two_over) + Times(vb, k.four_over) - shape;
   }
   return s;
 }
 
 SegmentEnclosure EncloseConstantAcceleration(const Vec2<double>& q0, const Vec2<double>& v0,
                                              const Vec2<Interval>& v1, double period) {
+  const PeriodConstants k = ConstantsOf(period);
   SegmentEnclosure s;
-  const Interval t = Point(period);
   for (int i = 0; i < 2; ++i) {
-    const Interval a = Point(q0[i]), va = Point(v0[i]);
-    const Interval coast = a + DividePositive(Multiply(t, va), 2.0);  // q0 + v0 T / 2
-    const Interval t_v1 = Multiply(t, v1[i]);
+    const Interval a = Point(q0[i]);
+    const double va = v0[i];
+    const Interval coast = a + Times(va, k.half);  // q0 + v0 T / 2
     s.position[0][i] = a;
-    s.position[1][i] = a + DividePositive(Multiply(t, va), 3.0);
-    s.position[2][i] = coast + DividePositive(t_v1, 6.0);
-    s.position[3][i] = coast + DividePositive(t_v1, 2.0);
-    s.velocity[0][i] = va;
-    s.velocity[1][i] = ScalePositive(0.5, va + v1[i]);
+    s.position[1][i] = a + Times(va, k.third);
+    s.position[2][i] = coast + MultiplyPositive(v1[i], k.sixth);
+    s.position[3][i] = coast + MultiplyPositive(v1[i], k.half);
+    s.velocity[0][i] = Point(va);
+    s.velocity[1][i] = ScalePositive(0.5, Point(va) + v1[i]);
     s.velocity[2][i] = v1[i];
-    s.acceleration[0][i] = DividePositive(v1[i] - va, t);
+    s.acceleration[0][i] = MultiplyPositive(v1[i] - Point(va), k.inverse);
     s.acceleration[1][i] = s.acceleration[0][i];
   }
   return s;

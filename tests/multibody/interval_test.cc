@@ -429,9 +429,43 @@ class CriticalPoints {
   Mpfr tb_{kReductionPrecision};
 };
 
-// sin or cos over [a, b]: endpoint values plus +-1 where the interval holds
-// a maximum or minimum (found exactly at 320 bits; arguments are < 2^74).
-// The same cases also check the matching output of SinCos().
+// The exact range of sin or cos over [a, b] (a <= b, MPFR numbers of any
+// precision): endpoint values plus +-1 where the interval holds a maximum or
+// minimum (found exactly at 320 bits for arguments below 2^74).
+class TrigOracle {
+ public:
+  // max_quarters: 1 for sin (maxima at pi/2 + 2 k pi, minima at 3 pi/2), 0
+  // for cos (maxima at 2 k pi, minima at pi).
+  void Range(int (*mpfr_op)(mpfr_ptr, mpfr_srcptr, mpfr_rnd_t), int max_quarters, const Mpfr& a,
+             const Mpfr& b, ExactRange* exact) {
+    // One correctly rounded (nearest) evaluation per endpoint: its 128-bit
+    // neighbours bracket the exact value (the exact value is below the
+    // upper neighbour, so the test stays strict).
+    for (int k = 0; k < 2; ++k) {
+      mpfr_op(value_, k == 0 ? a : b, MPFR_RNDN);
+      mpfr_set(below_, value_, MPFR_RNDN);
+      mpfr_nextbelow(below_);
+      mpfr_set(above_, value_, MPFR_RNDN);
+      mpfr_nextabove(above_);
+      // |sin|, |cos| <= 1 exactly, also where the neighbour steps past it.
+      if (mpfr_cmp_si(below_, -1) < 0) mpfr_set_si(below_, -1, MPFR_RNDN);
+      if (mpfr_cmp_si(above_, 1) > 0) mpfr_set_si(above_, 1, MPFR_RNDN);
+      if (k == 0 || mpfr_less_p(below_, exact->min)) mpfr_set(exact->min, below_, MPFR_RNDD);
+      if (k == 0 || mpfr_greater_p(above_, exact->max)) mpfr_set(exact->max, above_, MPFR_RNDU);
+    }
+    if (critical_.Contains(a, b, max_quarters)) mpfr_set_si(exact->max, 1, MPFR_RNDU);
+    if (critical_.Contains(a, b, max_quarters + 2)) mpfr_set_si(exact->min, -1, MPFR_RNDD);
+  }
+
+ private:
+  Mpfr value_{kTrigPrecision};
+  Mpfr below_{kTrigPrecision};
+  Mpfr above_{kTrigPrecision};
+  CriticalPoints critical_;
+};
+
+// sin or cos over random intervals. The same cases also check the matching
+// output of SinCos().
 void RunTrig(const char* op, Interval (*interval_op)(const Interval&),
              int (*mpfr_op)(mpfr_ptr, mpfr_srcptr, mpfr_rnd_t), int max_quarters,
              std::uint64_t seed) {
@@ -439,33 +473,16 @@ void RunTrig(const char* op, Interval (*interval_op)(const Interval&),
   Tally tally, sincos_tally;
   const bool is_sin = interval_op == static_cast<Interval (*)(const Interval&)>(&sin);
   const long count = test::RandomCount(1000000);
-  Mpfr a(kReductionPrecision), b(kReductionPrecision), value(kTrigPrecision), below(kTrigPrecision),
-      above(kTrigPrecision);
+  Mpfr a(kReductionPrecision), b(kReductionPrecision);
   ExactRange exact;
-  CriticalPoints critical;
+  TrigOracle oracle;
   for (long i = 0; i < count; ++i) {
     const double start = TrigArgument(rng);
     const Interval x = i % 2 == 0 ? Interval(start) : IntervalAt(rng, start, true);
     const Interval result = interval_op(x);
     mpfr_set_d(a, Lower(x), MPFR_RNDN);
     mpfr_set_d(b, Upper(x), MPFR_RNDN);
-    // One correctly rounded (nearest) evaluation per endpoint: its 128-bit
-    // neighbours bracket the exact value (the exact value is below the
-    // upper neighbour, so the test stays strict).
-    for (int k = 0; k < 2; ++k) {
-      mpfr_op(value, k == 0 ? a : b, MPFR_RNDN);
-      mpfr_set(below, value, MPFR_RNDN);
-      mpfr_nextbelow(below);
-      mpfr_set(above, value, MPFR_RNDN);
-      mpfr_nextabove(above);
-      // |sin|, |cos| <= 1 exactly, also where the neighbour steps past it.
-      if (mpfr_cmp_si(below, -1) < 0) mpfr_set_si(below, -1, MPFR_RNDN);
-      if (mpfr_cmp_si(above, 1) > 0) mpfr_set_si(above, 1, MPFR_RNDN);
-      if (k == 0 || mpfr_less_p(below, exact.min)) mpfr_set(exact.min, below, MPFR_RNDD);
-      if (k == 0 || mpfr_greater_p(above, exact.max)) mpfr_set(exact.max, above, MPFR_RNDU);
-    }
-    if (critical.Contains(a, b, max_quarters)) mpfr_set_si(exact.max, 1, MPFR_RNDU);
-    if (critical.Contains(a, b, max_quarters + 2)) mpfr_set_si(exact.min, -1, MPFR_RNDD);
+    oracle.Range(mpfr_op, max_quarters, a, b, &exact);
     Check(op, Show(x), result, exact, 3, &tally);
     Interval sin_x, cos_x;
     SinCos(x, &sin_x, &cos_x);
@@ -483,6 +500,99 @@ TEST(IntervalOracle, Sin) {
 TEST(IntervalOracle, Cos) {
   // Maxima of cos at 2 k pi, minima at pi.
   RunTrig("cos", &cos, mpfr_cos, 0, 8);
+}
+
+// Checks that result encloses the exact range and that each bound lies
+// within `absolute` of it (the sum's ranges carry an absolute error bound,
+// interval.cc, so a bound in doubles would mean nothing near 0).
+void CheckAbsolute(const char* op, const std::string& inputs, const Interval& result,
+                   const ExactRange& exact, double absolute, Tally* tally) {
+  ++tally->cases;
+  const bool encloses = !IsEmpty(result) && AtOrBelow(Lower(result), exact.min) &&
+                        AtOrAbove(Upper(result), exact.max);
+  const bool tight = encloses && Lower(result) >= mpfr_get_d(exact.min, MPFR_RNDD) - absolute &&
+                     Upper(result) <= mpfr_get_d(exact.max, MPFR_RNDU) + absolute;
+  if (encloses && tight) return;
+  (encloses ? tally->tightness_failures : tally->enclosure_failures) += 1;
+  if (tally->first_failure.empty()) {
+    tally->first_failure = std::string(op) + inputs + " = " + Show(result) +
+                           (encloses ? " is not tight" : " does not enclose") +
+                           " the exact range [" + exact.min.ToString() + ", " +
+                           exact.max.ToString() + "]";
+  }
+}
+
+// SinCosOfTwoAngles: the ranges over x and over y as tight as sin() and
+// cos(), the ranges over the exact sums {s + t} within 2^-47 of exact on
+// the addition formulas' path (sums narrower than 1.5 rad).
+// The cases: the guard's angles (a few radians, narrow to wide), sums that
+// land within a few ulps of an axis k pi/2 (where a sign is uncertain and
+// the quadrant rule reads the end one axis wide), sums wider than the
+// 1.5 rad of the addition formulas' path (the fallback), and huge, tiny
+// and subnormal arguments. The sum's endpoints are formed exactly (2200
+// bits hold the sum of any two doubles).
+TEST(IntervalOracle, SinCosOfTwoAngles) {
+  Rng rng(31);
+  const long count = test::RandomCount(300000);
+  Tally sin_x, cos_x, sin_y, cos_y, sin_sum, cos_sum;
+  constexpr mpfr_prec_t kSumPrecision = 2200;
+  Mpfr xa(kReductionPrecision), xb(kReductionPrecision), ya(kReductionPrecision),
+      yb(kReductionPrecision), sa(kSumPrecision), sb(kSumPrecision), axis(kReductionPrecision);
+  ExactRange exact;
+  TrigOracle oracle;
+  long near_axis = 0, fallback = 0;
+  for (long i = 0; i < count; ++i) {
+    const int kind = UniformInt(rng, 0, 9);
+    const double x0 = kind < 7 ? Uniform(rng, -4.0, 4.0) : TrigArgument(rng);
+    const Interval x = i % 3 == 0 ? Interval(x0) : IntervalAt(rng, x0, kind == 6);
+    double y0 = kind < 7 ? Uniform(rng, -4.0, 4.0) : TrigArgument(rng);
+    if (kind >= 4 && kind <= 6) {
+      // y0 = the double nearest k pi/2 - Lower(x), stepped a few doubles:
+      // the sum's lower end sits on an axis to within a few ulps.
+      mpfr_const_pi(axis, MPFR_RNDN);
+      mpfr_mul_si(axis, axis, UniformInt(rng, -6, 6), MPFR_RNDN);
+      mpfr_div_ui(axis, axis, 2, MPFR_RNDN);
+      mpfr_sub_d(axis, axis, Lower(x), MPFR_RNDN);
+      y0 = StepDoubles(mpfr_get_d(axis, MPFR_RNDN), UniformInt(rng, -3, 3));
+      ++near_axis;
+    }
+    const Interval y = i % 3 == 1 ? Interval(y0) : IntervalAt(rng, y0, kind == 6);
+    const TwoAngleSinCos r = SinCosOfTwoAngles(x, y);
+    const std::string inputs = Show(x) + ", " + Show(y);
+    mpfr_set_d(xa, Lower(x), MPFR_RNDN);
+    mpfr_set_d(xb, Upper(x), MPFR_RNDN);
+    mpfr_set_d(ya, Lower(y), MPFR_RNDN);
+    mpfr_set_d(yb, Upper(y), MPFR_RNDN);
+    ASSERT_EQ(mpfr_add(sa, xa, ya, MPFR_RNDN), 0) << inputs;  // exact
+    ASSERT_EQ(mpfr_add(sb, xb, yb, MPFR_RNDN), 0) << inputs;
+    // The fallback's SinCos(x + y) is as tight as SinCos() over the
+    // outward-rounded sum, which for huge arguments is much wider than the
+    // exact sums: there only the enclosure is checked.
+    const bool falls_back = (Upper(x) - Lower(x)) + (Upper(y) - Lower(y)) >= 1.4;
+    if (falls_back) ++fallback;
+    const double sum_slack = falls_back ? kInf : 0x1p-47;
+    oracle.Range(mpfr_sin, 1, xa, xb, &exact);
+    Check("sin x", inputs, r.sin_x, exact, 3, &sin_x);
+    oracle.Range(mpfr_cos, 0, xa, xb, &exact);
+    Check("cos x", inputs, r.cos_x, exact, 3, &cos_x);
+    oracle.Range(mpfr_sin, 1, ya, yb, &exact);
+    Check("sin y", inputs, r.sin_y, exact, 3, &sin_y);
+    oracle.Range(mpfr_cos, 0, ya, yb, &exact);
+    Check("cos y", inputs, r.cos_y, exact, 3, &cos_y);
+    oracle.Range(mpfr_sin, 1, sa, sb, &exact);
+    CheckAbsolute("sin(x+y)", inputs, r.sin_sum, exact, sum_slack, &sin_sum);
+    oracle.Range(mpfr_cos, 0, sa, sb, &exact);
+    CheckAbsolute("cos(x+y)", inputs, r.cos_sum, exact, sum_slack, &cos_sum);
+  }
+  Report("sin x", sin_x);
+  Report("cos x", cos_x);
+  Report("sin y", sin_y);
+  Report("cos y", cos_y);
+  Report("sin(x+y)", sin_sum);
+  Report("cos(x+y)", cos_sum);
+  // The near-axis and fallback cases were drawn.
+  EXPECT_GT(near_axis, count / 5);
+  EXPECT_GT(fallback, count / 100);
 }
 
 }  // namespace

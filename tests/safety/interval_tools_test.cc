@@ -225,9 +225,9 @@ TEST(Multiply, EnclosesTheExactCornersAndEqualsTheBoostProduct) {
   EXPECT_EQ(fallback.upper(), expected.upper());
 }
 
-// ScalePositive and DividePositive are Boost's c * x and x / y for
-// positive c and y, bit for bit (so the guard's plans do not move), on
-// operands of every sign, zeros, points, infinite bounds and empty ones.
+// ScalePositive, MultiplyPositive and DividePositive are Boost's c * x,
+// x * y and x / y for positive c and y, bit for bit, on operands of every
+// sign, zeros, points, infinite bounds and empty ones.
 TEST(PositiveScalingAndDivision, EqualTheBoostOperators) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -247,8 +247,35 @@ TEST(PositiveScalingAndDivision, EqualTheBoostOperators) {
     ASSERT_TRUE(same(ScalePositive(c, x), c * x)) << k;
     ASSERT_TRUE(same(DividePositive(x, c), x / c)) << k;
     ASSERT_TRUE(same(DividePositive(x, y), x / y)) << k;
+    ASSERT_TRUE(same(MultiplyPositive(x, y), x * y)) << k;
   }
   EXPECT_TRUE(std::isnan(DividePositive(Interval(1.0, 2.0), Interval::empty()).lower()));
+}
+
+// EncloseQuotient(x, y) contains the real x / y: with y > 0, lower <= x / y
+// exactly when x - lower y >= 0, whose sign the fused multiply-add gets
+// right (one rounding of the exact value); likewise the upper bound, and
+// both flip for y < 0.
+TEST(EncloseQuotient, ContainsTheRealQuotient) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const long count = test::RandomCount(200000);
+  for (long k = 0; k < count; ++k) {
+    const double x = std::ldexp(unit(rng), static_cast<int>(40.0 * unit(rng)));
+    double y = std::ldexp(unit(rng), static_cast<int>(40.0 * unit(rng)));
+    if (y == 0.0) y = 1.0;
+    const Interval q = EncloseQuotient(x, y);
+    const double below = std::fma(-q.lower(), y, x);  // x - lower y
+    const double above = std::fma(-q.upper(), y, x);  // x - upper y
+    if (y > 0.0) {
+      ASSERT_GE(below, 0.0) << x << " / " << y;
+      ASSERT_LE(above, 0.0) << x << " / " << y;
+    } else {
+      ASSERT_LE(below, 0.0) << x << " / " << y;
+      ASSERT_GE(above, 0.0) << x << " / " << y;
+    }
+    ASSERT_LT(q.lower(), q.upper());
+  }
 }
 
 TEST(Verdicts, CombineAsTheirMeaningSays) {
