@@ -263,20 +263,16 @@ struct Tally {
   std::string first_failure;
 };
 
-// Checks result against the exact range; `slack` is how many doubles beyond
-// the nearest double to the exact bound a result bound may lie.
-void Check(const char* op, const std::string& inputs, const Interval& result,
-           const ExactRange& exact, int slack, Tally* tally) {
+// Whether result contains the exact range.
+bool Encloses(const Interval& result, const ExactRange& exact) {
+  return !IsEmpty(result) && AtOrBelow(Lower(result), exact.min) &&
+         AtOrAbove(Upper(result), exact.max);
+}
+
+// Counts one case of the tally and keeps the first failure's description.
+void Record(const char* op, const std::string& inputs, const Interval& result,
+            const ExactRange& exact, bool encloses, bool tight, Tally* tally) {
   ++tally->cases;
-  const bool encloses = !IsEmpty(result) && AtOrBelow(Lower(result), exact.min) &&
-                        AtOrAbove(Upper(result), exact.max);
-  bool tight = true;
-  if (encloses) {
-    const double min_nearest = mpfr_get_d(exact.min, MPFR_RNDN);
-    const double max_nearest = mpfr_get_d(exact.max, MPFR_RNDN);
-    tight = Lower(result) >= StepDoubles(min_nearest, -slack) &&
-            Upper(result) <= StepDoubles(max_nearest, slack);
-  }
   if (encloses && tight) return;
   (encloses ? tally->tightness_failures : tally->enclosure_failures) += 1;
   if (tally->first_failure.empty()) {
@@ -285,6 +281,21 @@ void Check(const char* op, const std::string& inputs, const Interval& result,
                            " the exact range [" + exact.min.ToString() + ", " +
                            exact.max.ToString() + "]";
   }
+}
+
+// Checks result against the exact range; `slack` is how many doubles beyond
+// the nearest double to the exact bound a result bound may lie.
+void Check(const char* op, const std::string& inputs, const Interval& result,
+           const ExactRange& exact, int slack, Tally* tally) {
+  const bool encloses = Encloses(result, exact);
+  bool tight = true;
+  if (encloses) {
+    const double min_nearest = mpfr_get_d(exact.min, MPFR_RNDN);
+    const double max_nearest = mpfr_get_d(exact.max, MPFR_RNDN);
+    tight = Lower(result) >= StepDoubles(min_nearest, -slack) &&
+            Upper(result) <= StepDoubles(max_nearest, slack);
+  }
+  Record(op, inputs, result, exact, encloses, tight, tally);
 }
 
 void Report(const char* op, const Tally& tally) {
@@ -507,19 +518,10 @@ TEST(IntervalOracle, Cos) {
 // interval.cc, so a bound in doubles would mean nothing near 0).
 void CheckAbsolute(const char* op, const std::string& inputs, const Interval& result,
                    const ExactRange& exact, double absolute, Tally* tally) {
-  ++tally->cases;
-  const bool encloses = !IsEmpty(result) && AtOrBelow(Lower(result), exact.min) &&
-                        AtOrAbove(Upper(result), exact.max);
+  const bool encloses = Encloses(result, exact);
   const bool tight = encloses && Lower(result) >= mpfr_get_d(exact.min, MPFR_RNDD) - absolute &&
                      Upper(result) <= mpfr_get_d(exact.max, MPFR_RNDU) + absolute;
-  if (encloses && tight) return;
-  (encloses ? tally->tightness_failures : tally->enclosure_failures) += 1;
-  if (tally->first_failure.empty()) {
-    tally->first_failure = std::string(op) + inputs + " = " + Show(result) +
-                           (encloses ? " is not tight" : " does not enclose") +
-                           " the exact range [" + exact.min.ToString() + ", " +
-                           exact.max.ToString() + "]";
-  }
+  Record(op, inputs, result, exact, encloses, tight, tally);
 }
 
 // SinCosOfTwoAngles: the ranges over x and over y as tight as sin() and

@@ -43,12 +43,17 @@ double Draw(std::mt19937_64& rng, double scale) {
   return std::ldexp(scale * unit(rng), static_cast<int>(rng() % 12) - 6);
 }
 
+// A period between 0.25 ms and 1.5 s, every binary scale between alike.
+double DrawPeriod(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  return std::ldexp(0.5 + unit(rng), -static_cast<int>(rng() % 12));
+}
+
 TEST(EncloseHermite, ContainsTheRealControlPoints) {
   std::mt19937_64 rng(41);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   const long count = multibody::test::RandomCount(100000);
   for (long k = 0; k < count; ++k) {
-    const double period = std::ldexp(0.5 + unit(rng), -static_cast<int>(rng() % 12));
+    const double period = DrawPeriod(rng);
     const Vec2<double> q0{Draw(rng, 3.0), Draw(rng, 3.0)};
     const Vec2<double> q1{q0[0] + Draw(rng, 0.1), q0[1] + Draw(rng, 0.1)};
     const Vec2<double> v0{Draw(rng, 4.0), Draw(rng, 4.0)};
@@ -88,10 +93,9 @@ TEST(EncloseHermite, ContainsTheRealControlPoints) {
 
 TEST(EncloseConstantAcceleration, ContainsTheRealControlPointsOfEveryEndVelocity) {
   std::mt19937_64 rng(43);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   const long count = multibody::test::RandomCount(100000);
   for (long k = 0; k < count; ++k) {
-    const double period = std::ldexp(0.5 + unit(rng), -static_cast<int>(rng() % 12));
+    const double period = DrawPeriod(rng);
     const Vec2<double> q0{Draw(rng, 3.0), Draw(rng, 3.0)};
     const Vec2<double> v0{Draw(rng, 4.0), Draw(rng, 4.0)};
     Vec2<Interval> v1;
