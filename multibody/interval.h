@@ -210,11 +210,11 @@ struct TwoAngleSinCos {
 /// The six ranges of TwoAngleSinCos for the cost of x's and y's (at most
 /// four glibc sincos calls, where SinCos(x + y) would add two): the sum's
 /// endpoints are the exact sums Lower(x) + Lower(y) and Upper(x) + Upper(y),
-/// whose sines and cosines the angle-addition formulas give, in interval
-/// arithmetic, from the endpoint values already computed; the rule of sin()
-/// then finds the extrema between them. The sum's ranges are as rigorous
-/// as SinCos(x + y) and within a few ulps of them (they omit the outward
-/// rounding of x + y and add that of four products). A sum wider than 1.5
+/// whose sines and cosines the angle-addition formulas give from the
+/// library's values at the endpoints already evaluated, within a rigorous
+/// absolute error bound of 2^-48 (interval.cc); the rule of sin() then finds
+/// the extrema between them. The sum's ranges are as rigorous as
+/// SinCos(x + y) and within 2^-47 of the exact ranges. A sum wider than 1.5
 /// rad, or an unbounded or empty x or y, falls back to SinCos(x + y). For
 /// the two-link arm's torque, which needs cos q1, sin q2, cos q2 and
 /// cos(q1 + q2) (interval_tools.h). interval_test.cc checks every range
