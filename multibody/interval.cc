@@ -214,8 +214,8 @@ void SinCos(const Interval& x, Interval* sin_x, Interval* cos_x) {
     *sin_x = *cos_x = Interval::empty();
   } else if (x.lower() == x.upper()) {
     const PointSinCos at = EncloseSinCos(x.lower());
-    *sin_x = Interval(at.sin.lower, at.sin.upper);
-    *cos_x = Interval(at.cos.lower, at.cos.upper);
+    *sin_x = IntervalOf(at.sin);
+    *cos_x = IntervalOf(at.cos);
   } else {
     RangesOfSinCos(x.lower(), x.upper(), sin_x, cos_x);
   }

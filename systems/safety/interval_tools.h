@@ -163,21 +163,23 @@ inline Interval DividePositive(const Interval& x, double y) {
 
 namespace internal {
 
+/// The sines and cosines of q1, q2 and q1 + q2 over the boxes, cos(q1 + q2)
+/// from the endpoint values of q1 and q2 (interval.h: two library calls
+/// fewer than cos(q[0] + q[1])). Without gravity only q2's are computed;
+/// the others stay [0, 0] and nothing reads them.
+inline multibody::TwoAngleSinCos EncloseAngles(const Vec2<Interval>& q, bool has_gravity) {
+  multibody::TwoAngleSinCos angles;
+  if (has_gravity) return multibody::SinCosOfTwoAngles(q[0], q[1]);
+  multibody::SinCos(q[1], &angles.sin_y, &angles.cos_y);
+  return angles;
+}
+
 /// sin q2, cos q2, cos q1 and cos(q1 + q2) over the boxes: what the torque
 /// (1) needs of the positions, computed once for every set of constants.
-struct TorqueTrigonometry {
-  Interval sin_q2, cos_q2, cos_q1, cos_q12;
-};
-
-inline TorqueTrigonometry EncloseTrigonometry(const Vec2<Interval>& q, bool has_gravity) {
-  TorqueTrigonometry trig;
-  if (!has_gravity) {
-    multibody::SinCos(q[1], &trig.sin_q2, &trig.cos_q2);
-    return trig;
-  }
-  // cos(q1 + q2) from the endpoint values of q1 and q2 (interval.h): two
-  // library calls fewer than cos(q[0] + q[1]).
-  const multibody::TwoAngleSinCos angles = multibody::SinCosOfTwoAngles(q[0], q[1]);
+inline multibody::ArmTrigonometry<Interval> EncloseTrigonometry(const Vec2<Interval>& q,
+                                                                bool has_gravity) {
+  const multibody::TwoAngleSinCos angles = EncloseAngles(q, has_gravity);
+  multibody::ArmTrigonometry<Interval> trig;
   trig.sin_q2 = angles.sin_y;
   trig.cos_q2 = angles.cos_y;
   trig.cos_q1 = angles.cos_x;
@@ -201,8 +203,8 @@ inline TorqueMotion EncloseMotion(const Vec2<Interval>& v, const Vec2<Interval>&
 /// The torque (1) of one set of constants, in the arrangement
 /// EncloseTorque() describes.
 inline Vec2<Interval> TorqueOfConstants(const multibody::ArmModel<Interval>& arm,
-                                        const TorqueTrigonometry& trig, const TorqueMotion& motion,
-                                        bool has_gravity) {
+                                        const multibody::ArmTrigonometry<Interval>& trig,
+                                        const TorqueMotion& motion, bool has_gravity) {
   const Vec2<Interval>& a = motion.a;
   const Interval bc = Multiply(arm.beta, trig.cos_q2);  // beta cos q2
   const Interval h = Multiply(arm.beta, trig.sin_q2);   // beta sin q2
@@ -261,7 +263,8 @@ inline Vec2<Interval> EncloseTorque(const GuardModel& model, const Vec2<Interval
                                     const Vec2<Interval>& v, const Vec2<Interval>& a,
                                     CheckCounters* counters) {
   ++counters->torque_enclosures;
-  const internal::TorqueTrigonometry trig = internal::EncloseTrigonometry(q, model.has_gravity);
+  const multibody::ArmTrigonometry<Interval> trig =
+      internal::EncloseTrigonometry(q, model.has_gravity);
   const internal::TorqueMotion motion = internal::EncloseMotion(v, a);
   if (!model.payload_split) {
     return internal::TorqueOfConstants(model.arm, trig, motion, model.has_gravity);
@@ -296,14 +299,7 @@ inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Int
                                          const Vec2<Interval>& da, CheckCounters* counters) {
   ++counters->torque_enclosures;
   const multibody::ArmModel<Interval>& arm = model.arm;
-  // The sines and cosines of q1, q2 and q1 + q2 (interval.h); without
-  // gravity only those of q2 are used.
-  multibody::TwoAngleSinCos angles;
-  if (model.has_gravity) {
-    angles = multibody::SinCosOfTwoAngles(q[0], q[1]);
-  } else {
-    multibody::SinCos(q[1], &angles.sin_y, &angles.cos_y);
-  }
+  const multibody::TwoAngleSinCos angles = internal::EncloseAngles(q, model.has_gravity);
   const Interval& sin_q2 = angles.sin_y;
   const Interval& cos_q2 = angles.cos_y;
   const Interval bc = Multiply(arm.beta, cos_q2);
