@@ -28,20 +28,23 @@
 //   evaluations_{median,max}     search evaluations F per sample
 //   cut_samples                  samples a hard work bound cut
 //                                (GuardStatistics::budget_cut)
+//   stop_samples                 samples that commit the verified stop:
+//                                every BRAKE sample, and the LIMIT samples
+//                                whose stop beat the search's step (the
+//                                same motion under either label)
 //   cpu_us_per_enclosure         CPU time over torque enclosures, all
 //                                samples: the time one unit of work costs
 //   gap_max                      largest objective gap of a LIMIT sample,
 //                                (rad/s)^2
 //   runs, samples
 // A table of the same figures is printed to stdout after each set.
-// ARMGUARD_MAX_ENCLOSURES=N and ARMGUARD_BISECTION_STOP_PIECES=N replace
-// those settings of every run; ARMGUARD_CAMPAIGN_RUNS=N takes the first N
-// scenarios of the campaign generator instead of kCampaignCount (a larger
-// sample for figures, such as BRAKE counts, that move with the trajectory).
-// ARMGUARD_EPSILON=X replaces every run's GuardSettings::epsilon: the
-// campaign's RMS and BRAKE figures are chaotic (a plan a few ulps
-// different moves the trajectory, docs/safety.md "Work bound"), and runs
-// with epsilon perturbed by a percent give their spread.
+// ARMGUARD_MAX_ENCLOSURES=N, ARMGUARD_FIRST_CANDIDATE_ENCLOSURES=N and
+// ARMGUARD_BISECTION_STOP_PIECES=N replace those settings of every run; ARMGUARD_CAMPAIGN_RUNS=N
+// takes the first N scenarios of the campaign generator instead of kCampaignCount (a larger sample
+// for figures, such as BRAKE counts, that move with the trajectory). ARMGUARD_EPSILON=X replaces
+// every run's GuardSettings::epsilon: the campaign's RMS and BRAKE figures are chaotic (a plan a
+// few ulps different moves the trajectory, docs/safety.md "Work bound"), and runs with epsilon
+// perturbed by a percent give their spread.
 //
 // Run: ninja -C build guard_sets_benchmark &&
 //      build/benchmarks/guard_sets_benchmark
@@ -92,6 +95,7 @@ struct SetFigures {
   double error_squared = 0.0;
   long error_count = 0;
   long cut = 0;
+  long stop_commits = 0;
   double gap_max = 0.0;
   long runs = 0;
   double cpu_total = 0.0;
@@ -103,8 +107,9 @@ bool BudgetCut(const GuardStatistics& statistics, const GuardModel& /*model*/) {
   return statistics.budget_cut;
 }
 
-// ARMGUARD_MAX_ENCLOSURES and ARMGUARD_BISECTION_STOP_PIECES, when set,
-// replace every run's GuardSettings::max_enclosures and
+// ARMGUARD_MAX_ENCLOSURES, ARMGUARD_FIRST_CANDIDATE_ENCLOSURES and
+// ARMGUARD_BISECTION_STOP_PIECES, when set, replace every run's
+// GuardSettings::max_enclosures, first_candidate_enclosures and
 // bisection_stop_pieces: the trade-off between work, time and tracking,
 // measured on the same scenarios.
 int EnvironmentCount(const char* name) {
@@ -120,6 +125,9 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
   }
   if (const int n = EnvironmentCount("ARMGUARD_BISECTION_STOP_PIECES"); n > 0) {
     settings.bisection_stop_pieces = n;
+  }
+  if (const int n = EnvironmentCount("ARMGUARD_FIRST_CANDIDATE_ENCLOSURES"); n > 0) {
+    settings.first_candidate_enclosures = n;
   }
   if (const char* epsilon = std::getenv("ARMGUARD_EPSILON"); epsilon != nullptr) {
     settings.epsilon = std::atof(epsilon);
@@ -158,6 +166,9 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
     figures->enclosures.push_back(static_cast<double>(statistics.torque_enclosures));
     figures->evaluations.push_back(statistics.boxes_evaluated);
     if (BudgetCut(statistics, model)) ++figures->cut;
+    if (statistics.mode != GuardMode::kTrack && guard.segment.kind == SegmentKind::kStop) {
+      ++figures->stop_commits;
+    }
     if (statistics.mode == GuardMode::kLimit) {
       figures->gap_max = std::max(figures->gap_max, statistics.objective_gap);
     }
@@ -245,6 +256,7 @@ void BM_GuardSet(benchmark::State& state) {
   state.counters["evaluations_median"] = Quantile(figures.evaluations, 0.5);
   state.counters["evaluations_max"] = Quantile(figures.evaluations, 1.0);
   state.counters["cut_samples"] = static_cast<double>(figures.cut);
+  state.counters["stop_samples"] = static_cast<double>(figures.stop_commits);
   state.counters["gap_max"] = figures.gap_max;
   const double us_per_enclosure =
       figures.enclosures_total > 0.0 ? figures.cpu_total / figures.enclosures_total : 0.0;
@@ -253,12 +265,13 @@ void BM_GuardSet(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(figures.enclosures.size());
   std::printf(
       "%-10s runs %ld samples %zu | rms plan error %.4f mrad | enclosures median %.0f p99 %.0f "
-      "max %.0f | evaluations median %.0f max %.0f | cut %ld | gap max %.3g | cpu us per "
+      "max %.0f | evaluations median %.0f max %.0f | cut %ld | stop commits %ld | gap max %.3g | "
+      "cpu us per "
       "enclosure %.3f\n",
       "", figures.runs, figures.enclosures.size(), rms_mrad, Quantile(figures.enclosures, 0.5),
       Quantile(figures.enclosures, 0.99), Quantile(figures.enclosures, 1.0),
       Quantile(figures.evaluations, 0.5), Quantile(figures.evaluations, 1.0), figures.cut,
-      figures.gap_max, us_per_enclosure);
+      figures.stop_commits, figures.gap_max, us_per_enclosure);
   std::fflush(stdout);
 }
 BENCHMARK(BM_GuardSet)

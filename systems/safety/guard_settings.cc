@@ -54,6 +54,7 @@ void Validate(const GuardSettings& s) {
   RequireCount("max_boxes", s.max_boxes, 1, 1000000);
   RequireCount("refinement_boxes", s.refinement_boxes, 0, s.max_boxes);
   RequireCount("max_enclosures", s.max_enclosures, 1, 10000000);
+  RequireCount("first_candidate_enclosures", s.first_candidate_enclosures, 1, 10000000);
   RequireCount("max_stop_pieces", s.max_stop_pieces, 1, 4096);
   RequireCount("max_pieces_box", s.max_pieces_box, 1, 4096);
   RequireCount("max_step_pieces", s.max_step_pieces, 1, 4096);

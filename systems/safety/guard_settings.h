@@ -28,6 +28,10 @@ inline constexpr double kDefaultFeedbackReserve = 1e-4;
 /// Default of GuardSettings::max_enclosures (docs/safety.md, "Work bound").
 inline constexpr int kDefaultMaxEnclosures = 800;
 
+/// Default of GuardSettings::first_candidate_enclosures (docs/safety.md,
+/// "Work bound").
+inline constexpr int kDefaultFirstCandidateEnclosures = 150;
+
 /// The controller's own brake for a lost link (drivers/galil/watchdog.dmc),
 /// which the guard keeps able to stop the arm: docs/method.md section 7,
 /// "The condition the guard keeps".
@@ -93,6 +97,13 @@ struct GuardSettings {
   /// not depend on the machine. The default and the time it stands for are
   /// in docs/safety.md (measured by benchmarks/guard_sets_benchmark.cc).
   int max_enclosures = kDefaultMaxEnclosures;
+  /// Bound on the search's work before its first verified candidate, in
+  /// torque enclosures (part of max_enclosures). A search that has verified
+  /// nothing by then stops and the guard BRAKEs, as it would at the end of
+  /// max_enclosures: a BRAKE sample then costs this much, not the whole
+  /// bound. Searches that verify their first candidate later than this are
+  /// rare (docs/safety.md, "Work bound": the trade measured).
+  int first_candidate_enclosures = kDefaultFirstCandidateEnclosures;
   /// Stop check used everywhere (TRACK targets and search candidates).
   CheckMethod check_method = CheckMethod::kPath;
   /// Budget of torque enclosures of one stop check of a point state (path
@@ -166,7 +177,9 @@ struct GuardSettings {
 /// period > 0; margin >= 0 and 2 margin < each joint's range; 0 <=
 /// position_slack <= margin / 10 (or <= 1e-9 when margin is 0); lambda in
 /// [0, 1]; epsilon > 0; 1 <= max_boxes <= 10^6; 0 <= refinement_boxes <=
-/// max_boxes (0 skips the refinement); 1 <= max_enclosures <= 10^7; piece
+/// max_boxes (0 skips the refinement); 1 <= max_enclosures <= 10^7; 1 <=
+/// first_candidate_enclosures <= 10^7 (above max_enclosures it bounds
+/// nothing); piece
 /// budgets (bisection_stop_pieces too)
 /// budgets in [1, 4096]; 0 <= payload_lower <= payload_upper; torque_reserve
 /// and feedback_reserve in [0, 1); objective_tolerance >= 0; max_join_periods in [1, 4096]; the

@@ -21,7 +21,11 @@ double Distance(const Vec2<double>& a, const Vec2<double>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);
 }
 
-bool HeapBefore(double a, double b) { return a > b; }  // min-heap on the lower bound
+// The heap is a min-heap on Node::priority.
+template <typename Node>
+bool HeapBefore(const Node& a, const Node& b) {
+  return a.priority > b.priority;
+}
 
 }  // namespace
 
@@ -85,13 +89,22 @@ bool VelocitySearch::TryPoint(const Vec2<double>& v, int stop_pieces) {
     point_verified_ = v;
     point_verified_objective_ = objective;
   }
-  if (!has_incumbent_ || objective < incumbent_objective_) {
-    has_incumbent_ = true;
-    incumbent_point_verified_ = true;
-    incumbent_ = v;
-    incumbent_objective_ = objective;
-  }
+  if (!has_incumbent_ || objective < incumbent_objective_) SetIncumbent(v, objective, true);
   return true;
+}
+
+void VelocitySearch::SetIncumbent(const Vec2<double>& v, double objective, bool point_verified) {
+  if (!has_incumbent_) {
+    // The first verified candidate: the search's own bound replaces the
+    // bound on the work before one (GuardSettings::first_candidate_enclosures),
+    // and the open boxes are taken by lower bound from now on.
+    counters_->enclosure_limit = search_enclosure_limit_;
+    has_incumbent_ = true;
+    KeyByLowerBound();
+  }
+  incumbent_point_verified_ = point_verified;
+  incumbent_ = v;
+  incumbent_objective_ = objective;
 }
 
 void VelocitySearch::Bisect(const Vec2<double>& from, const Vec2<double>& to) {
@@ -151,17 +164,33 @@ void VelocitySearch::GridSeeds() {
   }
 }
 
+double VelocitySearch::Priority(const VelocityBox& box, double lower_bound) const {
+  if (has_incumbent_) return lower_bound;
+  // Nothing verified yet: the squared distance from the stop's velocity,
+  // where the valid steps lie, and not from v*, which lies far outside
+  // them when the reference runs beyond a limit (docs/method.md section 4,
+  // "Nothing verified yet").
+  double sum = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double d =
+        std::max({0.0, box.lower[i] - stop_velocity_[i], stop_velocity_[i] - box.upper[i]});
+    sum += d * d;
+  }
+  return sum;
+}
+
+void VelocitySearch::KeyByLowerBound() {
+  for (int k = 0; k < heap_size_; ++k) heap_[k].priority = heap_[k].lower_bound;
+  std::make_heap(heap_.begin(), heap_.begin() + heap_size_, HeapBefore<Node>);
+}
+
 void VelocitySearch::Push(const VelocityBox& box, double lower_bound) {
-  heap_[heap_size_++] = {box, lower_bound};
-  std::push_heap(heap_.begin(), heap_.begin() + heap_size_, [](const Node& a, const Node& b) {
-    return HeapBefore(a.lower_bound, b.lower_bound);
-  });
+  heap_[heap_size_++] = {box, lower_bound, Priority(box, lower_bound)};
+  std::push_heap(heap_.begin(), heap_.begin() + heap_size_, HeapBefore<Node>);
 }
 
 VelocitySearch::Node VelocitySearch::Pop() {
-  std::pop_heap(heap_.begin(), heap_.begin() + heap_size_, [](const Node& a, const Node& b) {
-    return HeapBefore(a.lower_bound, b.lower_bound);
-  });
+  std::pop_heap(heap_.begin(), heap_.begin() + heap_size_, HeapBefore<Node>);
   return heap_[--heap_size_];
 }
 
@@ -193,10 +222,7 @@ void VelocitySearch::BranchAndBound(int budget) {
       // Every point of the box is valid: its minimiser is the clamped
       // optimum, whose objective is the box's lower bound.
       if (!has_incumbent_ || node.lower_bound < incumbent_objective_) {
-        has_incumbent_ = true;
-        incumbent_point_verified_ = false;
-        incumbent_ = clamped;
-        incumbent_objective_ = node.lower_bound;
+        SetIncumbent(clamped, node.lower_bound, false);
       }
       continue;
     }
@@ -260,10 +286,22 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
   // Keep back what the final point check below may need.
   const long limit = counters->enclosure_limit;
   const long reserve = 1L + model_.settings.max_stop_pieces + model_.settings.max_step_pieces;
-  if (limit - reserve > counters->torque_enclosures) counters->enclosure_limit = limit - reserve;
+  search_enclosure_limit_ = limit - reserve > counters->torque_enclosures ? limit - reserve : limit;
+  // Until a candidate is verified, the search has first_candidate_enclosures
+  // at most (SetIncumbent() lifts it).
+  counters->enclosure_limit = std::min(
+      search_enclosure_limit_,
+      counters->torque_enclosures + static_cast<long>(model_.settings.first_candidate_enclosures));
   domain_ = OnePeriodVelocityBox(model_, start);
   bool optimal = false;
   if (!domain_.IsEmpty()) {
+    // The BRAKE stop from the committed state: its velocity one period
+    // ahead, and its initial deceleration kept for the period.
+    const StopPlan plan = MakeStopPlan(model_, start.q, start.v);
+    Vec2<double> q_b, v_b, a_b, q_0, v_0, a_0;
+    EvaluateStop(plan, start.period, &q_b, &v_b, &a_b);
+    EvaluateStop(plan, 0.0, &q_0, &v_0, &a_0);
+    stop_velocity_ = Clamp(v_b, domain_);
     // The open boxes: at first the whole domain (the global lower bound is
     // the least lower bound of the open and neglected boxes).
     Push(domain_, LowerBound(domain_));
@@ -278,13 +316,8 @@ SearchResult VelocitySearch::Run(const SearchProblem& problem, CheckCounters* co
                        domain_),
                  model_.settings.max_stop_pieces);
       }
-      // The BRAKE stop from the committed state: its velocity one period
-      // ahead, and its initial deceleration kept for the period.
-      const StopPlan plan = MakeStopPlan(model_, start.q, start.v);
-      Vec2<double> q_b, v_b, a_b, q_0, v_0, a_0;
-      EvaluateStop(plan, start.period, &q_b, &v_b, &a_b);
-      EvaluateStop(plan, 0.0, &q_0, &v_0, &a_0);
-      TryPoint(Clamp(v_b, domain_), model_.settings.max_stop_pieces);
+      // The stop's two seeds (above).
+      TryPoint(stop_velocity_, model_.settings.max_stop_pieces);
       TryPoint(
           Clamp({start.v[0] + a_0[0] * start.period, start.v[1] + a_0[1] * start.period}, domain_),
           model_.settings.max_stop_pieces);

@@ -33,7 +33,12 @@
 ///     the incumbent by more than the tolerance are pruned; valid boxes give
 ///     their clamped optimum, undecided ones are bisected (and their clamped
 ///     optimum tried as a point, and while nothing is verified yet their
-///     centre too) until narrower than epsilon;
+///     centre too) until narrower than epsilon. While nothing is verified
+///     the open box nearest the stop's velocity one period ahead is taken
+///     first, not the one nearest v*: v* lies far outside the valid set when
+///     the reference runs beyond the limits, and the valid steps lie around
+///     the stop (the stop is valid); from the first verified candidate on,
+///     the box of least lower bound;
 ///  5. the objective gap between the returned point and the search's global
 ///     lower bound (the least lower bound of every box left open or
 ///     neglected) is reported.
@@ -42,7 +47,11 @@
 /// hard bound (max_boxes evaluations, or the counters' enclosure_limit)
 /// stops the search, that candidate is returned (SearchResult::cut). The
 /// search keeps 1 + max_stop_pieces + max_step_pieces enclosures of the
-/// bound back for the final point check of a box-verified optimum.
+/// bound back for the final point check of a box-verified optimum, and
+/// until its first verified candidate it spends at most
+/// first_candidate_enclosures (a search that has verified nothing by then
+/// rarely verifies anything: the guard BRAKEs, docs/safety.md "Work
+/// bound").
 /// The workspace is sized once at construction; Run() does not allocate.
 
 #include <vector>
@@ -113,11 +122,15 @@ class VelocitySearch {
   struct Node {
     VelocityBox box;
     double lower_bound;
+    double priority;  // the heap's key (Priority())
   };
 
   double LowerBound(const VelocityBox& box) const;
+  double Priority(const VelocityBox& box, double lower_bound) const;
+  void KeyByLowerBound();
   double Objective(const Vec2<double>& v) const;
   bool TryPoint(const Vec2<double>& v, int stop_pieces);
+  void SetIncumbent(const Vec2<double>& v, double objective, bool point_verified);
   void Bisect(const Vec2<double>& from, const Vec2<double>& to);
   void GridSeeds();
   void BranchAndBound(int budget);
@@ -131,7 +144,12 @@ class VelocitySearch {
   // Per-run state.
   const TransitionStart* start_ = nullptr;
   CheckCounters* counters_ = nullptr;
+  long search_enclosure_limit_ = 0;  // the counters' limit once a candidate is verified
   VelocityBox domain_{};
+  // The velocity one period along the verified stop from the committed
+  // state, clamped to the domain: where the branch and bound looks first
+  // while nothing is verified.
+  Vec2<double> stop_velocity_{};
   Vec2<double> optimum_{};
   double constant_ = 0.0;
   int evaluations_ = 0;

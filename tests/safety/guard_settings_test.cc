@@ -56,6 +56,8 @@ TEST(GuardSettings, EachBadFieldIsNamed) {
   ExpectRejected([](GuardSettings& s) { s.feedback_reserve = -1e-6; }, "feedback_reserve");
   ExpectRejected([](GuardSettings& s) { s.feedback_reserve = NAN; }, "feedback_reserve");
   ExpectRejected([](GuardSettings& s) { s.max_enclosures = 0; }, "max_enclosures");
+  ExpectRejected([](GuardSettings& s) { s.first_candidate_enclosures = 0; },
+                 "first_candidate_enclosures");
   ExpectRejected([](GuardSettings& s) { s.bisection_stop_pieces = 0; }, "bisection_stop_pieces");
   ExpectRejected([](GuardSettings& s) { s.objective_tolerance = -1.0; }, "objective_tolerance");
   ExpectRejected([](GuardSettings& s) { s.max_join_periods = 0; }, "max_join_periods");

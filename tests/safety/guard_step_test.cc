@@ -166,6 +166,29 @@ TEST(GuardWorkBound, NoSampleExceedsItAndEverySegmentStaysVerified) {
   }
 }
 
+// A search that verifies nothing within first_candidate_enclosures BRAKEs
+// (GuardSettings::first_candidate_enclosures): with a bound of 4 the
+// paper's runs BRAKE where the default finds a step, and every segment,
+// those stops included, is verified by the dense oracle (RunGuard).
+TEST(GuardWorkBound, ASearchThatVerifiesNothingSoonBrakesOnTheVerifiedStop) {
+  int brakes = 0;
+  for (double period : {0.01, 0.2}) {
+    GuardSettings settings = test::PaperSettings(test::kHighCapacity, period);
+    settings.first_candidate_enclosures = 4;
+    const GuardModel model = MakeGuardModel(test::PaperArm(), settings);
+    const std::vector<Sample> samples =
+        RunGuard(model, PaperReference, 4.0, PaperReference(0.0).q, PaperReference(0.0).v);
+    if (HasFatalFailure()) return;
+    for (const Sample& s : samples) {
+      if (s.statistics.mode != GuardMode::kBrake) continue;
+      ++brakes;
+      EXPECT_TRUE(s.statistics.budget_cut) << "T " << period << " t = " << s.time;
+      EXPECT_EQ(s.statistics.fault, kFaultNone) << "T " << period << " t = " << s.time;
+    }
+  }
+  EXPECT_GT(brakes, 0);
+}
+
 // The default bound does not cut the paper's runs: their plans are those of
 // the unbounded search.
 TEST(GuardWorkBound, TheDefaultDoesNotCutThePaperRuns) {

@@ -29,10 +29,12 @@ struct Problem {
 
 // A random arm and a random valid committed state; a target position near
 // or beyond the limits (where the search matters).
-bool MakeProblem(std::mt19937_64& rng, Problem* problem) {
+bool MakeProblem(std::mt19937_64& rng, Problem* problem,
+                 int first_candidate_enclosures = kDefaultFirstCandidateEnclosures) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const multibody::ArmParameters arm = test::RandomArm(rng);
   GuardSettings settings;
+  settings.first_candidate_enclosures = first_candidate_enclosures;
   settings.period = unit(rng) < 0.5 ? 0.01 : 0.2 * unit(rng) + 0.005;
   settings.payload_lower = unit(rng) < 0.5 ? 0.0 : unit(rng);
   settings.payload_upper = settings.payload_lower + (unit(rng) < 0.5 ? 0.0 : 0.5 * unit(rng));
@@ -155,6 +157,55 @@ TEST(VelocitySearch, TheLowerBoundHoldsOverAGridOfValidVelocities) {
     }
   }
   EXPECT_GT(checked, 100);
+}
+
+// A search that has verified nothing after first_candidate_enclosures
+// stops there (GuardSettings::first_candidate_enclosures): on random
+// problems with a bound of 12, a search that finds nothing spends at most
+// 12 enclosures, some find nothing that find a candidate without the bound
+// (the bound bites), and what is found is verified.
+TEST(VelocitySearch, TheWorkBeforeAFirstCandidateIsBounded) {
+  constexpr int kBound = 12;
+  std::mt19937_64 rng(2024);
+  const long count = test::RandomCount(400);
+  long stopped = 0, found = 0;
+  for (long k = 0; k < count; ++k) {
+    std::mt19937_64 copy = rng;  // the same problem with and without the bound
+    Problem bounded, unbounded;
+    const bool usable = MakeProblem(rng, &bounded, kBound);
+    MakeProblem(copy, &unbounded, 10000000);
+    if (!usable) continue;
+    CheckCounters counters;
+    const TransitionStart start =
+        MakeTransitionStart(bounded.model, bounded.q, bounded.v, &counters);
+    SearchProblem sp;
+    sp.start = &start;
+    sp.target_position = bounded.target;
+    VelocitySearch search(bounded.model);
+    const long before = counters.torque_enclosures;
+    const SearchResult result = search.Run(sp, &counters);
+    if (result.found) {
+      ++found;
+      ASSERT_EQ(CheckVelocityPoint(bounded.model, start, result.velocity, 64, &counters),
+                Verdict::kValid)
+          << k;
+      continue;
+    }
+    ASSERT_LE(counters.torque_enclosures - before, kBound) << k;
+    CheckCounters free_counters;
+    const TransitionStart free_start =
+        MakeTransitionStart(unbounded.model, unbounded.q, unbounded.v, &free_counters);
+    sp.start = &free_start;
+    VelocitySearch free_search(unbounded.model);
+    if (free_search.Run(sp, &free_counters).found) {
+      ASSERT_TRUE(result.cut) << k;
+      ++stopped;
+    }
+  }
+  std::printf("bound %d: %ld found, %ld stopped that the unbounded search completes\n", kBound,
+              found, stopped);
+  EXPECT_GT(stopped, 0);
+  EXPECT_GT(found, 0);
 }
 
 TEST(VelocitySearch, TheUnconstrainedOptimumIsTakenWhenValid) {
