@@ -7,12 +7,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <random>
 
 #include "armguard/multibody/arm_model.h"
 #include "armguard/multibody/arm_parameters.h"
+#include "armguard/testing/random_count.h"
 
 namespace armguard::safety::test {
 
@@ -21,13 +21,7 @@ using multibody::ArmModel;
 using multibody::ArmParameters;
 using V2 = multibody::Vec2<double>;
 
-/// Number of random cases: ARMGUARD_RANDOM_COUNT if set, else `fallback`.
-inline long RandomCount(long fallback) {
-  const char* text = std::getenv("ARMGUARD_RANDOM_COUNT");
-  if (text == nullptr || *text == '\0') return fallback;
-  const long count = std::strtol(text, nullptr, 10);
-  return count > 0 ? count : fallback;
-}
+using armguard::test::RandomCount;
 
 /// What a dense simulation of a stop saw.
 struct StopTruth {

@@ -2,13 +2,14 @@
 /// @file
 /// Small wrappers over MPFR for the interval oracle tests (Mpfr: one number
 /// of any precision; Real: a fixed 192-bit number with arithmetic operators,
-/// stack storage, for writing closed forms legibly), plus the test-count
-/// knob shared by the random suites.
+/// stack storage, for writing closed forms legibly), and the random suites'
+/// test count (testing/random_count.h).
 
 #include <mpfr.h>
 
-#include <cstdlib>
 #include <string>
+
+#include "armguard/testing/random_count.h"
 
 namespace armguard::multibody::test {
 
@@ -114,21 +115,6 @@ inline bool AtOrBelow(double lower, mpfr_srcptr value) { return mpfr_cmp_d(value
 /// True when the double `upper` >= `value`.
 inline bool AtOrAbove(double upper, mpfr_srcptr value) { return mpfr_cmp_d(value, upper) <= 0; }
 
-/// Number of random cases per suite: ARMGUARD_RANDOM_COUNT if set (to run a
-/// longer or shorter campaign), else `fallback`, and at most
-/// ARMGUARD_RANDOM_COUNT_MAX if that is set (scripts/sanitize caps the
-/// largest suites with it).
-inline long RandomCount(long fallback) {
-  const auto read = [](const char* name) {
-    const char* text = std::getenv(name);
-    if (text == nullptr || *text == '\0') return 0L;
-    const long value = std::strtol(text, nullptr, 10);
-    return value > 0 ? value : 0L;
-  };
-  const long requested = read("ARMGUARD_RANDOM_COUNT");
-  const long count = requested > 0 ? requested : fallback;
-  const long cap = read("ARMGUARD_RANDOM_COUNT_MAX");
-  return cap > 0 && count > cap ? cap : count;
-}
+using armguard::test::RandomCount;
 
 }  // namespace armguard::multibody::test
