@@ -39,12 +39,14 @@
 //   runs, samples
 // A table of the same figures is printed to stdout after each set.
 // ARMGUARD_MAX_ENCLOSURES=N, ARMGUARD_FIRST_CANDIDATE_ENCLOSURES=N and
-// ARMGUARD_BISECTION_STOP_PIECES=N replace those settings of every run; ARMGUARD_CAMPAIGN_RUNS=N
-// takes the first N scenarios of the campaign generator instead of kCampaignCount (a larger sample
-// for figures, such as BRAKE counts, that move with the trajectory). ARMGUARD_EPSILON=X replaces
-// every run's GuardSettings::epsilon: the campaign's RMS and BRAKE figures are chaotic (a plan a
-// few ulps different moves the trajectory, docs/safety.md "Work bound"), and runs with epsilon
-// perturbed by a percent give their spread.
+// ARMGUARD_BISECTION_STOP_PIECES=N replace those settings of every run;
+// ARMGUARD_CAMPAIGN_RUNS=N takes the first N scenarios of the campaign
+// generator instead of kCampaignCount (a larger sample for figures, such as
+// BRAKE counts, that move with the trajectory). ARMGUARD_EPSILON=X replaces
+// every run's GuardSettings::epsilon: the campaign's RMS and BRAKE figures
+// are chaotic (a plan a few ulps different moves the trajectory,
+// docs/safety.md "Work bound"), and runs with epsilon perturbed by a
+// percent give their spread.
 //
 // Run: ninja -C build guard_sets_benchmark &&
 //      build/benchmarks/guard_sets_benchmark
@@ -101,11 +103,6 @@ struct SetFigures {
   double cpu_total = 0.0;
   double enclosures_total = 0.0;
 };
-
-// Whether a hard work bound cut the sample (GuardStatistics::budget_cut).
-bool BudgetCut(const GuardStatistics& statistics, const GuardModel& /*model*/) {
-  return statistics.budget_cut;
-}
 
 // ARMGUARD_MAX_ENCLOSURES, ARMGUARD_FIRST_CANDIDATE_ENCLOSURES and
 // ARMGUARD_BISECTION_STOP_PIECES, when set, replace every run's
@@ -165,7 +162,7 @@ void RunGuardAlone(const diagrams::SimulationOptions& options, SetFigures* figur
     }
     figures->enclosures.push_back(static_cast<double>(statistics.torque_enclosures));
     figures->evaluations.push_back(statistics.boxes_evaluated);
-    if (BudgetCut(statistics, model)) ++figures->cut;
+    if (statistics.budget_cut) ++figures->cut;
     if (statistics.mode != GuardMode::kTrack && guard.segment.kind == SegmentKind::kStop) {
       ++figures->stop_commits;
     }
@@ -266,8 +263,7 @@ void BM_GuardSet(benchmark::State& state) {
   std::printf(
       "%-10s runs %ld samples %zu | rms plan error %.4f mrad | enclosures median %.0f p99 %.0f "
       "max %.0f | evaluations median %.0f max %.0f | cut %ld | stop commits %ld | gap max %.3g | "
-      "cpu us per "
-      "enclosure %.3f\n",
+      "cpu us per enclosure %.3f\n",
       "", figures.runs, figures.enclosures.size(), rms_mrad, Quantile(figures.enclosures, 0.5),
       Quantile(figures.enclosures, 0.99), Quantile(figures.enclosures, 1.0),
       Quantile(figures.evaluations, 0.5), Quantile(figures.evaluations, 1.0), figures.cut,

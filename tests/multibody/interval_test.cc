@@ -569,8 +569,12 @@ TEST(IntervalOracle, SinCosOfTwoAngles) {
     ASSERT_EQ(mpfr_add(sb, xb, yb, MPFR_RNDN), 0) << inputs;
     // The fallback's SinCos(x + y) is as tight as SinCos() over the
     // outward-rounded sum, which for huge arguments is much wider than the
-    // exact sums: there only the enclosure is checked.
-    const bool falls_back = (Upper(x) - Lower(x)) + (Upper(y) - Lower(y)) >= 1.4;
+    // exact sums: there only the enclosure is checked. The fallback is
+    // taken where SinCosOfTwoAngles takes it: an enclosed width of the sum
+    // of 1.5 rad or more.
+    const Interval width =
+        (Interval(Upper(x)) - Interval(Lower(x))) + (Interval(Upper(y)) - Interval(Lower(y)));
+    const bool falls_back = !(Upper(width) < 1.5);
     if (falls_back) ++fallback;
     const double sum_slack = falls_back ? kInf : 0x1p-47;
     oracle.Range(mpfr_sin, 1, xa, xb, &exact);
