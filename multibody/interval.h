@@ -28,6 +28,15 @@
 /// * Subnormal results: the spacing of doubles is uniform (2^-1074) there,
 ///   the argument above is unchanged. A nonzero x that rounds to 0 gets
 ///   [-2^-1074, 2^-1074], which contains it.
+/// * Results known to be exact are not stepped: a sum or difference below
+///   the smallest normal double in magnitude, 0 included (the exact sum of
+///   two doubles is a multiple of 2^-1074, so one that small is a double),
+///   a product with a factor 0, and 0 / y. Otherwise every exact zero would
+///   become a subnormal bound, and arithmetic on subnormals runs in
+///   microcode: half the time of an interval Newton-Euler pass went there
+///   (docs/multibody.md, "Cost of an enclosure"). This, like gradual
+///   underflow itself, assumes the FPU does not flush subnormals to zero
+///   (nothing in the project sets FTZ or DAZ).
 /// * Overflow: r = +inf only when x >= DBL_MAX (round to nearest: x >=
 ///   DBL_MAX + ulp/2), and the lower bound pred(+inf) = DBL_MAX is still
 ///   <= x; the upper bound stays +inf. Symmetrically for -inf.
@@ -40,9 +49,9 @@
 ///   checks this assumption on millions of arguments, including the doubles
 ///   nearest to multiples of pi/2, huge (1e22) and subnormal arguments.
 ///
-/// Each operation widens by one ulp per bound even when the result is
-/// exact; that costs a few ulps over a whole dynamics evaluation and saves
-/// the error-free transformations a tighter policy would need.
+/// Other exact results are widened by one ulp per bound all the same; that
+/// costs a few ulps over a whole dynamics evaluation and saves the
+/// error-free transformations a tighter policy would need.
 ///
 /// ## Checking policy: no exceptions in the hot path
 ///
@@ -64,6 +73,7 @@
 /// members this policy deliberately lacks, so using one fails to compile
 /// instead of returning something unverified.
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -73,6 +83,12 @@
 #include <boost/numeric/interval.hpp>
 
 namespace armguard::multibody {
+
+/// 2^-1074 and 2^-1022, as bit patterns and a hex literal: the
+/// numeric_limits constants are long double literals converted to double,
+/// which -frounding-math keeps GCC from folding (an x87 load on every use).
+inline constexpr double kSmallestSubnormal = std::bit_cast<double>(std::uint64_t{1});
+inline constexpr double kSmallestNormal = 0x1p-1022;
 
 /// The next double above x (x itself for +inf and NaN, the smallest
 /// subnormal for +-0). Equivalent to std::nextafter(x, +inf), without the
@@ -84,8 +100,7 @@ inline double NextUp(double x) {
   // towards 0 (-1); -2^-1074 becomes -0, -inf becomes -DBL_MAX. Written
   // without branches (selects), since every interval operation calls it.
   const std::uint64_t stepped = bits + 1 - ((bits >> 63) << 1);
-  const double up =
-      x == 0.0 ? std::numeric_limits<double>::denorm_min() : std::bit_cast<double>(stepped);
+  const double up = x == 0.0 ? kSmallestSubnormal : std::bit_cast<double>(stepped);
   return x < std::numeric_limits<double>::infinity() ? up : x;  // +inf, NaN unchanged
 }
 
@@ -100,21 +115,21 @@ struct OutwardRounding {
   using unprotected_rounding = OutwardRounding;
 
   /// A lower bound of x + y.
-  static double add_down(double x, double y) { return NextDown(x + y); }
+  static double add_down(double x, double y) { return SumDown(x + y); }
   /// An upper bound of x + y.
-  static double add_up(double x, double y) { return NextUp(x + y); }
+  static double add_up(double x, double y) { return SumUp(x + y); }
   /// A lower bound of x - y.
-  static double sub_down(double x, double y) { return NextDown(x - y); }
+  static double sub_down(double x, double y) { return SumDown(x - y); }
   /// An upper bound of x - y.
-  static double sub_up(double x, double y) { return NextUp(x - y); }
+  static double sub_up(double x, double y) { return SumUp(x - y); }
   /// A lower bound of x * y.
-  static double mul_down(double x, double y) { return NextDown(x * y); }
+  static double mul_down(double x, double y) { return ProductDown(x, y, x * y); }
   /// An upper bound of x * y.
-  static double mul_up(double x, double y) { return NextUp(x * y); }
-  /// A lower bound of x / y.
-  static double div_down(double x, double y) { return NextDown(x / y); }
+  static double mul_up(double x, double y) { return ProductUp(x, y, x * y); }
+  /// A lower bound of x / y (0 / y is exact).
+  static double div_down(double x, double y) { return x == 0.0 ? x / y : NextDown(x / y); }
   /// An upper bound of x / y.
-  static double div_up(double x, double y) { return NextUp(x / y); }
+  static double div_up(double x, double y) { return x == 0.0 ? x / y : NextUp(x / y); }
   /// A lower bound of sqrt(x).
   static double sqrt_down(double x) { return NextDown(std::sqrt(x)); }
   /// An upper bound of sqrt(x).
@@ -133,6 +148,21 @@ struct OutwardRounding {
   static double int_down(double x) { return std::floor(x); }
   /// ceil(x), exact.
   static double int_up(double x) { return std::ceil(x); }
+  /// A lower bound of the exact sum or difference whose rounding is r: r
+  /// itself when it is below the smallest normal double in magnitude (then
+  /// exact, see the file comment), else the next double down.
+  static double SumDown(double r) { return std::fabs(r) < kSmallestNormal ? r : NextDown(r); }
+  /// An upper bound of the exact sum or difference whose rounding is r.
+  static double SumUp(double r) { return std::fabs(r) < kSmallestNormal ? r : NextUp(r); }
+  /// A lower bound of x y, whose rounding is r: r itself when a factor is
+  /// 0 (0 times an infinite bound stays NaN), else the next double down.
+  static double ProductDown(double x, double y, double r) {
+    return x == 0.0 || y == 0.0 ? r : NextDown(r);
+  }
+  /// An upper bound of x y, whose rounding is r (see ProductDown).
+  static double ProductUp(double x, double y, double r) {
+    return x == 0.0 || y == 0.0 ? r : NextUp(r);
+  }
   /// Conversions from other arithmetic types (Interval(1), Interval(n)).
   /// Exact for float, double and integers up to 2^53 in magnitude; any other
   /// value is rounded to nearest and stepped outward.
@@ -177,6 +207,32 @@ using IntervalChecking = boost::numeric::interval_lib::checking_base<double>;
 /// THE interval type of the project.
 using Interval = boost::numeric::interval<
     double, boost::numeric::interval_lib::policies<OutwardRounding, IntervalChecking>>;
+
+/// x * y: an enclosure of {s t : s in x, t in y}, without Boost's nine-way
+/// case analysis on the signs, which the compiler neither inlines nor
+/// predicts well. The exact extremes are among the four end-point
+/// products, rounding to nearest and the outward step are monotone, so
+/// the next double below the least rounded product is a lower bound (and
+/// the bound Boost's case picks); likewise above. Operands with a bound 0
+/// (whose zero products are exact and are not stepped, see
+/// OutwardRounding), an infinite bound (0 times it is NaN) or NaN bounds (an
+/// empty operand) go to Boost's own operator. Found by argument-dependent
+/// lookup (OutwardRounding puts this namespace among Interval's associated
+/// ones) and preferred to Boost's template as a non-template exact match.
+inline Interval operator*(const Interval& x, const Interval& y) {
+  const double xl = x.lower(), xu = x.upper(), yl = y.lower(), yu = y.upper();
+  const double p1 = xl * yl, p2 = xl * yu, p3 = xu * yl, p4 = xu * yu;
+  // The product of all four bounds: 0 if one is 0, infinite or NaN if one
+  // is infinite or NaN (and 0 when it underflows, which Boost's operator
+  // handles as well).
+  const double all = std::fabs(p1 * p4);
+  if (!(all > 0.0 && all < std::numeric_limits<double>::infinity())) {
+    return boost::numeric::operator*<double, Interval::traits_type>(x, y);
+  }
+  const double lower = std::min(std::min(p1, p2), std::min(p3, p4));
+  const double upper = std::max(std::max(p1, p2), std::max(p3, p4));
+  return Interval(NextDown(lower), NextUp(upper), true);
+}
 
 /// sin over the whole interval x: an enclosure of {sin t : t in x}, within a
 /// few ulps of the exact range, for any x (wide intervals spanning extrema,

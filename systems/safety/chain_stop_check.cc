@@ -30,9 +30,9 @@ JointVector<Interval> StopTorque(const ChainGuardModel& model, const JointStops&
       continue;
     }
     const double d = joint.direction;
-    q[i] = joint.target - d * Multiply(joint.distance, rho[i]);
-    v[i] = d * Multiply(joint.speed, rho[i]);
-    a[i] = -d * Multiply(joint.deceleration, rho[i]);
+    q[i] = joint.target - d * (joint.distance * rho[i]);
+    v[i] = d * (joint.speed * rho[i]);
+    a[i] = -d * (joint.deceleration * rho[i]);
   }
   ++counters->torque_enclosures;
   return multibody::InverseDynamics(model.arm, q, v, a);
@@ -74,11 +74,10 @@ Verdict CentredStopPiece(const ChainGuardModel& model, const JointStops& joints,
       continue;
     }
     const double d = joint.direction;
-    const Interval drho = Multiply(exponent[i], rho[i]) / r;
-    q[i] = {joint.target - d * Multiply(joint.distance, rho[i]),
-            -d * Multiply(joint.distance, drho)};
-    v[i] = {d * Multiply(joint.speed, rho[i]), d * Multiply(joint.speed, drho)};
-    a[i] = {-d * Multiply(joint.deceleration, rho[i]), -d * Multiply(joint.deceleration, drho)};
+    const Interval drho = (exponent[i] * rho[i]) / r;
+    q[i] = {joint.target - d * (joint.distance * rho[i]), -d * (joint.distance * drho)};
+    v[i] = {d * (joint.speed * rho[i]), d * (joint.speed * drho)};
+    a[i] = {-d * (joint.deceleration * rho[i]), -d * (joint.deceleration * drho)};
   }
   counters->torque_enclosures += 2;
   const JointVector<Dual<Interval>> base = multibody::InverseDynamics(model.arm.base, q, v, a);
@@ -94,7 +93,7 @@ Verdict CentredStopPiece(const ChainGuardModel& model, const JointStops& joints,
   JointVector<Interval> tau;
   for (int j = 0; j < n; ++j) {
     const Interval slope = base[j].slope + model.arm.payload * per_kg[j].slope;
-    const Interval centred = at_middle[j] + Multiply(slope, offset);
+    const Interval centred = at_middle[j] + slope * offset;
     // Both contain the torque, so their intersection does (an empty one,
     // from rounding, falls back to the natural enclosure).
     const double lo = std::max(centred.lower(), natural[j].lower());

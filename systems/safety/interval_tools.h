@@ -85,50 +85,29 @@ inline Interval PowerOnUnit(double lower_base, double upper_base, const Interval
   return Interval(lower, upper);
 }
 
-/// x * y with Interval's own rule (interval.h: each bound the
-/// round-to-nearest product stepped one double outward) but without
-/// Boost's nine-way sign analysis and its emptiness checks: the four corner
-/// products, their least and greatest. Rounding to nearest is monotone, so
-/// the least rounded corner is the rounded least exact corner, the one
-/// Boost picks: the bounds are Boost's, bit for bit (a zero operand gives
-/// Boost's exact [0, 0]), so the guard's plans do not move. A NaN corner (an
-/// empty operand, or 0 times an infinite bound) falls back to operator*.
-/// interval_tools_test.cc checks it against exact (fma) corner products and
-/// against operator*.
-inline Interval Multiply(const Interval& x, const Interval& y) {
-  const double a = x.lower() * y.lower(), b = x.lower() * y.upper();
-  const double c = x.upper() * y.lower(), d = x.upper() * y.upper();
-  if (std::isunordered(a, b) || std::isunordered(c, d)) return x * y;  // a NaN corner
-  // Boost's exact [0, 0] for a zero operand (a joint at rest).
-  if ((x.lower() == 0.0 && x.upper() == 0.0) || (y.lower() == 0.0 && y.upper() == 0.0)) {
-    return Interval(0.0, 0.0);
-  }
-  // No NaN and lower <= upper: Boost's unchecked constructor.
-  return Interval(multibody::NextDown(std::min(std::min(a, b), std::min(c, d))),
-                  multibody::NextUp(std::max(std::max(a, b), std::max(c, d))), true);
-}
-
-/// c x for a double c > 0 with Boost's rule for a double times an interval
-/// (each bound the round-to-nearest product stepped one double outward),
-/// bit for bit, without its sign analysis. An empty x stays empty.
+/// c x for a double c > 0 with Boost's bounds under Interval's rounding
+/// policy (interval.h: each bound the round-to-nearest product stepped one
+/// double outward, an exact zero product not stepped), bit for bit,
+/// without its sign analysis. An empty x stays empty.
 /// interval_tools_test.cc checks it against Boost's operator*.
 inline Interval ScalePositive(double c, const Interval& x) {
   if (!(x.lower() <= x.upper())) return Interval::empty();
-  return Interval(multibody::NextDown(c * x.lower()), multibody::NextUp(c * x.upper()), true);
+  using R = multibody::OutwardRounding;
+  return Interval(R::mul_down(c, x.lower()), R::mul_up(c, x.upper()), true);
 }
 
 /// x c for an interval c wholly above 0 (c.lower() > 0) with Boost's
 /// bounds, bit for bit: the lower bound is x's lower bound times c's lower
 /// bound where x's is at least 0, else times c's upper bound, and the upper
-/// bound likewise. Two products instead of Multiply()'s four. An empty
+/// bound likewise. Two products instead of operator*'s four. An empty
 /// operand gives empty. interval_tools_test.cc checks it against Boost's
 /// operator*.
 inline Interval MultiplyPositive(const Interval& x, const Interval& c) {
   const double xl = x.lower(), xu = x.upper(), cl = c.lower(), cu = c.upper();
   if (!(xl <= xu) || !(cl <= cu)) return Interval::empty();
-  if (xl == 0.0 && xu == 0.0) return Interval(0.0, 0.0);  // Boost's exact zero
-  return Interval(multibody::NextDown(xl * (xl >= 0.0 ? cl : cu)),
-                  multibody::NextUp(xu * (xu >= 0.0 ? cu : cl)), true);
+  using R = multibody::OutwardRounding;
+  const double lower_factor = xl >= 0.0 ? cl : cu, upper_factor = xu >= 0.0 ? cu : cl;
+  return Interval(R::mul_down(xl, lower_factor), R::mul_up(xu, upper_factor), true);
 }
 
 /// An enclosure of the real quotient x / y of two doubles, y != 0: the
@@ -149,11 +128,10 @@ inline Interval EncloseQuotient(double x, double y) {
 inline Interval DividePositive(const Interval& x, const Interval& y) {
   const double xl = x.lower(), xu = x.upper(), yl = y.lower(), yu = y.upper();
   if (!(xl <= xu) || !(yl <= yu)) return Interval::empty();
-  using multibody::NextDown;
-  using multibody::NextUp;
-  if (xu < 0.0) return Interval(NextDown(xl / yl), NextUp(xu / yu), true);
-  if (xl < 0.0) return Interval(NextDown(xl / yl), NextUp(xu / yl), true);
-  return Interval(NextDown(xl / yu), NextUp(xu / yl), true);
+  using R = multibody::OutwardRounding;
+  if (xu < 0.0) return Interval(R::div_down(xl, yl), R::div_up(xu, yu), true);
+  if (xl < 0.0) return Interval(R::div_down(xl, yl), R::div_up(xu, yl), true);
+  return Interval(R::div_down(xl, yu), R::div_up(xu, yl), true);
 }
 
 /// x / y for a double y > 0 (Boost's x / y, bit for bit).
@@ -197,7 +175,7 @@ struct TorqueMotion {
 };
 
 inline TorqueMotion EncloseMotion(const Vec2<Interval>& v, const Vec2<Interval>& a) {
-  return {a, Multiply(ScalePositive(2.0, v[0]), v[1]) + Square(v[1]), Square(v[0])};
+  return {a, ScalePositive(2.0, v[0]) * v[1] + Square(v[1]), Square(v[0])};
 }
 
 /// The torque (1) of one set of constants, in the arrangement
@@ -206,16 +184,15 @@ inline Vec2<Interval> TorqueOfConstants(const multibody::ArmModel<Interval>& arm
                                         const multibody::ArmTrigonometry<Interval>& trig,
                                         const TorqueMotion& motion, bool has_gravity) {
   const Vec2<Interval>& a = motion.a;
-  const Interval bc = Multiply(arm.beta, trig.cos_q2);  // beta cos q2
-  const Interval h = Multiply(arm.beta, trig.sin_q2);   // beta sin q2
+  const Interval bc = arm.beta * trig.cos_q2;  // beta cos q2
+  const Interval h = arm.beta * trig.sin_q2;   // beta sin q2
   const Interval m11 = arm.alpha + ScalePositive(2.0, bc);
   const Interval m12 = arm.delta + bc;
-  Vec2<Interval> tau{
-      Multiply(m11, a[0]) + Multiply(m12, a[1]) - Multiply(h, motion.coriolis0),
-      Multiply(m12, a[0]) + Multiply(arm.delta, a[1]) + Multiply(h, motion.coriolis1)};
+  Vec2<Interval> tau{m11 * a[0] + m12 * a[1] - h * motion.coriolis0,
+                     m12 * a[0] + arm.delta * a[1] + h * motion.coriolis1};
   if (has_gravity) {
-    const Interval gravity12 = Multiply(arm.gravity2, trig.cos_q12);
-    tau[0] += Multiply(arm.gravity1, trig.cos_q1) + gravity12;
+    const Interval gravity12 = arm.gravity2 * trig.cos_q12;
+    tau[0] += arm.gravity1 * trig.cos_q1 + gravity12;
     tau[1] += gravity12;
   }
   return tau;
@@ -239,8 +216,7 @@ inline Vec2<Interval> Intersect(const Vec2<Interval>& x, const Vec2<Interval>& y
 /// section 1): the entries of M(q) first (narrow: they depend on cos q2
 /// only), then M a with each acceleration once per row. Only faster: sin q2
 /// and cos q2 from one SinCos, and gravity skipped for an arm in a
-/// horizontal plane (its constants are exactly 0 there). The interval
-/// products go through Multiply() (the same bounds, faster). The
+/// horizontal plane (its constants are exactly 0 there). The
 /// arrangement matters: expanding M a as alpha a0 + delta a1 + beta cos q2 (2 a0 + a1)
 /// uses a0 twice and is wider (with it the paper's box check stops
 /// accepting the reference at 1.132 s instead of 1.160 s, see
@@ -274,8 +250,7 @@ inline Vec2<Interval> EncloseTorque(const GuardModel& model, const Vec2<Interval
       internal::TorqueOfConstants(split.base, trig, motion, model.has_gravity);
   const Vec2<Interval> per_kg =
       internal::TorqueOfConstants(split.per_kg, trig, motion, model.has_gravity);
-  return {base[0] + Multiply(split.payload, per_kg[0]),
-          base[1] + Multiply(split.payload, per_kg[1])};
+  return {base[0] + split.payload * per_kg[0], base[1] + split.payload * per_kg[1]};
 }
 
 /// The derivative of the torque (1) along a path, over one piece of it:
@@ -302,30 +277,27 @@ inline Vec2<Interval> EncloseTorqueSlope(const GuardModel& model, const Vec2<Int
   const multibody::TwoAngleSinCos angles = internal::EncloseAngles(q, model.has_gravity);
   const Interval& sin_q2 = angles.sin_y;
   const Interval& cos_q2 = angles.cos_y;
-  const Interval bc = Multiply(arm.beta, cos_q2);
-  const Interval h = Multiply(arm.beta, sin_q2);
+  const Interval bc = arm.beta * cos_q2;
+  const Interval h = arm.beta * sin_q2;
   const Interval m11 = arm.alpha + ScalePositive(2.0, bc);
   const Interval m12 = arm.delta + bc;
-  const Interval h_dq2 = Multiply(h, dq[1]);    // -dM12 = -dM11 / 2
-  const Interval bc_dq2 = Multiply(bc, dq[1]);  // dh
-  const Interval coriolis0 = Multiply(ScalePositive(2.0, v[0]), v[1]) + Square(v[1]);
+  const Interval h_dq2 = h * dq[1];    // -dM12 = -dM11 / 2
+  const Interval bc_dq2 = bc * dq[1];  // dh
+  const Interval coriolis0 = ScalePositive(2.0, v[0]) * v[1] + Square(v[1]);
   const Interval coriolis1 = Square(v[0]);
   // d(2 q0' q1' + q1'^2) = 2 (dq0' q1' + (q0' + q1') dq1'), d(q0'^2) = 2 q0' dq0'.
-  const Interval dcoriolis0 =
-      ScalePositive(2.0, Multiply(dv[0], v[1]) + Multiply(v[0] + v[1], dv[1]));
-  const Interval dcoriolis1 = ScalePositive(2.0, Multiply(v[0], dv[0]));
-  Vec2<Interval> slope{-ScalePositive(2.0, Multiply(h_dq2, a[0])) + Multiply(m11, da[0]) -
-                           Multiply(h_dq2, a[1]) + Multiply(m12, da[1]) -
-                           Multiply(bc_dq2, coriolis0) - Multiply(h, dcoriolis0),
-                       -Multiply(h_dq2, a[0]) + Multiply(m12, da[0]) + Multiply(arm.delta, da[1]) +
-                           Multiply(bc_dq2, coriolis1) + Multiply(h, dcoriolis1)};
+  const Interval dcoriolis0 = ScalePositive(2.0, dv[0] * v[1] + (v[0] + v[1]) * dv[1]);
+  const Interval dcoriolis1 = ScalePositive(2.0, v[0] * dv[0]);
+  Vec2<Interval> slope{
+      -ScalePositive(2.0, h_dq2 * a[0]) + m11 * da[0] - h_dq2 * a[1] + m12 * da[1] -
+          bc_dq2 * coriolis0 - h * dcoriolis0,
+      -h_dq2 * a[0] + m12 * da[0] + arm.delta * da[1] + bc_dq2 * coriolis1 + h * dcoriolis1};
   if (model.has_gravity) {
     const Interval& sin_q1 = angles.sin_x;
     const Interval& sin_q12 = angles.sin_sum;
     const Interval dq12 = dq[0] + dq[1];
-    slope[0] -= Multiply(Multiply(arm.gravity1, sin_q1), dq[0]) +
-                Multiply(Multiply(arm.gravity2, sin_q12), dq12);
-    slope[1] -= Multiply(Multiply(arm.gravity2, sin_q12), dq12);
+    slope[0] -= arm.gravity1 * sin_q1 * dq[0] + arm.gravity2 * sin_q12 * dq12;
+    slope[1] -= arm.gravity2 * sin_q12 * dq12;
   }
   return slope;
 }
@@ -341,8 +313,8 @@ inline Vec2<Interval> CentredTorque(const Vec2<Interval>& natural, const Vec2<In
                                     const Vec2<Interval>& slope, double lower, double middle,
                                     double upper) {
   const Interval offset = Interval(lower, upper) - middle;
-  return internal::Intersect(natural, {at_middle[0] + Multiply(slope[0], offset),
-                                       at_middle[1] + Multiply(slope[1], offset)});
+  return internal::Intersect(natural,
+                             {at_middle[0] + slope[0] * offset, at_middle[1] + slope[1] * offset});
 }
 
 }  // namespace armguard::safety

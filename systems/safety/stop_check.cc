@@ -33,10 +33,9 @@ void StopStates(const Vec2<JointStopEnclosure>& joints, const Vec2<Interval>& rh
       (*a)[i] = Interval(0.0);
       continue;
     }
-    // Multiply(): the same bounds as operator*, faster (interval_tools.h).
-    const Interval travel = Multiply(joint.distance, rho[i]);  // e rho, from qo back to q
-    const Interval speed = Multiply(joint.speed, rho[i]);
-    const Interval deceleration = Multiply(joint.deceleration, rho[i]);
+    const Interval travel = joint.distance * rho[i];  // e rho, from qo back to q
+    const Interval speed = joint.speed * rho[i];
+    const Interval deceleration = joint.deceleration * rho[i];
     const Interval origin = derivative ? Interval(0.0) : Interval(joint.target);
     if (joint.direction > 0) {
       (*q)[i] = origin - travel;
@@ -83,8 +82,7 @@ Verdict CentredStopPiece(const GuardModel& model, const Vec2<JointStopEnclosure>
   const Interval r(lower, upper);
   Vec2<Interval> drho;
   for (int i = 0; i < 2; ++i) {
-    drho[i] =
-        joints[i].direction != 0 ? DividePositive(Multiply(exponent[i], rho[i]), r) : Interval(0.0);
+    drho[i] = joints[i].direction != 0 ? DividePositive(exponent[i] * rho[i], r) : Interval(0.0);
   }
   Vec2<Interval> q, v, a, dq, dv, da;
   StopStates(joints, rho, &q, &v, &a, false);

@@ -18,16 +18,15 @@ Verdict StartTorqueVerdict(const GuardModel& model, const TransitionStart& start
   const Interval t = Point(start.period);
   const Interval a0 = DividePositive(velocity[0] - start.v[0], t);
   const Interval a1 = DividePositive(velocity[1] - start.v[1], t);
-  const Vec2<Interval> tau{
-      Multiply(start.mass(0, 0), a0) + Multiply(start.mass(0, 1), a1) + start.bias[0],
-      Multiply(start.mass(1, 0), a0) + Multiply(start.mass(1, 1), a1) + start.bias[1]};
+  const Vec2<Interval> tau{start.mass(0, 0) * a0 + start.mass(0, 1) * a1 + start.bias[0],
+                           start.mass(1, 0) * a0 + start.mass(1, 1) * a1 + start.bias[1]};
   return TorqueVerdict(tau, model.torque_limit);
 }
 
 Vec2<Interval> EndPositionBox(const TransitionStart& start, const Vec2<Interval>& velocity) {
   const Interval half_t = Point(0.5 * start.period);  // exact: T / 2
-  return {start.q[0] + Multiply(half_t, start.v[0] + velocity[0]),
-          start.q[1] + Multiply(half_t, start.v[1] + velocity[1])};
+  return {start.q[0] + half_t * (start.v[0] + velocity[0]),
+          start.q[1] + half_t * (start.v[1] + velocity[1])};
 }
 
 Verdict EndLimitsVerdict(const GuardModel& model, const TransitionStart& start,

@@ -74,6 +74,91 @@ TEST(IntervalBasics, OverflowAndUnderflowStayEnclosed) {
   EXPECT_GT(Upper(tiny), 0.0);
 }
 
+// The exact product x * y of doubles is p + e with p = fl(x * y) and
+// e = fma(x, y, -p) exactly (no underflow here): whether a bound b lies
+// below (or above) the exact product, decided without rounding.
+bool AtMost(double b, double x, double y) {
+  const double p = x * y;
+  const double e = std::fma(x, y, -p);
+  return b < p || (b == p && e >= 0.0);
+}
+bool AtLeast(double b, double x, double y) {
+  const double p = x * y;
+  const double e = std::fma(x, y, -p);
+  return b > p || (b == p && e <= 0.0);
+}
+
+// Centre uniform in [-centre_range, centre_range], a point one time in
+// five, else a width uniform in [0, width_max].
+Interval RandomBox(std::mt19937_64& rng, double centre_range, double width_max) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double centre = centre_range * (2.0 * unit(rng) - 1.0);
+  const double width = unit(rng) < 0.2 ? 0.0 : width_max * unit(rng);
+  return Interval(centre - width / 2, centre + width / 2);
+}
+
+// operator* (interval.h's, without Boost's case analysis) gives Boost's
+// bounds under the same rounding policy, bit for bit, on operands of every
+// sign, points and zero bounds, and encloses the exact corner products and
+// interior ones; an empty operand and 0 times an infinite bound take
+// Boost's path. (The MPFR campaign below checks it on every scale.)
+TEST(IntervalProduct, EqualsBoostsCaseAnalysisAndEnclosesTheExactProducts) {
+  using Policies = Interval::traits_type;
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const long count = test::RandomCount(200000);
+  for (long k = 0; k < count; ++k) {
+    Interval x = RandomBox(rng, 10.0, unit(rng) < 0.5 ? 1.0 : 30.0);
+    Interval y = RandomBox(rng, 10.0, unit(rng) < 0.5 ? 1.0 : 30.0);
+    if (k % 7 == 0) x = Interval(0.0, x.upper() > 0.0 ? x.upper() : 1.0);
+    if (k % 11 == 0) y = Interval(y.lower() < 0.0 ? y.lower() : -1.0, 0.0);
+    if (k % 13 == 0) x = Interval(0.0, 0.0);  // a joint at rest
+    const Interval m = x * y;
+    const Interval boost = boost::numeric::operator*<double, Policies>(x, y);
+    ASSERT_EQ(m.lower(), boost.lower()) << k;
+    ASSERT_EQ(m.upper(), boost.upper()) << k;
+    for (double a : {x.lower(), x.upper()}) {
+      for (double b : {y.lower(), y.upper()}) {
+        ASSERT_TRUE(AtMost(m.lower(), a, b)) << k;
+        ASSERT_TRUE(AtLeast(m.upper(), a, b)) << k;
+      }
+    }
+    const double a = x.lower() + unit(rng) * (x.upper() - x.lower());
+    const double b = y.lower() + unit(rng) * (y.upper() - y.lower());
+    ASSERT_TRUE(AtMost(m.lower(), a, b)) << k;
+    ASSERT_TRUE(AtLeast(m.upper(), a, b)) << k;
+  }
+  EXPECT_TRUE(IsEmpty(Interval::empty() * Interval(1.0, 2.0)));
+  const Interval half_line(0.0, kInf);
+  const Interval fallback = half_line * Interval(0.0, 1.0);
+  const Interval expected =
+      boost::numeric::operator*<double, Policies>(half_line, Interval(0.0, 1.0));
+  EXPECT_EQ(fallback.lower(), expected.lower());
+  EXPECT_EQ(fallback.upper(), expected.upper());
+}
+
+// Exact results are not stepped outward (interval.h): zeros stay exact
+// zeros, so that no subnormal bounds arise from them, and a sum that
+// small is exact; inexact results still are stepped.
+TEST(IntervalBasics, ExactZerosAndTinySumsStayExact) {
+  const auto exact = [](const Interval& x, double lower, double upper) {
+    return Lower(x) == lower && Upper(x) == upper;
+  };
+  const Interval zero(0.0);
+  EXPECT_TRUE(exact(zero + zero, 0.0, 0.0));
+  EXPECT_TRUE(exact(Interval(1.0) - Interval(1.0), 0.0, 0.0));
+  EXPECT_TRUE(exact(Interval(0.0, 2.0) * Interval(1.0, 3.0), 0.0, NextUp(6.0)));
+  EXPECT_TRUE(exact(0.5 * Interval(0.0, 2.0), 0.0, NextUp(1.0)));
+  EXPECT_TRUE(exact(Interval(0.0, 1.0) / Interval(2.0), 0.0, NextUp(0.5)));
+  // 2^-1022 minus the double below it is 2^-1074: subnormal, so exact.
+  EXPECT_TRUE(exact(Interval(0x1p-1022) - Interval(NextDown(0x1p-1022)), kDenormMin, kDenormMin));
+  // A product of nonzero factors that underflows is not exact.
+  const Interval tiny = Interval(0x1p-600) * Interval(0x1p-600);
+  EXPECT_LT(Lower(tiny), 0.0);
+  EXPECT_GT(Upper(tiny), 0.0);
+  EXPECT_TRUE(exact(Interval(1.0) + Interval(0x1p-60), NextDown(1.0), NextUp(1.0)));
+}
+
 TEST(IntervalBasics, SinCosOverExtrema) {
   const Interval s = sin(Interval(1.0, 2.0));  // contains pi/2
   EXPECT_EQ(Upper(s), 1.0);

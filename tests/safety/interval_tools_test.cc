@@ -174,59 +174,9 @@ TEST(EncloseTorqueSlope, ContainsTheDerivativeAlongThePath) {
   }
 }
 
-// The exact product x * y of doubles is p + e with p = fl(x * y) and
-// e = fma(x, y, -p) exactly (no underflow here): whether a bound b lies
-// below (or above) the exact product, decided without rounding.
-bool AtMost(double b, double x, double y) {
-  const double p = x * y;
-  const double e = std::fma(x, y, -p);
-  return b < p || (b == p && e >= 0.0);
-}
-bool AtLeast(double b, double x, double y) {
-  const double p = x * y;
-  const double e = std::fma(x, y, -p);
-  return b > p || (b == p && e <= 0.0);
-}
-
-TEST(Multiply, EnclosesTheExactCornersAndEqualsTheBoostProduct) {
-  std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const long count = test::RandomCount(200000);
-  for (long k = 0; k < count; ++k) {
-    // Signs of every kind, points, zeros as bounds, wide and narrow.
-    Interval x = RandomInterval(rng, 10.0, unit(rng) < 0.5 ? 1.0 : 30.0);
-    Interval y = RandomInterval(rng, 10.0, unit(rng) < 0.5 ? 1.0 : 30.0);
-    if (k % 7 == 0) x = Interval(0.0, x.upper() > 0.0 ? x.upper() : 1.0);
-    if (k % 11 == 0) y = Interval(y.lower() < 0.0 ? y.lower() : -1.0, 0.0);
-    if (k % 13 == 0) x = Interval(0.0, 0.0);  // a joint at rest
-    const Interval m = Multiply(x, y);
-    const Interval boost = x * y;
-    ASSERT_EQ(m.lower(), boost.lower()) << k;
-    ASSERT_EQ(m.upper(), boost.upper()) << k;
-    for (double a : {x.lower(), x.upper()}) {
-      for (double b : {y.lower(), y.upper()}) {
-        ASSERT_TRUE(AtMost(m.lower(), a, b)) << k;
-        ASSERT_TRUE(AtLeast(m.upper(), a, b)) << k;
-      }
-    }
-    // Interior points too (the corners bound them, this checks the claim).
-    const double a = x.lower() + unit(rng) * (x.upper() - x.lower());
-    const double b = y.lower() + unit(rng) * (y.upper() - y.lower());
-    ASSERT_TRUE(AtMost(m.lower(), a, b)) << k;
-    ASSERT_TRUE(AtLeast(m.upper(), a, b)) << k;
-  }
-  // Empty operands and 0 times an infinite bound fall back to operator*.
-  const Interval empty = Interval::empty();
-  EXPECT_TRUE(std::isnan(Multiply(empty, Interval(1.0, 2.0)).lower()));
-  const Interval half_line(0.0, std::numeric_limits<double>::infinity());
-  const Interval fallback = Multiply(half_line, Interval(0.0, 1.0));
-  const Interval expected = half_line * Interval(0.0, 1.0);
-  EXPECT_EQ(fallback.lower(), expected.lower());
-  EXPECT_EQ(fallback.upper(), expected.upper());
-}
-
 // ScalePositive, MultiplyPositive and DividePositive are Boost's c * x,
-// x * y and x / y for positive c and y, bit for bit, on operands of every
+// x * y and x / y for positive c and y under Interval's rounding policy,
+// bit for bit, on operands of every
 // sign, zeros, points, infinite bounds and empty ones.
 TEST(PositiveScalingAndDivision, EqualTheBoostOperators) {
   std::mt19937_64 rng(23);
