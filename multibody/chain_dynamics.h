@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "armguard/multibody/arm_model.h"
 #include "armguard/multibody/chain_model.h"
@@ -58,10 +59,24 @@ Vec3<T> Times(const Sym3<C>& j, const Vec3<T>& x) {
           j.xz * x[0] + j.yz * x[1] + j.zz * x[2]};
 }
 
+/// e x for an entry e of a fixed rotation. For intervals (and the other
+/// non-double scalars) x or -x for e = +-1, exactly: the canonical
+/// rotations of DH tables are signed permutations, whose products by +-1
+/// would otherwise each cost an interval product and an outward step. For
+/// doubles the product itself, which is as exact and costs less than the
+/// branches.
+template <typename T>
+T TimesEntry(double e, const T& x) {
+  if constexpr (!std::is_same_v<T, double>) {
+    if (e == 1.0) return x;
+    if (e == -1.0) return -x;
+  }
+  return e * x;
+}
+
 /// E x for the fixed rotation E of `frame` (the child's vector in the
-/// parent's coordinates). Exact zeros of E are skipped: with intervals a
-/// product by 0 is widened to the smallest subnormal each way, and the
-/// canonical rotations of DH tables are mostly zeros.
+/// parent's coordinates). Exact zeros of E are skipped (nothing to add),
+/// and the canonical rotations of DH tables are mostly zeros.
 template <typename T>
 Vec3<T> FixedToParent(const ChainFrame& frame, const Vec3<T>& x) {
   if (frame.identity_rotation) return x;
@@ -71,7 +86,7 @@ Vec3<T> FixedToParent(const ChainFrame& frame, const Vec3<T>& x) {
     for (int c = 0; c < 3; ++c) {
       const double e = frame.rotation[3 * r + c];
       if (e == 0.0) continue;
-      out[r] = first ? e * x[c] : out[r] + e * x[c];
+      out[r] = first ? TimesEntry(e, x[c]) : out[r] + TimesEntry(e, x[c]);
       first = false;
     }
   }
@@ -88,7 +103,7 @@ Vec3<T> FixedToChild(const ChainFrame& frame, const Vec3<T>& x) {
     for (int c = 0; c < 3; ++c) {
       const double e = frame.rotation[3 * c + r];
       if (e == 0.0) continue;
-      out[r] = first ? e * x[c] : out[r] + e * x[c];
+      out[r] = first ? TimesEntry(e, x[c]) : out[r] + TimesEntry(e, x[c]);
       first = false;
     }
   }
