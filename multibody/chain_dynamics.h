@@ -28,6 +28,7 @@
 
 #include "armguard/multibody/arm_model.h"
 #include "armguard/multibody/chain_model.h"
+#include "armguard/multibody/dual.h"
 
 namespace armguard::multibody {
 
@@ -130,13 +131,8 @@ struct JointAngles {
 
 template <typename T>
 JointAngles<T> AnglesOf(int joints, const JointVector<T>& q) {
-  using std::cos;
-  using std::sin;
   JointAngles<T> angles;
-  for (int i = 0; i < joints; ++i) {
-    angles.c[i] = cos(q[i]);
-    angles.s[i] = sin(q[i]);
-  }
+  for (int i = 0; i < joints; ++i) SinCosOf(q[i], &angles.s[i], &angles.c[i]);
   return angles;
 }
 

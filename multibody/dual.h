@@ -6,7 +6,7 @@
 /// enclose, over a box of the parameter, both the torque and its derivative
 /// along it: what the mean-value form of the N-joint stop check needs
 /// (docs/method.md section 8). Only the operations the dynamics use are
-/// defined: +, -, *, sin, cos, Square.
+/// defined: +, -, *, sin, cos, SinCos, Square.
 
 #include <cmath>
 
@@ -57,6 +57,31 @@ Dual<S> cos(const Dual<S>& x) {
   using std::cos;
   using std::sin;
   return {cos(x.value), -(sin(x.value) * x.slope)};
+}
+
+/// sin x and cos x of a scalar together: its own SinCos where it has one
+/// (Interval, interval.h: both ranges from the same two endpoint calls,
+/// where sin and cos apart make four; Dual, below), else sin and cos apart
+/// (double, the tests' MPFR Real). The chain dynamics' AnglesOf calls it.
+template <typename T>
+void SinCosOf(const T& x, T* sin_x, T* cos_x) {
+  if constexpr (requires { SinCos(x, sin_x, cos_x); }) {
+    SinCos(x, sin_x, cos_x);
+  } else {
+    using std::cos;
+    using std::sin;
+    *sin_x = sin(x);
+    *cos_x = cos(x);
+  }
+}
+
+/// sin x and cos x together, the slopes from the same values.
+template <typename S>
+void SinCos(const Dual<S>& x, Dual<S>* sin_x, Dual<S>* cos_x) {
+  S s, c;
+  SinCosOf(x.value, &s, &c);
+  *sin_x = {s, c * x.slope};
+  *cos_x = {c, -(s * x.slope)};
 }
 
 /// d x^2 = 2 x dx.
