@@ -236,6 +236,11 @@ Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<doub
                       ? joints[i].gain / Point(scale)
                       : joints[i].gain;
   }
+  // The mean-value form only for the stop to the margin-limits: a stop
+  // within the horizon sweeps at most w H, where the natural form is
+  // already tight and the form's three enclosures seldom decide a piece
+  // (docs/method.md section 8, "The mean-value form and the horizon").
+  const bool mean_value_form = std::isinf(horizon);
   // The whole path and its start are spent: bisect from the two halves on,
   // the start of the stop first.
   const long spent = counters->torque_enclosures - before_path;
@@ -250,7 +255,7 @@ Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<doub
         }
         const JointVector<Interval> natural = StopTorque(model, joints, rho, counters);
         Verdict verdict = ChainTorqueVerdict(n, natural, model.torque_limit);
-        if (verdict == Verdict::kUndecided && lower > 0.0) {
+        if (verdict == Verdict::kUndecided && lower > 0.0 && mean_value_form) {
           verdict = CentredStopPiece(model, joints, exponent, lower, upper, rho, natural, counters);
         }
         return verdict;

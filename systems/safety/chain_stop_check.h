@@ -53,7 +53,9 @@ Verdict ChainTorqueVerdict(int joints, const JointVector<Interval>& tau,
 /// where the deceleration peaks), then a depth-first bisection of r with
 /// rho_i = r^(kv_i / c), c the largest gain, until every piece is decided,
 /// one is wholly outside the limits (invalid), or `max_pieces` enclosures
-/// are spent (undecided). The enclosures contain the doubles of
+/// are spent (undecided); for the stop to the margin-limits (horizon
+/// +inf) a piece the natural enclosure leaves undecided gets the
+/// mean-value form too. The enclosures contain the doubles of
 /// MakeChainStopPlan(), so a valid answer covers the BRAKE segment built
 /// from this state. Every enclosure is counted in `counters` and none is
 /// made once it is out of work.
