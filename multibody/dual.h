@@ -6,7 +6,7 @@
 /// enclose, over a box of the parameter, both the torque and its derivative
 /// along it: what the mean-value form of the N-joint stop check needs
 /// (docs/method.md section 8). Only the operations the dynamics use are
-/// defined: +, -, *, sin, cos, SinCos, Square.
+/// defined: +, -, *, SinCos, Square.
 
 #include <cmath>
 
@@ -43,22 +43,6 @@ struct Dual {
   friend Dual operator-(const Dual& a, double c) { return {a.value - c, a.slope}; }
 };
 
-/// d sin x = cos x dx.
-template <typename S>
-Dual<S> sin(const Dual<S>& x) {
-  using std::cos;
-  using std::sin;
-  return {sin(x.value), cos(x.value) * x.slope};
-}
-
-/// d cos x = -sin x dx.
-template <typename S>
-Dual<S> cos(const Dual<S>& x) {
-  using std::cos;
-  using std::sin;
-  return {cos(x.value), -(sin(x.value) * x.slope)};
-}
-
 /// sin x and cos x of a scalar together: its own SinCos where it has one
 /// (Interval, interval.h: both ranges from the same two endpoint calls,
 /// where sin and cos apart make four; Dual, below), else sin and cos apart
@@ -75,7 +59,8 @@ void SinCosOf(const T& x, T* sin_x, T* cos_x) {
   }
 }
 
-/// sin x and cos x together, the slopes from the same values.
+/// sin x and cos x together, the slopes from the same values (d sin x =
+/// cos x dx, d cos x = -sin x dx).
 template <typename S>
 void SinCos(const Dual<S>& x, Dual<S>* sin_x, Dual<S>* cos_x) {
   S s, c;
