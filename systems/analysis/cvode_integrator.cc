@@ -25,6 +25,8 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
   void CreateSolver(double t0) override {
     cvode_mem = CVodeCreate(method == Method::kBdf ? CV_BDF : CV_ADAMS, context());
     Require(cvode_mem != nullptr, "CVodeCreate");
+    restart_step = 0.0;
+    watching_first_step = true;
     // The handler first, so that every later failure carries CVODE's text.
     Check(CVodeSetErrHandlerFn(cvode_mem, &ErrorHandler, this), "CVodeSetErrHandlerFn");
     Check(CVodeInit(cvode_mem, &Derivatives, t0, y()), "CVodeInit");
@@ -71,8 +73,34 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     matrix = nullptr;
   }
 
-  // CVodeReInit resets CVODE's counters: the core banks them before.
-  void ResetSolver(double t0) override { Check(CVodeReInit(cvode_mem, t0, y()), "CVodeReInit"); }
+  // CVodeReInit resets CVODE's counters: the core banks them before. It
+  // also forgets the step size, and CVODE's estimate of a first step (from
+  // a difference quotient of f, and safe for order 1 by a wide margin) is
+  // far below what the error test accepts on this kind of restart: 8e-7 s
+  // where 1 ms passed, on the paper's run, at every guard sample. So a
+  // restart begins with the step the error control chose after the
+  // previous restart's first step (unless that first step failed an error
+  // test, then CVODE estimates again). Like ARKODE's Reset, this makes a
+  // restart's steps depend on the past; the error control is the same.
+  void ResetSolver(double t0) override {
+    Check(CVodeReInit(cvode_mem, t0, y()), "CVodeReInit");
+    Check(CVodeSetInitStep(cvode_mem, restart_step), "CVodeSetInitStep");  // 0: estimate
+    restart_step = 0.0;
+    watching_first_step = true;
+  }
+
+  // After the first step since the start or a restart (CVodeReInit zeroes
+  // the counters): the step the error control picked next, unless an error
+  // test failed or the step ended at the stop time or a root.
+  void RememberRestartStep(int flag) {
+    watching_first_step = false;
+    long failures = 0;
+    double next = 0.0;
+    if (flag == CV_SUCCESS && CVodeGetNumErrTestFails(cvode_mem, &failures) == CV_SUCCESS &&
+        failures == 0 && CVodeGetCurrentStep(cvode_mem, &next) == CV_SUCCESS && next > 0.0) {
+      restart_step = next;
+    }
+  }
 
   IntegratorStatistics RawCounters() const override {
     IntegratorStatistics raw;
@@ -114,6 +142,7 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     // The solver may treat a failed callback as recoverable and retry with a
     // smaller step; an exception from the model must still reach the caller.
     if (flag < 0 || callback_failed()) Fail(flag, "CVode");
+    if (watching_first_step && !interpolate) RememberRestartStep(flag);
     if (flag == CV_ROOT_RETURN) return internal::SolverReturn::kRoot;
     if (flag == CV_TSTOP_RETURN) return internal::SolverReturn::kStopTime;
     return internal::SolverReturn::kStep;
@@ -132,6 +161,8 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
 
   const Method method;
   void* cvode_mem = nullptr;
+  double restart_step = 0.0;         // CVodeSetInitStep at the next restart
+  bool watching_first_step = false;  // no step since the last restart yet
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linear_solver = nullptr;
   SUNNonlinearSolver nonlinear_solver = nullptr;

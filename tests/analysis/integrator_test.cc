@@ -435,6 +435,39 @@ TEST_P(PerKind, BouncingBallReinitializeKeepsWorkingAndStatisticsCumulative) {
       integrator->name().c_str(), kBounces, worst_error, integrator->statistics().steps);
 }
 
+// A controller sample restarts the solver every period (the simulator
+// reinitializes after every discrete update). Where the step bound, not the
+// error test, sets the step, a restart must not add steps: 10 per period of
+// 10 ms at steps of at most 1 ms. (CVODE's own estimate of a first step
+// after CVodeReInit is 1000 times smaller here; cvode_integrator.cc starts
+// from the step chosen after the previous restart instead.)
+TEST_P(PerKind, RestartEveryPeriodCostsNoExtraSteps) {
+  constexpr double kPeriod = 0.01, kMaxStep = 1e-3;
+  constexpr int kPeriods = 100;
+  auto integrator = Make(GetParam(), 1e-4, 1e-10, kMaxStep);
+  ExponentialDecay decay;
+  std::array<double, 1> x = {1.0};
+  integrator->Initialize(&decay, 0.0, x.data());
+  long most_steps = 0;
+  for (int k = 1; k <= kPeriods; ++k) {
+    const long before = integrator->statistics().steps;
+    const double stop = k * kPeriod;
+    while (!integrator->Step(stop, x.data()).reached_stop) {
+    }
+    if (k > 1) most_steps = std::max(most_steps, integrator->statistics().steps - before);
+    integrator->Reinitialize(stop, x.data());
+  }
+  std::printf(
+      "[measure] %s restarted every %g s: at most %ld steps per period after the first, "
+      "error at t = 1 %.3g\n",
+      integrator->name().c_str(), kPeriod, most_steps,
+      std::abs(x[0] - ExponentialDecay::Exact(1.0)[0]));
+  EXPECT_EQ(most_steps, static_cast<long>(std::lround(kPeriod / kMaxStep)));
+  // Each restart drops CVODE to order 1; 1000 such steps of local error
+  // about h^2/2 |x''| add up to some 2e-4.
+  EXPECT_NEAR(x[0], ExponentialDecay::Exact(1.0)[0], 1e-3);
+}
+
 // Robertson at t = 40 against the standard reference solution (e.g.
 // Hindmarsh's CVODE documentation / Hairer-Wanner, 10 significant digits).
 constexpr std::array<double, 3> kRobertsonAt40 = {0.7158270687, 9.185534764e-6, 0.2841637457};
