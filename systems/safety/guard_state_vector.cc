@@ -51,25 +51,36 @@ class Walker {
   int index_ = 0;
 };
 
-void Walk(Walker* w, GuardState* state, GuardStatistics* statistics) {
-  w->Pair(state->q);
-  w->Pair(state->v);
-  CommittedSegment& segment = state->segment;
-  w->Enum(segment.kind);
-  w->Field(segment.start_time);
-  w->Field(segment.period);
-  w->Pair(segment.q0);
-  w->Pair(segment.v0);
-  w->Pair(segment.q1);
-  w->Pair(segment.v1);
-  StopPlan& stop = segment.stop;
+// The committed segment: what CalcDesired() reads at every evaluation.
+void WalkSegment(Walker* w, CommittedSegment* segment) {
+  w->Enum(segment->kind);
+  w->Field(segment->start_time);
+  w->Field(segment->period);
+  w->Pair(segment->q0);
+  w->Pair(segment->v0);
+  w->Pair(segment->q1);
+  w->Pair(segment->v1);
+  StopPlan& stop = segment->stop;
   w->Pair(stop.direction);
   w->Pair(stop.target);
   w->Pair(stop.position);
   w->Pair(stop.distance);
   w->Pair(stop.speed);
   w->Pair(stop.gain);
-  w->Field(segment.stop_elapsed);
+  w->Field(segment->stop_elapsed);
+}
+
+// Where the segment and the mode start: after q and v.
+constexpr int kSegmentOffset = 4;
+constexpr int kSegmentSize = 24;
+constexpr int kModeIndex = kSegmentOffset + kSegmentSize;
+
+void Walk(Walker* w, GuardState* state, GuardStatistics* statistics) {
+  w->Pair(state->q);
+  w->Pair(state->v);
+  if (w->count() != kSegmentOffset) std::abort();  // layout out of date
+  WalkSegment(w, &state->segment);
+  if (w->count() != kModeIndex) std::abort();
   w->Enum(state->mode);
   w->Field(state->join_periods);
   w->Field(state->has_previous_acceleration);
@@ -106,6 +117,15 @@ void UnpackGuardState(const double* x, GuardState* state, GuardStatistics* stati
   Walker walker(const_cast<double*>(x), false);  // read only in this direction
   Walk(&walker, state, statistics);
   if (walker.count() != kGuardStateVectorSize) std::abort();  // layout out of date
+}
+
+void UnpackCommittedSegment(const double* x, CommittedSegment* segment) {
+  Walker walker(const_cast<double*>(x + kSegmentOffset), false);  // read only
+  WalkSegment(&walker, segment);
+}
+
+GuardMode UnpackGuardMode(const double* x) {
+  return static_cast<GuardMode>(static_cast<int>(x[kModeIndex]));
 }
 
 }  // namespace armguard::safety

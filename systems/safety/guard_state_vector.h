@@ -18,4 +18,10 @@ void PackGuardState(const GuardState& state, const GuardStatistics& statistics, 
 /// Reads them back (exact round trip).
 void UnpackGuardState(const double* x, GuardState* state, GuardStatistics* statistics);
 
+/// Reads only state.segment, or only state.mode, of a packed state: the
+/// guard's outputs are evaluated at every derivative and step, and the
+/// whole state is 51 fields.
+void UnpackCommittedSegment(const double* x, CommittedSegment* segment);
+GuardMode UnpackGuardMode(const double* x);
+
 }  // namespace armguard::safety

@@ -115,19 +115,16 @@ void IntervalGuard::Update(const systems::Context& context,
 }
 
 void IntervalGuard::CalcDesired(const systems::Context& context, Eigen::VectorXd* desired) const {
-  GuardState state;
-  GuardStatistics statistics;
-  UnpackGuardState(context.get_discrete_state().data(), &state, &statistics);
+  CommittedSegment segment;
+  UnpackCommittedSegment(context.get_discrete_state().data(), &segment);
   Vec2<double> q, v, a;
-  EvaluateSegment(state.segment, context.get_time(), &q, &v, &a);
+  EvaluateSegment(segment, context.get_time(), &q, &v, &a);
   *desired << q[0], q[1], v[0], v[1], a[0], a[1];
 }
 
 void IntervalGuard::CalcMode(const systems::Context& context, Eigen::VectorXd* mode) const {
-  GuardState state;
-  GuardStatistics statistics;
-  UnpackGuardState(context.get_discrete_state().data(), &state, &statistics);
-  (*mode)[0] = static_cast<double>(static_cast<int>(state.mode));
+  const GuardMode committed = UnpackGuardMode(context.get_discrete_state().data());
+  (*mode)[0] = static_cast<double>(static_cast<int>(committed));
 }
 
 void IntervalGuard::CalcStatistics(const systems::Context& context, Eigen::VectorXd* out) const {

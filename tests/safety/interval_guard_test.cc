@@ -100,6 +100,23 @@ TEST(IntervalGuard, StateVectorRoundTripsAndSetsTheCommittedState) {
   EXPECT_EQ(back_statistics.torque_enclosures, 123456789);
   EXPECT_EQ(back_statistics.fault, statistics.fault);
   EXPECT_EQ(back_statistics.objective_gap, 1.25e-3);
+  // The outputs' partial reads see the same segment and mode.
+  state.segment.start_time = 0.75;
+  state.segment.q1 = {0.3, -0.2};
+  state.segment.stop.target = {2.0, -2.0};
+  PackGuardState(state, statistics, x);
+  CommittedSegment segment;
+  UnpackCommittedSegment(x, &segment);
+  UnpackGuardState(x, &back, &back_statistics);
+  EXPECT_EQ(segment.kind, SegmentKind::kStop);
+  EXPECT_EQ(segment.start_time, 0.75);
+  EXPECT_EQ(segment.q1[1], -0.2);
+  EXPECT_EQ(segment.stop.target[1], -2.0);
+  EXPECT_EQ(segment.stop.gain[0], 3.5);
+  EXPECT_EQ(segment.stop_elapsed, 0.125);
+  EXPECT_EQ(segment.stop.position[0], back.segment.stop.position[0]);
+  EXPECT_EQ(segment.v1[0], back.segment.v1[0]);
+  EXPECT_EQ(UnpackGuardMode(x), GuardMode::kBrake);
 }
 
 TEST(IntervalGuard, PaperScenarioThroughTheSimulator) {
