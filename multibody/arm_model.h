@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "armguard/multibody/arm_parameters.h"
 
@@ -135,6 +136,23 @@ ArmTrigonometry<T> TrigonometryAt(const Vec2<T>& q) {
   return trig;
 }
 
+/// The trigonometry at q that this model's dynamics need: an arm in a
+/// horizontal plane (no gravity, in doubles) has G(q) = 0 and no use for
+/// the cosines of q1 and q1 + q2, which the plant and the controller would
+/// otherwise compute at every derivative. Intervals always get all four.
+template <typename T>
+ArmTrigonometry<T> TrigonometryFor(const ArmModel<T>& model, const Vec2<T>& q) {
+  if constexpr (std::is_floating_point_v<T>) {
+    if (model.gravity1 == 0.0 && model.gravity2 == 0.0) {
+      ArmTrigonometry<T> trig;  // cos_q1 = cos_q12 = 0: G(q) = 0 either way
+      trig.sin_q2 = std::sin(q[1]);
+      trig.cos_q2 = std::cos(q[1]);
+      return trig;
+    }
+  }
+  return TrigonometryAt(q);
+}
+
 /// M(q), the joint-space mass matrix, from the trigonometry at q.
 template <typename T>
 Mat2<T> MassMatrix(const ArmModel<T>& model, const ArmTrigonometry<T>& trig) {
@@ -156,24 +174,39 @@ Mat2<T> MassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
   return MassMatrix(model, trig);
 }
 
+/// det M(q) = det0 + beta^2 sin^2 q2 (positive for every q), from the
+/// trigonometry at q.
+template <typename T>
+T MassMatrixDeterminant(const ArmModel<T>& model, const ArmTrigonometry<T>& trig) {
+  return model.det0 + Square(model.beta) * Square(trig.sin_q2);
+}
+
 /// det M(q) = det0 + beta^2 sin^2 q2 (positive for every q).
 template <typename T>
 T MassMatrixDeterminant(const ArmModel<T>& model, const Vec2<T>& q) {
   using std::sin;
-  return model.det0 + Square(model.beta) * Square(sin(q[1]));
+  ArmTrigonometry<T> trig;
+  trig.sin_q2 = sin(q[1]);
+  return MassMatrixDeterminant(model, trig);
 }
 
-/// M(q)^-1, as the adjugate over the determinant.
+/// M(q)^-1, as the adjugate over the determinant, from the trigonometry at q.
 template <typename T>
-Mat2<T> InverseMassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
-  const Mat2<T> mass = MassMatrix(model, q);
-  const T det = MassMatrixDeterminant(model, q);
+Mat2<T> InverseMassMatrix(const ArmModel<T>& model, const ArmTrigonometry<T>& trig) {
+  const Mat2<T> mass = MassMatrix(model, trig);
+  const T det = MassMatrixDeterminant(model, trig);
   Mat2<T> inverse{};
   inverse(0, 0) = mass(1, 1) / det;
   inverse(0, 1) = -mass(0, 1) / det;
   inverse(1, 0) = inverse(0, 1);
   inverse(1, 1) = mass(0, 0) / det;
   return inverse;
+}
+
+/// M(q)^-1, as the adjugate over the determinant.
+template <typename T>
+Mat2<T> InverseMassMatrix(const ArmModel<T>& model, const Vec2<T>& q) {
+  return InverseMassMatrix(model, TrigonometryAt(q));
 }
 
 /// C(q, q') q', the Coriolis and centrifugal torques, from the trigonometry at q.
@@ -226,16 +259,17 @@ Vec2<T> InverseDynamics(const ArmModel<T>& model, const ArmTrigonometry<T>& trig
 template <typename T>
 Vec2<T> InverseDynamics(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
                         const Vec2<T>& a) {
-  return InverseDynamics(model, TrigonometryAt(q), v, a);
+  return InverseDynamics(model, TrigonometryFor(model, q), v, a);
 }
 
 /// q'' = M(q)^-1 (tau - C(q, q') q' - G(q)).
 template <typename T>
 Vec2<T> ForwardDynamics(const ArmModel<T>& model, const Vec2<T>& q, const Vec2<T>& v,
                         const Vec2<T>& tau) {
-  const Mat2<T> inverse = InverseMassMatrix(model, q);
-  const Vec2<T> bias = CoriolisTimesVelocity(model, q, v);
-  const Vec2<T> gravity = Gravity(model, q);
+  const ArmTrigonometry<T> trig = TrigonometryFor(model, q);
+  const Mat2<T> inverse = InverseMassMatrix(model, trig);
+  const Vec2<T> bias = CoriolisTimesVelocity(model, trig, v);
+  const Vec2<T> gravity = Gravity(model, trig);
   const T f0 = tau[0] - bias[0] - gravity[0];
   const T f1 = tau[1] - bias[1] - gravity[1];
   return {inverse(0, 0) * f0 + inverse(0, 1) * f1, inverse(1, 0) * f0 + inverse(1, 1) * f1};
