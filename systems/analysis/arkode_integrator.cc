@@ -114,6 +114,10 @@ struct ArkodeIntegrator::Impl final : internal::SundialsCore {
     Check(ERKStepGetRootInfo(arkode_mem, flags), "ERKStepGetRootInfo");
   }
 
+  bool Interpolate(double t, N_Vector out) const override {
+    return ERKStepGetDky(arkode_mem, t, 0, out) == ARK_SUCCESS;
+  }
+
   std::string FlagName(int flag) const override {
     char* name = ERKStepGetReturnFlagName(flag);
     std::string text = name != nullptr ? name : "unknown flag";
@@ -136,6 +140,7 @@ void ArkodeIntegrator::Initialize(OdeSystem* ode, double t0, const double* x0) {
 void ArkodeIntegrator::Reinitialize(double t, const double* x) { impl_->Reinitialize(t, x); }
 IntegratorStep ArkodeIntegrator::Step(double t_stop, double* x) { return impl_->Step(t_stop, x); }
 void ArkodeIntegrator::GetRootFlags(int* flags) const { impl_->GetRootFlags(flags); }
+void ArkodeIntegrator::CalcDenseState(double t, double* x) const { impl_->CalcDenseState(t, x); }
 IntegratorStatistics ArkodeIntegrator::statistics() const { return impl_->Cumulative(); }
 
 }  // namespace armguard::systems

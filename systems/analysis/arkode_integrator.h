@@ -46,6 +46,7 @@ class ArkodeIntegrator final : public Integrator {
   void Reinitialize(double t, const double* x) override;
   IntegratorStep Step(double t_stop, double* x) override;
   void GetRootFlags(int* flags) const override;
+  void CalcDenseState(double t, double* x) const override;
   IntegratorStatistics statistics() const override;
   /// "arkode_dp5".
   std::string name() const override;

@@ -152,6 +152,10 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     Check(CVodeGetRootInfo(cvode_mem, flags), "CVodeGetRootInfo");
   }
 
+  bool Interpolate(double t, N_Vector out) const override {
+    return CVodeGetDky(cvode_mem, t, 0, out) == CV_SUCCESS;
+  }
+
   std::string FlagName(int flag) const override {
     char* name = CVodeGetReturnFlagName(flag);
     std::string text = name != nullptr ? name : "unknown flag";
@@ -179,6 +183,7 @@ void CvodeIntegrator::Initialize(OdeSystem* ode, double t0, const double* x0) {
 void CvodeIntegrator::Reinitialize(double t, const double* x) { impl_->Reinitialize(t, x); }
 IntegratorStep CvodeIntegrator::Step(double t_stop, double* x) { return impl_->Step(t_stop, x); }
 void CvodeIntegrator::GetRootFlags(int* flags) const { impl_->GetRootFlags(flags); }
+void CvodeIntegrator::CalcDenseState(double t, double* x) const { impl_->CalcDenseState(t, x); }
 IntegratorStatistics CvodeIntegrator::statistics() const { return impl_->Cumulative(); }
 
 }  // namespace armguard::systems

@@ -54,6 +54,7 @@ class CvodeIntegrator final : public Integrator {
   void Reinitialize(double t, const double* x) override;
   IntegratorStep Step(double t_stop, double* x) override;
   void GetRootFlags(int* flags) const override;
+  void CalcDenseState(double t, double* x) const override;
   IntegratorStatistics statistics() const override;
   /// "cvode_bdf" or "cvode_adams".
   std::string name() const override;

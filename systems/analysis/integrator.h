@@ -94,6 +94,11 @@ class Integrator {
   /// After a Step() that found a root: flags[i] is +1 / -1 when root i
   /// crossed rising / falling, 0 when it did not.
   virtual void GetRootFlags(int* flags) const = 0;
+  /// After a Step() from time t_a that returned t_b: the solution at t in
+  /// [t_a, t_b] into x, from the solver's interpolant (its dense output,
+  /// accurate to the integration tolerance like the step's end). Throws
+  /// std::invalid_argument for t outside the last step. Does not allocate.
+  virtual void CalcDenseState(double t, double* x) const = 0;
 
   /// Counters since construction (they survive Reinitialize()).
   virtual IntegratorStatistics statistics() const = 0;

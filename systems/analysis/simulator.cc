@@ -84,6 +84,16 @@ void Simulator::set_target_realtime_rate(double rate) {
   pace_anchored_ = false;
 }
 
+void Simulator::set_check_interval(double interval) {
+  if (!(std::isfinite(interval) && interval >= 0.0)) {
+    std::ostringstream message;
+    message << "check interval " << interval
+            << " s must be finite and >= 0 (0 = check at step ends only)";
+    throw std::invalid_argument(message.str());
+  }
+  check_interval_ = interval;
+}
+
 Context& Simulator::get_mutable_context() {
   needs_reinitialization_ = true;
   return *context_;
@@ -125,6 +135,9 @@ void Simulator::Initialize() {
   discrete_scratch_ = Eigen::VectorXd::Zero(system_.num_discrete_states());
   continuous_scratch_ = Eigen::VectorXd::Zero(system_.num_continuous_states());
   root_flags_.assign(events_.witnesses.size(), 0);
+  dense_state_ = Eigen::VectorXd::Zero(system_.num_continuous_states());
+  witness_checked_.assign(events_.witnesses.size(), 0.0);
+  witness_probe_.assign(events_.witnesses.size(), 0.0);
 
   for (const BoundEvent& event : events_.initialization) {
     event.handler->unrestricted_update(event.context);
@@ -153,6 +166,8 @@ void Simulator::ReinitializeIntegrator() {
     continuous_scratch_ = context_->get_continuous_state();
     integrator_->Reinitialize(context_->get_time(), continuous_scratch_.data());
     ++statistics_.integrator_reinitializations;
+    // An update may have moved the state: the next check compares with it.
+    if (check_interval_ > 0.0) EvaluateWitnesses(&witness_checked_);
   }
   needs_reinitialization_ = false;
 }
@@ -200,10 +215,94 @@ void Simulator::HandlePerStepPublishes() {
     event.handler->publish(*event.context);
     ++statistics_.publishes;
   }
+  MarkChecked();
+}
+
+void Simulator::MarkChecked() {
+  last_check_time_ = context_->get_time();
+  if (check_interval_ > 0.0) EvaluateWitnesses(&witness_checked_);
+}
+
+void Simulator::EvaluateWitnesses(std::vector<double>* g) const {
+  for (std::size_t i = 0; i < events_.witnesses.size(); ++i) {
+    const BoundWitness& bound = events_.witnesses[i];
+    (*g)[i] = bound.witness->value(*bound.context);
+  }
+}
+
+bool Simulator::FlagCrossings(const std::vector<double>& before, const std::vector<double>& after,
+                              int* flags) const {
+  bool any = false;
+  for (std::size_t i = 0; i < events_.witnesses.size(); ++i) {
+    // As the integrator's root finding: a value at 0 (a restart at a
+    // crossing) must leave 0 before it can cross again.
+    const bool falls = before[i] > 0.0 && after[i] <= 0.0;
+    const bool rises = before[i] < 0.0 && after[i] >= 0.0;
+    bool crosses = false;
+    switch (events_.witnesses[i].witness->direction) {
+      case WitnessDirection::kPositiveToNonPositive:
+        crosses = falls;
+        break;
+      case WitnessDirection::kNegativeToNonNegative:
+        crosses = rises;
+        break;
+      case WitnessDirection::kCrossesZero:
+        crosses = falls || rises;
+        break;
+    }
+    if (flags != nullptr) flags[i] = crosses ? (rises ? +1 : -1) : 0;
+    any = any || crosses;
+  }
+  return any;
+}
+
+bool Simulator::CheckInsideStep(double step_end) {
+  if (check_interval_ <= 0.0) return false;
+  for (double t = last_check_time_ + check_interval_; t < step_end;
+       t = last_check_time_ + check_interval_) {
+    integrator_->CalcDenseState(t, dense_state_.data());
+    context_->SetTimeAndContinuousState(t, dense_state_.data());
+    if (!events_.witnesses.empty()) {
+      EvaluateWitnesses(&witness_probe_);
+      if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
+        CutStepAtCrossing(last_check_time_, t);
+        return true;
+      }
+    }
+    HandlePerStepPublishes();
+  }
+  return false;
+}
+
+void Simulator::CutStepAtCrossing(double t_before, double t_after) {
+  // Bisection on the interpolant, keeping a crossing in (t_before, t_after]
+  // (witness_checked_ holds the values at t_before); the tolerance is the
+  // integrator's root finding's.
+  const double tolerance =
+      100.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_after) + check_interval_);
+  while (t_after - t_before > tolerance) {
+    const double middle = 0.5 * (t_before + t_after);
+    if (!(middle > t_before && middle < t_after)) break;
+    integrator_->CalcDenseState(middle, dense_state_.data());
+    context_->SetTimeAndContinuousState(middle, dense_state_.data());
+    EvaluateWitnesses(&witness_probe_);
+    if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
+      t_after = middle;
+    } else {
+      t_before = middle;
+      witness_checked_.swap(witness_probe_);
+    }
+  }
+  integrator_->CalcDenseState(t_after, dense_state_.data());
+  context_->SetTimeAndContinuousState(t_after, dense_state_.data());
+  EvaluateWitnesses(&witness_probe_);
+  FlagCrossings(witness_checked_, witness_probe_, root_flags_.data());
+  HandleWitnesses();
+  // The integrator stands at the step's end, past the crossing.
+  needs_reinitialization_ = true;
 }
 
 void Simulator::HandleWitnesses() {
-  integrator_->GetRootFlags(root_flags_.data());
   bool any_discrete = false;
   for (std::size_t i = 0; i < events_.witnesses.size(); ++i) {
     if (root_flags_[i] == 0) continue;
@@ -290,8 +389,13 @@ void Simulator::AdvanceTo(double time) {
     const double stop = std::min(NextEventTime(), time);
     if (integrator_) {
       const IntegratorStep step = integrator_->Step(stop, continuous_scratch_.data());
-      context_->SetTimeAndContinuousState(step.time, continuous_scratch_.data());
-      if (step.root_found) HandleWitnesses();
+      if (!CheckInsideStep(step.time)) {
+        context_->SetTimeAndContinuousState(step.time, continuous_scratch_.data());
+        if (step.root_found) {
+          integrator_->GetRootFlags(root_flags_.data());
+          HandleWitnesses();
+        }
+      }
       if (needs_reinitialization_) ReinitializeIntegrator();
     } else {
       context_->SetTime(stop);

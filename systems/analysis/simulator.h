@@ -21,6 +21,19 @@
 /// Witness crossings are located by SUNDIALS' root finding to within about
 /// 100 * machine epsilon * (|t| + |h|) in time, and the state there is the
 /// integrator's interpolant (accurate to the integration tolerance).
+///
+/// Checks between steps (set_check_interval()): the integrator's root
+/// finding compares the witness functions' signs at step ends only, so a
+/// witness that crosses and crosses back within one step is missed, and
+/// per-step publishes see only step ends. With a check interval h, the
+/// Simulator also evaluates both on the integrator's interpolant inside
+/// each step, at most h after the last check: per-step publishes then run
+/// at least every h of simulated time, and a witness crossing whose
+/// excursion lasts longer than h is found. One found that way is located by
+/// bisection on the interpolant (to the same tolerance), the step is cut
+/// there (the integrator restarts from the crossing), and its handler runs
+/// as for any crossing. This bounds the gap between checks without bounding
+/// the integrator's steps (IntegratorSettings::max_step).
 
 #include <chrono>
 #include <functional>
@@ -81,6 +94,11 @@ class Simulator {
   /// keeps the same clock as one long call, and time spent between calls is
   /// caught up. Call it again to re-anchor after a deliberate pause.
   void set_target_realtime_rate(double rate);
+  /// The longest gap, s of simulated time, between per-step publishes and
+  /// between evaluations of the witness functions (file comment); 0 (the
+  /// default) checks at step ends only. Finite and >= 0, else throws
+  /// std::invalid_argument.
+  void set_check_interval(double interval);
 
   /// Runs initialization events, then publishes of per-step events and
   /// periodic publishes due at the start time. Called by AdvanceTo() if
@@ -115,7 +133,27 @@ class Simulator {
   void HandleUpdatesAt(double time);
   void HandlePublishesAt(double time);
   void HandlePerStepPublishes();
+  /// Runs the handlers of the witnesses flagged in root_flags_.
   void HandleWitnesses();
+  /// The checks inside the step the integrator just took to `step_end`
+  /// (file comment); true when it cut the step at a witness crossing (the
+  /// Context then stands there, the handlers have run and the integrator
+  /// must restart).
+  bool CheckInsideStep(double step_end);
+  /// Locates the first crossing in (t_before, t_after] on the interpolant,
+  /// moves the Context there, flags the witnesses that crossed and runs
+  /// their handlers.
+  void CutStepAtCrossing(double t_before, double t_after);
+  /// The witness values at the Context's time and state into `g`.
+  void EvaluateWitnesses(std::vector<double>* g) const;
+  /// True if a witness crosses, in its direction, between the values
+  /// `before` and `after`; flags[i] (when not null) is then +1 / -1 for
+  /// those that rise / fall, 0 for the others.
+  bool FlagCrossings(const std::vector<double>& before, const std::vector<double>& after,
+                     int* flags) const;
+  /// Remembers the Context's time as the last check, and its witness
+  /// values as the ones the next check compares with.
+  void MarkChecked();
   double NextEventTime() const;
   bool IsDue(std::size_t periodic_index, double time) const;
   double EventTime(std::size_t periodic_index) const;
@@ -147,6 +185,11 @@ class Simulator {
   Eigen::VectorXd discrete_scratch_;
   Eigen::VectorXd continuous_scratch_;
   std::vector<int> root_flags_;
+  double check_interval_ = 0.0;          ///< set_check_interval(); 0: step ends only
+  double last_check_time_ = 0.0;         ///< of the last per-step publishes
+  Eigen::VectorXd dense_state_;          ///< the interpolated state at a check
+  std::vector<double> witness_checked_;  ///< witness values at the last check
+  std::vector<double> witness_probe_;    ///< ... at the check being made
   SimulatorStatistics statistics_;
   IntegratorStatistics integrator_base_;  ///< counters of replaced integrators
 };

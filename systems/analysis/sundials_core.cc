@@ -38,6 +38,7 @@ SundialsCore::~SundialsCore() {
   if (y_ != nullptr) N_VDestroy(y_);
   if (scratch_ != nullptr) N_VDestroy(scratch_);
   if (atol_per_state_ != nullptr) N_VDestroy(atol_per_state_);
+  if (dense_ != nullptr) N_VDestroy(dense_);
   if (context_ != nullptr) SUNContext_Free(&context_);
 }
 
@@ -46,10 +47,12 @@ void SundialsCore::Free() {
   if (y_ != nullptr) N_VDestroy(y_);
   if (scratch_ != nullptr) N_VDestroy(scratch_);
   if (atol_per_state_ != nullptr) N_VDestroy(atol_per_state_);
+  if (dense_ != nullptr) N_VDestroy(dense_);
   if (context_ != nullptr) SUNContext_Free(&context_);
   y_ = nullptr;
   scratch_ = nullptr;
   atol_per_state_ = nullptr;
+  dense_ = nullptr;
   context_ = nullptr;
 }
 
@@ -127,6 +130,7 @@ void SundialsCore::Restart(double t0, const double* x0, bool count_reinitializat
   ResetSolver(t0);
   raw_at_restart_ = RawCounters();
   t_ = t0;
+  step_start_ = t0;
   std::fill(root_flags_.begin(), root_flags_.end(), 0);
 }
 
@@ -169,13 +173,16 @@ void SundialsCore::Initialize(OdeSystem* ode, double t0, const double* x0) {
   solver_message_.clear();
   solver_warning_.clear();
   t_ = t0;
+  step_start_ = t0;
+  last_step_hopped_ = false;
   current_stop_ = t0;
   steps_toward_stop_ = 0;
   try {
     Require(SUNContext_Create(nullptr, &context_) == 0, "SUNContext_Create");
     y_ = N_VNew_Serial(n, context_);
     scratch_ = N_VNew_Serial(n, context_);
-    Require(y_ != nullptr && scratch_ != nullptr, "N_VNew_Serial");
+    dense_ = N_VNew_Serial(n, context_);
+    Require(y_ != nullptr && scratch_ != nullptr && dense_ != nullptr, "N_VNew_Serial");
     std::copy(x0, x0 + n, N_VGetArrayPointer(y_));
     if (!settings_.atol_per_state.empty()) {
       // Made here, once: Step() and Reinitialize() must not allocate, and
@@ -213,6 +220,8 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
                                 " must be finite and >= the current time " + FormatDouble(t_));
   }
   std::fill(root_flags_.begin(), root_flags_.end(), 0);
+  step_start_ = t_;
+  last_step_hopped_ = false;
   if (t_stop == t_) {
     std::copy(y, y + state_size_, x);
     result.time = t_;
@@ -234,6 +243,8 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
     const double dt = t_stop - t_;
     for (int i = 0; i < state_size_; ++i) x[i] = y[i] + dt * f[i];
     Restart(t_stop, x, /*count_reinitialization=*/false);
+    step_start_ = t_stop - dt;
+    last_step_hopped_ = true;
     result.time = t_stop;
     result.reached_stop = true;
     return result;
@@ -276,6 +287,29 @@ IntegratorStep SundialsCore::Step(double t_stop, double* x) {
         " (max_steps_per_call = " + std::to_string(settings_.max_steps_per_call) + ")");
   }
   return result;
+}
+
+void SundialsCore::CalcDenseState(double t, double* x) const {
+  if (!HasSolver()) throw std::logic_error(name_ + ": CalcDenseState() called before Initialize()");
+  if (!(t >= step_start_ && t <= t_)) {
+    throw std::invalid_argument(name_ + ": CalcDenseState() at t = " + FormatDouble(t) +
+                                " outside the last step [" + FormatDouble(step_start_) + ", " +
+                                FormatDouble(t_) + "]");
+  }
+  const double* y = N_VGetArrayPointer(y_);
+  // A few-ulp gap crossed by explicit Euler: the step's end is the state at
+  // every t of it to within ulp * |f|, the accuracy of the hop itself.
+  if (last_step_hopped_ || t == t_) {
+    std::copy(y, y + state_size_, x);
+    return;
+  }
+  if (!Interpolate(t, dense_)) {
+    throw std::logic_error(
+        name_ + ": the solver's interpolant does not reach t = " + FormatDouble(t) +
+        " (last step [" + FormatDouble(step_start_) + ", " + FormatDouble(t_) + "])");
+  }
+  const double* interpolated = N_VGetArrayPointer(dense_);
+  std::copy(interpolated, interpolated + state_size_, x);
 }
 
 void SundialsCore::GetRootFlags(int* flags) const {

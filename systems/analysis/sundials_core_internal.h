@@ -36,6 +36,7 @@ class SundialsCore {
   void Reinitialize(double t, const double* x);
   IntegratorStep Step(double t_stop, double* x);
   void GetRootFlags(int* flags) const;
+  void CalcDenseState(double t, double* x) const;
   IntegratorStatistics Cumulative() const;
   const std::string& name() const { return name_; }
 
@@ -65,6 +66,9 @@ class SundialsCore {
   /// Failures go through Fail().
   virtual SolverReturn Evolve(double t_stop, bool interpolate, double* t_returned) = 0;
   virtual void GetRootInfo(int* flags) = 0;
+  /// The solution at t within the solver's last internal step into `out`
+  /// (the solver's GetDky with k = 0); false when t is outside it.
+  virtual bool Interpolate(double t, N_Vector out) const = 0;
   /// The solver's name of a return flag (e.g. "CV_TOO_MUCH_WORK").
   virtual std::string FlagName(int flag) const = 0;
 
@@ -109,6 +113,9 @@ class SundialsCore {
   N_Vector y_ = nullptr;               // state at the last returned time
   N_Vector scratch_ = nullptr;         // derivatives for the tiny Euler step
   N_Vector atol_per_state_ = nullptr;  // settings_.atol_per_state, or null
+  N_Vector dense_ = nullptr;           // CalcDenseState()'s interpolated state
+  double step_start_ = 0.0;            // the time the last Step() started from
+  bool last_step_hopped_ = false;      // it crossed a tiny gap by explicit Euler
   std::vector<int> root_directions_;
   std::vector<int> root_flags_;
   double t_ = 0.0;  // last returned time

@@ -435,6 +435,37 @@ TEST_P(PerKind, BouncingBallReinitializeKeepsWorkingAndStatisticsCumulative) {
       integrator->name().c_str(), kBounces, worst_error, integrator->statistics().steps);
 }
 
+// The interpolant inside the last step is the solution to the tolerance;
+// outside the last step there is none.
+TEST_P(PerKind, DenseStateInsideTheLastStep) {
+  auto integrator = Make(GetParam(), 1e-9, 1e-9);
+  HarmonicOscillator oscillator;
+  std::array<double, 2> x = {1.0, 0.0};
+  integrator->Initialize(&oscillator, 0.0, x.data());
+  double start = 0.0, worst = 0.0;
+  while (start < 2.0) {
+    const IntegratorStep step = integrator->Step(2.0, x.data());
+    for (int k = 0; k <= 8; ++k) {
+      const double t = start + (step.time - start) * k / 8.0;
+      std::array<double, 2> dense{};
+      integrator->CalcDenseState(t, dense.data());
+      const auto exact = HarmonicOscillator::Exact(t);
+      worst = std::max({worst, std::abs(dense[0] - exact[0]), std::abs(dense[1] - exact[1])});
+    }
+    std::array<double, 2> end{};
+    integrator->CalcDenseState(step.time, end.data());
+    EXPECT_EQ(end, x);
+    EXPECT_THROW(integrator->CalcDenseState(step.time + 1e-3, end.data()), std::invalid_argument);
+    if (start > 0.0) {
+      EXPECT_THROW(integrator->CalcDenseState(0.5 * start, end.data()), std::invalid_argument);
+    }
+    start = step.time;
+  }
+  std::printf("[measure] %s interpolant on the oscillator: max error %.3g at tol 1e-9\n",
+              integrator->name().c_str(), worst);
+  EXPECT_LT(worst, GlobalErrorFactor(GetParam()) * 1e-9);
+}
+
 // A controller sample restarts the solver every period (the simulator
 // reinitializes after every discrete update). Where the step bound, not the
 // error test, sets the step, a restart must not add steps: 10 per period of

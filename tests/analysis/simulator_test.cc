@@ -8,8 +8,10 @@
 // worst ratios are printed by each test).
 #include "armguard/systems/analysis/simulator.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -215,6 +217,162 @@ TEST_P(SimulatorTest, MixedDiagramMatchesHandComputedRecursion) {
               ToString(GetParam()).c_str(), worst);
   // Every discrete update restarted the integrator.
   EXPECT_EQ(simulator.get_statistics().integrator_reinitializations, 20);
+}
+
+/// x' = 1 from x(0) = 0, with a per-step publish that records (t, x) and a
+/// witness that fires on entering the band |x - center| < half_width: the
+/// solution is linear, so the integrator's steps grow far wider than the
+/// band, and its interpolant is exact.
+class BandCrossing final : public LeafSystem {
+ public:
+  BandCrossing(double center, double half_width) {
+    DeclareContinuousState(Eigen::VectorXd::Zero(1));
+    samples_ = DeclareRecord(std::vector<std::array<double, 2>>{});
+    entries_ = DeclareRecord(std::vector<double>{});
+    DeclarePerStepPublishEvent([this](const Context& c) {
+      c.get_mutable_record<std::vector<std::array<double, 2>>>(samples_).push_back(
+          {c.get_time(), c.get_continuous_state()[0]});
+    });
+    DeclareWitnessFunction(
+        "band", WitnessDirection::kPositiveToNonPositive,
+        [center, half_width](const Context& c) {
+          return std::abs(c.get_continuous_state()[0] - center) - half_width;
+        },
+        EventHandler::Publish([this](const Context& c) {
+          c.get_mutable_record<std::vector<double>>(entries_).push_back(c.get_time());
+        }));
+  }
+  const std::vector<std::array<double, 2>>& samples(const Context& c) const {
+    return c.get_record<std::vector<std::array<double, 2>>>(samples_);
+  }
+  const std::vector<double>& entries(const Context& c) const {
+    return c.get_record<std::vector<double>>(entries_);
+  }
+
+ private:
+  void DoCalcTimeDerivatives(const Context&, Eigen::Ref<Eigen::VectorXd> xdot) const override {
+    xdot[0] = 1.0;
+  }
+  int samples_ = 0;
+  int entries_ = 0;
+};
+
+double LargestGap(const std::vector<std::array<double, 2>>& samples) {
+  double gap = 0.0;
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    gap = std::max(gap, samples[k][0] - samples[k - 1][0]);
+  }
+  return gap;
+}
+
+// The integrator's root finding sees only step ends: a band 0.02 wide,
+// crossed in 0.02 s inside one step, is missed. With a check interval of
+// 0.005 s the crossing is found, at its time, and the per-step publishes
+// come at least every 0.005 s, each with the exact state; the steps stay
+// as they were up to the crossing.
+TEST_P(SimulatorTest, ChecksBetweenStepsFindACrossingInsideOneStep) {
+  constexpr double kCenter = 0.73, kHalfWidth = 0.01, kInterval = 0.005;
+  BandCrossing band(kCenter, kHalfWidth);
+  Simulator unchecked(band);
+  unchecked.set_integrator(GetParam(), {1e-8, 1e-10});
+  unchecked.AdvanceTo(2.0);
+  const Context& plain = unchecked.get_context();
+  std::printf("[measured] %s: %ld steps, largest gap between step ends %.3f s\n",
+              ToString(GetParam()).c_str(), unchecked.get_statistics().steps,
+              LargestGap(band.samples(plain)));
+  EXPECT_TRUE(band.entries(plain).empty()) << "a step ended inside the band: the test is moot";
+  EXPECT_GT(LargestGap(band.samples(plain)), 10.0 * kHalfWidth);
+
+  Simulator checked(band);
+  checked.set_integrator(GetParam(), {1e-8, 1e-10});
+  checked.set_check_interval(kInterval);
+  checked.AdvanceTo(2.0);
+  const Context& c = checked.get_context();
+  ASSERT_EQ(band.entries(c).size(), 1u);
+  EXPECT_NEAR(band.entries(c)[0], kCenter - kHalfWidth, 1e-12);
+  EXPECT_EQ(checked.get_statistics().witness_events, 1);
+  const auto& samples = band.samples(c);
+  EXPECT_LE(LargestGap(samples), kInterval * (1.0 + 1e-12));
+  double worst = 0.0;
+  for (const auto& [t, x] : samples) worst = std::max(worst, std::abs(x - t));
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(c.get_time(), 2.0);
+  EXPECT_NEAR(c.get_continuous_state()[0], 2.0, 1e-12);
+}
+
+/// x'' = -w^2 x as [x, v] from (1, 0), recording (t, x, v) at every
+/// per-step publish.
+class SampledOscillator final : public LeafSystem {
+ public:
+  explicit SampledOscillator(double omega) : omega_(omega) {
+    DeclareContinuousState(Eigen::Vector2d(1.0, 0.0));
+    samples_ = DeclareRecord(std::vector<std::array<double, 3>>{});
+    DeclarePerStepPublishEvent([this](const Context& c) {
+      const auto x = c.get_continuous_state();
+      c.get_mutable_record<std::vector<std::array<double, 3>>>(samples_).push_back(
+          {c.get_time(), x[0], x[1]});
+    });
+  }
+  const std::vector<std::array<double, 3>>& samples(const Context& c) const {
+    return c.get_record<std::vector<std::array<double, 3>>>(samples_);
+  }
+
+ private:
+  void DoCalcTimeDerivatives(const Context& c, Eigen::Ref<Eigen::VectorXd> xdot) const override {
+    const auto x = c.get_continuous_state();
+    xdot[0] = x[1];
+    xdot[1] = -omega_ * omega_ * x[0];
+  }
+  double omega_;
+  int samples_ = 0;
+};
+
+// On a smooth solution the checks between steps see the interpolant, as
+// accurate as the steps' ends (the bound of HarmonicOscillatorMatchesCosine),
+// at least every interval, and they change no step.
+TEST_P(SimulatorTest, ChecksBetweenStepsSeeTheSolution) {
+  constexpr double kTolerance = 1e-8, kOmega = 2.0, kInterval = 0.001, kEnd = 3.0;
+  SampledOscillator oscillator(kOmega);
+  Simulator plain(oscillator);
+  plain.set_integrator(GetParam(), {kTolerance, kTolerance});
+  plain.AdvanceTo(kEnd);
+  Simulator checked(oscillator);
+  checked.set_integrator(GetParam(), {kTolerance, kTolerance});
+  checked.set_check_interval(kInterval);
+  checked.AdvanceTo(kEnd);
+  const long steps = checked.get_statistics().steps;
+  EXPECT_EQ(steps, plain.get_statistics().steps);
+  EXPECT_EQ(checked.get_context().get_continuous_state()[0],
+            plain.get_context().get_continuous_state()[0]);
+  const auto& samples = oscillator.samples(checked.get_context());
+  EXPECT_GT(kEnd / static_cast<double>(steps), 5.0 * kInterval)
+      << "steps as short as the interval: the checks between them are not exercised";
+  double worst = 0.0, gap = 0.0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const auto& [t, x, v] = samples[k];
+    worst = std::max(
+        {worst, std::abs(x - std::cos(kOmega * t)), std::abs(v + kOmega * std::sin(kOmega * t))});
+    if (k > 0) gap = std::max(gap, t - samples[k - 1][0]);
+  }
+  std::printf("[measured] %s: %ld steps, %zu checks, max error %.3e (%.1f x tol)\n",
+              ToString(GetParam()).c_str(), steps, samples.size(), worst, worst / kTolerance);
+  EXPECT_LE(gap, kInterval * (1.0 + 1e-12));
+  EXPECT_GE(samples.size(), static_cast<std::size_t>(kEnd / kInterval));
+  EXPECT_LT(worst, ErrorFactor(GetParam()) * kTolerance);
+}
+
+TEST(SimulatorSettingsTest, BadCheckIntervalIsNamed) {
+  HarmonicOscillator oscillator(1.0);
+  Simulator simulator(oscillator);
+  for (double bad :
+       {-1e-3, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    try {
+      simulator.set_check_interval(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("check interval"), std::string::npos) << e.what();
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, SimulatorTest,
