@@ -9,8 +9,9 @@
 
 namespace armguard::cli {
 
-/// The longest simulated run, s: at the integrators' 1 ms step bound at
-/// least 10^7 steps, about 20 min of wall time on the Simbody plant.
+/// The longest simulated run, s: at the simulation's 1 ms check interval
+/// 10^7 checks, and about as many steps on the Simbody plant in contact,
+/// some 20 min of wall time.
 inline constexpr double kMostDuration = 1e4;
 /// Rows of log.csv (duration / log_period): about 250 MB of CSV, and the
 /// plots still drawn in seconds.

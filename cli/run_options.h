@@ -3,8 +3,8 @@
 /// Where the command meets the diagrams: a Scenario as
 /// diagrams::SimulationOptions and back, a run of options as a RunResult,
 /// and a scenario's plots. Everything the scenario file does not name takes
-/// the diagrams' defaults (e.g. the integrator's 1 ms step bound, the guard's
-/// piece budgets).
+/// the diagrams' defaults (e.g. the 1 ms check interval, the guard's piece
+/// budgets).
 
 #include <functional>
 #include <string>
@@ -28,8 +28,8 @@ diagrams::SimulationOptions SimulationOptionsOf(const Scenario& scenario,
 /// The scenario of run options whose reference is the paper's (a null
 /// reference): the inverse of SimulationOptionsOf for the paper's runs, so
 /// their summaries carry a scenario file that replays them. Settings a
-/// scenario file cannot express (the guard's piece budgets, the integrator's
-/// step bound, ...) must be at their defaults for the replay to be exact
+/// scenario file cannot express (the guard's piece budgets, the check
+/// interval, ...) must be at their defaults for the replay to be exact
 /// (tests/cli checks a paper run's replay). Throws std::invalid_argument
 /// when the options use another reference.
 Scenario ScenarioOf(const diagrams::SimulationOptions& options);

@@ -76,6 +76,7 @@ ChainSimulationResult RunChainSimulation(const ChainSimulationOptions& options) 
   auto diagram = builder.Build("chain_simulation");
   systems::Simulator simulator(*diagram);
   simulator.set_integrator(systems::IntegratorKind::kCvodeBdf, {options.rtol, options.atol});
+  simulator.set_check_interval(options.check_interval);
 
   Eigen::VectorXd q0, v0;
   InitialState(options, &q0, &v0);

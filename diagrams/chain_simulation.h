@@ -51,6 +51,9 @@ struct ChainSimulationOptions {
   double duration = 8.0;                                 ///< s
   ChainPlantKind plant = ChainPlantKind::kSimbody;       ///< which plant
   double rtol = 1e-6, atol = 1e-8;                       ///< CVODE BDF tolerances
+  /// The longest gap between the plant's checks of its torque and joint
+  /// limits, s (as SimulationOptions::check_interval).
+  double check_interval = 1e-3;
   /// The state at t = 0; empty: at rest at the reference's start, each
   /// joint pulled 0.2 rad inside its limits.
   std::vector<double> q0, v0;

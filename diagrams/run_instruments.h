@@ -23,8 +23,8 @@ struct RunInstruments {
   const RunMonitor* monitor = nullptr;          ///< the run's metrics
 };
 
-/// Adds the recorder ("recorder", every `log_period` s, or every step when
-/// 0) and the run monitor for `run` (limits, metrics, guard period), wired to
+/// Adds the recorder ("recorder", every `log_period` s, or at every check
+/// when 0) and the run monitor for `run` (limits, metrics, guard period), wired to
 /// `arm_state` (the plant's or the driver's state output), `reference` and
 /// the controller subdiagram `controller`. Their buffers are reserved for
 /// `longest_run` seconds, so that the run allocates nothing for them.

@@ -37,15 +37,16 @@ struct GuardTiming {
 
 /// Metrics of one run. Per-joint arrays are indexed by joint (0: q1, 1: q2).
 /// Everything except guard_time and mode_samples is evaluated at every
-/// integrator step end (and at the start), so "at every step" holds in the
-/// Simulator's sense (step ends; see RunMonitor).
+/// check of the run (its per-step publishes: the start, every integrator
+/// step end, and between them at most the simulation's check_interval
+/// apart, on the integrator's interpolant; see RunMonitor).
 struct RunMetrics {
   /// "Not measured / never happened" for times and ratios.
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   /// Initial value of the minimum distances (no step seen yet).
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-  long steps = 0;  ///< step ends checked (including the initial state)
+  long steps = 0;  ///< checks made (including the initial state)
   /// min over steps of q_i - lower_i and upper_i - q_i, rad (negative: the
   /// joint was beyond its mechanical limit). To the lower limit.
   std::array<double, 2> min_distance_lower{kInf, kInf};
@@ -53,7 +54,7 @@ struct RunMetrics {
   std::array<double, 2> min_distance_upper{kInf, kInf};
   /// max over steps of |tau_i| / tau_max_i of the commanded torque.
   std::array<double, 2> max_torque_ratio{0.0, 0.0};
-  /// Time of the first step end at which max_torque_ratio was reached, s
+  /// Time of the first check at which max_torque_ratio was reached, s
   /// (NaN while every commanded torque is 0).
   std::array<double, 2> max_torque_ratio_time{kNaN, kNaN};
   /// Step ends at which some |tau_i| > tau_max_i (commanded).
@@ -87,7 +88,7 @@ struct RunMetrics {
   std::array<double, 2> velocity_total_variation{0.0, 0.0};
   /// The same for the desired velocity the controller tracks.
   std::array<double, 2> desired_velocity_total_variation{0.0, 0.0};
-  /// Time spent in each mode (TRACK, LIMIT, BRAKE, OFF) between step ends, s.
+  /// Time spent in each mode (TRACK, LIMIT, BRAKE, OFF) between checks, s.
   std::array<double, 4> mode_time{0.0, 0.0, 0.0, 0.0};
   /// Time of the first guard sample that did not TRACK (LIMIT or BRAKE):
   /// where the guard first stopped accepting the reference. NaN if never.
@@ -97,9 +98,9 @@ struct RunMetrics {
   /// has the OFF time).
   std::array<long, 4> mode_samples{0, 0, 0, 0};
   /// True when a monitored input (state, reference, desired, torque) was
-  /// ever NaN or infinite at a step end (such steps are not judged).
+  /// ever NaN or infinite at a check (such checks are not judged).
   bool non_finite = false;
-  /// The first step end with a non-finite input, s; NaN if none.
+  /// The first check with a non-finite input, s; NaN if none.
   double first_non_finite_time = kNaN;
   /// Guard computation time per sample (samples 0 when the guard is off).
   GuardTiming guard_time;

@@ -9,15 +9,14 @@
 ///   mode (1) ------------------->|             |
 ///   statistics (n) ------------->+-------------+
 ///
-/// A per-step publish event (after every integrator step and at
-/// initialization) updates distances, torque ratios, tracking error,
-/// departures and total variations. With a guard period T > 0 a periodic
-/// publish at t = T/2 + k T reads the guard's statistics (the sample taken
-/// at k T) for the timing and the mode counts.
+/// A per-step publish event (after every integrator step, between steps at
+/// the simulator's check interval, and at initialization) updates distances, torque ratios,
+/// tracking error, departures and total variations. With a guard period T > 0 a periodic publish at
+/// t = T/2 + k T reads the guard's statistics (the sample taken at k T) for the timing and the mode
+/// counts.
 ///
-/// What "every step" sees: the inputs at step ends. Right after a guard
-/// sample the first step of the restarted integrator is short, so its end
-/// is close to the sample instant.
+/// What "every step" sees: the inputs at step ends and at the checks between
+/// them (the integrator's interpolant, as accurate as a step's end).
 
 #include <array>
 #include <vector>
@@ -40,7 +39,7 @@ struct RunMonitorRecord {
   /// Trapezoidal integral of (q_i - qd_i)^2 over the time the raw reference
   /// is inside, rad^2 s (its square root over the time is the RMS).
   std::array<double, 2> error_squared_integral{};
-  /// Last step end at which joint i was off the reference, s; NaN if never.
+  /// Last check at which joint i was off the reference, s; NaN if never.
   std::array<double, 2> last_off_time{RunMetrics::kNaN, RunMetrics::kNaN};
   std::vector<double> guard_microseconds;  ///< one entry per guard sample
 };

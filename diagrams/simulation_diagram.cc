@@ -67,6 +67,9 @@ void Validate(const SimulationOptions& options) {
   if (!(std::isfinite(options.duration) && options.duration > 0.0)) {
     Reject("duration", options.duration, "finite and > 0 (s)");
   }
+  if (!(std::isfinite(options.check_interval) && options.check_interval >= 0.0)) {
+    Reject("check_interval", options.check_interval, "finite and >= 0 (0 = at step ends only)");
+  }
   if (!(std::isfinite(options.log_period) && options.log_period >= 0.0)) {
     Reject("log_period", options.log_period, "finite and >= 0 (0 = every step)");
   }
@@ -157,6 +160,7 @@ std::unique_ptr<systems::Simulator> MakeSimulator(const SimulationDiagram& diagr
                                                   const SimulationOptions& options) {
   auto simulator = std::make_unique<systems::Simulator>(*diagram.diagram);
   simulator->set_integrator(options.integrator, options.integrator_settings);
+  simulator->set_check_interval(options.check_interval);
   // The guard's committed state was set to the same state when it was built.
   std::array<double, 2> q{}, v{};
   InitialState(options, *diagram.reference_trajectory, &q, &v);

@@ -91,10 +91,15 @@ struct SimulationOptions {
   multibody::ArmPlantOptions plant_options;
   /// The integrator of the continuous state.
   systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;
-  /// rtol 1e-8, atol 1e-10 and steps of at most 1 ms: the run monitor
-  /// checks at step ends, so the step bound is also the largest gap between
-  /// its checks.
-  systems::IntegratorSettings integrator_settings{1e-8, 1e-10, 1e-3, 1000000};
+  /// rtol 1e-8, atol 1e-10, steps as long as the error control allows.
+  systems::IntegratorSettings integrator_settings{1e-8, 1e-10, 0.0, 1000000};
+  /// The longest gap between the checks of the run monitor, of the plant's
+  /// torque saturation and of its joint-limit witnesses, s
+  /// (Simulator::set_check_interval(): between step ends they see the
+  /// integrator's interpolant, so that an excursion past a limit longer
+  /// than this is recorded however long the steps are). Finite, >= 0 (0:
+  /// at step ends only).
+  double check_interval = 1e-3;
 
   /// Recorder: 0 logs every integrator step, > 0 every log_period seconds.
   double log_period = 0.0;

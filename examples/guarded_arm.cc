@@ -65,16 +65,18 @@ std::vector<ag::multibody::CollisionEvent> Run(bool guard_enabled, double durati
   auto diagram = builder.Build(guard_enabled ? "guarded_arm" : "unguarded_arm");
 
   ag::systems::Simulator simulator(*diagram);
-  // Steps of at most 1 ms: the guard's samples are events the integrator
-  // stops at anyway; the bound keeps the witnesses' root finding sharp.
-  simulator.set_integrator(ag::systems::IntegratorKind::kCvodeBdf, {1e-8, 1e-10, 1e-3, 1000000});
+  // The plant's joint-limit witnesses and its saturation check see the
+  // state at least every 1 ms, between the integrator's steps on its
+  // interpolant: a crossing that returns within one step is still found.
+  simulator.set_integrator(ag::systems::IntegratorKind::kCvodeBdf, {1e-8, 1e-10});
+  simulator.set_check_interval(1e-3);
   auto& plant_context =
       diagram->GetMutableSubsystemContext(*plant, &simulator.get_mutable_context());
   plant->SetState(&plant_context, {q0[0], q0[1]}, {v0[0], v0[1]});
   simulator.AdvanceTo(duration);
 
   const auto& saturation = plant->GetSaturation(plant_context);
-  std::printf("guard %-3s: %zu limit crossings; torque saturated at %ld and %ld of %ld step ends\n",
+  std::printf("guard %-3s: %zu limit crossings; torque saturated at %ld and %ld of %ld checks\n",
               guard_enabled ? "on" : "off", plant->GetCollisions(plant_context).size(),
               saturation.saturated_checks[0], saturation.saturated_checks[1], saturation.checks);
   return plant->GetCollisions(plant_context);

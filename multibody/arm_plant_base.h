@@ -20,9 +20,10 @@
 /// Torque saturation: each joint's torque is clamped to
 /// [-limits.torque[i], limits.torque[i]] before it reaches the dynamics. A
 /// per-step publish event checks the torque input after every integrator
-/// step (and at initialization) and counts in the SaturationRecord how often
-/// and when it exceeded a limit (a torque that exceeds it only between step
-/// ends is clamped but not counted).
+/// step, between steps at the simulator's check interval, and at
+/// initialization, and counts in the SaturationRecord how often and when it
+/// exceeded a limit (a torque that exceeds it only between checks is
+/// clamped but not counted).
 ///
 /// Hard stops (optional, on by default): a compliant stop at each mechanical
 /// limit [limits.position_lower[i], limits.position_upper[i]] with the law
@@ -66,7 +67,7 @@ struct CollisionEvent {
 /// When the torque input exceeded the actuator limits, as seen at the end of
 /// each integrator step (and at initialization).
 struct SaturationRecord {
-  long checks = 0;                         ///< step ends checked
+  long checks = 0;                         ///< checks made (per-step publishes)
   std::array<long, 2> saturated_checks{};  ///< of those, with |tau_i| > limit
   /// First time joint i was found saturated, s (NaN: never).
   std::array<double, 2> first_time{std::numeric_limits<double>::quiet_NaN(),

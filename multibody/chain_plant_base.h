@@ -41,10 +41,12 @@ namespace armguard::multibody {
 /// material).
 using ChainPlantOptions = ArmPlantOptions;
 
-/// When the torque input exceeded the actuator limits, as seen at the end of
-/// each integrator step (and at initialization); entries 0 .. N - 1 used.
+/// When the torque input exceeded the actuator limits, as seen at each check
+/// (per-step publish: every integrator step's end, between steps at the
+/// simulator's check interval, and at initialization); entries 0 .. N - 1
+/// used.
 struct ChainSaturationRecord {
-  long checks = 0;                                       ///< step ends checked
+  long checks = 0;                                       ///< checks made (per-step publishes)
   std::array<long, kMaxChainJoints> saturated_checks{};  ///< of those, with |tau_i| > limit
   /// First time joint i was found saturated, s (NaN: never).
   JointVector<double> first_time = NotYet();

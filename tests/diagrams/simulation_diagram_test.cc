@@ -92,10 +92,17 @@ TEST(SimulationDiagramTest, LogAndMetricsOfAnEasyRun) {
   EXPECT_FALSE(m.non_finite);
   EXPECT_EQ(m.torque_excess_steps, 0);
   EXPECT_EQ(m.steps, result.log.num_samples());
-  // One check after every integrator step and one at the start.
-  EXPECT_EQ(m.steps, result.simulator.steps + 1);
-  // The default 1 ms step bound keeps the checks dense.
+  // One check at the start, one after every integrator step, and between
+  // steps at most the default check interval (1 ms) apart, on the
+  // integrator's interpolant: the steps are far longer.
+  EXPECT_GT(m.steps, result.simulator.steps + 1);
+  EXPECT_LT(result.simulator.steps, 1000);
   EXPECT_GE(m.steps, 2000);
+  double largest_gap = 0.0;
+  for (std::size_t k = 1; k < result.log.times.size(); ++k) {
+    largest_gap = std::max(largest_gap, result.log.times[k] - result.log.times[k - 1]);
+  }
+  EXPECT_LE(largest_gap, options.check_interval * (1.0 + 1e-12));
   // On the reference from the start with an exact model.
   for (int i = 0; i < 2; ++i) {
     EXPECT_LT(m.rms_tracking_error[i], 1e-6);
