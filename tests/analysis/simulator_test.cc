@@ -164,28 +164,36 @@ TEST_P(SimulatorTest, ExponentialDecayMatchesExp) {
   }
 }
 
+// With and without checks between steps (the impacts are then found by the
+// integrator's root finding or by the checks, whichever comes first; the
+// handler resets the state either way).
 TEST_P(SimulatorTest, BouncingBallImpactsAtAnalyticTimes) {
   const double h = 1.0, g = 9.81, e = 0.8;
-  BouncingBall ball(h, g, e);
-  Simulator simulator(ball);
-  simulator.set_integrator(GetParam(), {1e-12, 1e-12});
-  simulator.AdvanceTo(3.0);
-  const auto& impacts = ball.impacts(simulator.get_context());
-  // First impact at sqrt(2h/g); each flight after lasts 2 e^k v1 / g.
-  const double v1 = std::sqrt(2.0 * g * h);
-  std::vector<double> expected{v1 / g};
-  for (double speed = e * v1; expected.back() + 2.0 * speed / g < 3.0; speed *= e) {
-    expected.push_back(expected.back() + 2.0 * speed / g);
+  for (const double check_interval : {0.0, 0.01}) {
+    BouncingBall ball(h, g, e);
+    Simulator simulator(ball);
+    simulator.set_integrator(GetParam(), {1e-12, 1e-12});
+    simulator.set_check_interval(check_interval);
+    simulator.AdvanceTo(3.0);
+    const auto& impacts = ball.impacts(simulator.get_context());
+    // First impact at sqrt(2h/g); each flight after lasts 2 e^k v1 / g.
+    const double v1 = std::sqrt(2.0 * g * h);
+    std::vector<double> expected{v1 / g};
+    for (double speed = e * v1; expected.back() + 2.0 * speed / g < 3.0; speed *= e) {
+      expected.push_back(expected.back() + 2.0 * speed / g);
+    }
+    ASSERT_EQ(impacts.size(), expected.size()) << "check interval " << check_interval;
+    double worst = 0.0;
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      worst = std::max(worst, std::abs(impacts[k] - expected[k]));
+      EXPECT_NEAR(impacts[k], expected[k], 1e-9) << "impact " << k;
+    }
+    std::printf(
+        "[measured] %s bouncing ball, check interval %g s: %zu impacts, max time error %.3e s "
+        "(tol 1e-9 s)\n",
+        ToString(GetParam()).c_str(), check_interval, impacts.size(), worst);
+    EXPECT_EQ(simulator.get_statistics().witness_events, static_cast<long>(expected.size()));
   }
-  ASSERT_EQ(impacts.size(), expected.size());
-  double worst = 0.0;
-  for (std::size_t k = 0; k < expected.size(); ++k) {
-    worst = std::max(worst, std::abs(impacts[k] - expected[k]));
-    EXPECT_NEAR(impacts[k], expected[k], 1e-9) << "impact " << k;
-  }
-  std::printf("[measured] %s bouncing ball: %zu impacts, max time error %.3e s (tol 1e-9 s)\n",
-              ToString(GetParam()).c_str(), impacts.size(), worst);
-  EXPECT_EQ(simulator.get_statistics().witness_events, static_cast<long>(expected.size()));
 }
 
 TEST_P(SimulatorTest, MixedDiagramMatchesHandComputedRecursion) {
@@ -220,12 +228,13 @@ TEST_P(SimulatorTest, MixedDiagramMatchesHandComputedRecursion) {
 }
 
 /// x' = 1 from x(0) = 0, with a per-step publish that records (t, x) and a
-/// witness that fires on entering the band |x - center| < half_width: the
-/// solution is linear, so the integrator's steps grow far wider than the
-/// band, and its interpolant is exact.
+/// witness that fires on entering the band |x - center| < half_width (and,
+/// when `reset`, sets x back to 0): the solution is linear, so the
+/// integrator's steps grow far wider than the band, and its interpolant is
+/// exact.
 class BandCrossing final : public LeafSystem {
  public:
-  BandCrossing(double center, double half_width) {
+  BandCrossing(double center, double half_width, bool reset = false) {
     DeclareContinuousState(Eigen::VectorXd::Zero(1));
     samples_ = DeclareRecord(std::vector<std::array<double, 2>>{});
     entries_ = DeclareRecord(std::vector<double>{});
@@ -238,9 +247,13 @@ class BandCrossing final : public LeafSystem {
         [center, half_width](const Context& c) {
           return std::abs(c.get_continuous_state()[0] - center) - half_width;
         },
-        EventHandler::Publish([this](const Context& c) {
-          c.get_mutable_record<std::vector<double>>(entries_).push_back(c.get_time());
-        }));
+        reset ? EventHandler::UnrestrictedUpdate([this](Context* c) {
+          c->get_mutable_record<std::vector<double>>(entries_).push_back(c->get_time());
+          c->get_mutable_continuous_state()[0] = 0.0;
+        })
+              : EventHandler::Publish([this](const Context& c) {
+                  c.get_mutable_record<std::vector<double>>(entries_).push_back(c.get_time());
+                }));
   }
   const std::vector<std::array<double, 2>>& samples(const Context& c) const {
     return c.get_record<std::vector<std::array<double, 2>>>(samples_);
@@ -326,6 +339,25 @@ class SampledOscillator final : public LeafSystem {
   double omega_;
   int samples_ = 0;
 };
+
+// A crossing found between steps whose handler moves the state: the
+// integrator restarts from the moved state at the crossing, and finds the
+// next one a full pass later.
+TEST_P(SimulatorTest, ChecksBetweenStepsRestartFromAHandlersState) {
+  constexpr double kCenter = 0.73, kHalfWidth = 0.01, kInterval = 0.005;
+  BandCrossing band(kCenter, kHalfWidth, /*reset=*/true);
+  Simulator simulator(band);
+  simulator.set_integrator(GetParam(), {1e-8, 1e-10});
+  simulator.set_check_interval(kInterval);
+  simulator.AdvanceTo(2.0);
+  const Context& c = simulator.get_context();
+  const std::vector<double>& entries = band.entries(c);
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_NEAR(entries[0], kCenter - kHalfWidth, 1e-12);
+  EXPECT_NEAR(entries[1], 2.0 * (kCenter - kHalfWidth), 1e-12);
+  EXPECT_NEAR(c.get_continuous_state()[0], 2.0 - entries[1], 1e-12);
+  EXPECT_LE(LargestGap(band.samples(c)), kInterval * (1.0 + 1e-12));
+}
 
 // On a smooth solution the checks between steps see the interpolant, as
 // accurate as the steps' ends (the bound of HarmonicOscillatorMatchesCosine),
