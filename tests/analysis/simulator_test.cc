@@ -29,11 +29,22 @@ double ErrorFactor(IntegratorKind kind) {
   return kind == IntegratorKind::kCvodeBdf ? 1000.0 : 100.0;
 }
 
-/// x'' = -w^2 x as [x, v].
+/// x'' = -w^2 x as [x, v] from (1, 0); with `record`, (t, x, v) at every
+/// per-step publish.
 class HarmonicOscillator final : public LeafSystem {
  public:
-  explicit HarmonicOscillator(double omega) : omega_(omega) {
+  explicit HarmonicOscillator(double omega, bool record = false) : omega_(omega) {
     DeclareContinuousState(Eigen::Vector2d(1.0, 0.0));
+    samples_ = DeclareRecord(std::vector<std::array<double, 3>>{});
+    if (!record) return;
+    DeclarePerStepPublishEvent([this](const Context& c) {
+      const auto x = c.get_continuous_state();
+      c.get_mutable_record<std::vector<std::array<double, 3>>>(samples_).push_back(
+          {c.get_time(), x[0], x[1]});
+    });
+  }
+  const std::vector<std::array<double, 3>>& samples(const Context& c) const {
+    return c.get_record<std::vector<std::array<double, 3>>>(samples_);
   }
 
  private:
@@ -43,6 +54,7 @@ class HarmonicOscillator final : public LeafSystem {
     xdot[1] = -omega_ * omega_ * x[0];
   }
   double omega_;
+  int samples_ = 0;
 };
 
 /// x' = -k x.
@@ -313,33 +325,6 @@ TEST_P(SimulatorTest, ChecksBetweenStepsFindACrossingInsideOneStep) {
   EXPECT_NEAR(c.get_continuous_state()[0], 2.0, 1e-12);
 }
 
-/// x'' = -w^2 x as [x, v] from (1, 0), recording (t, x, v) at every
-/// per-step publish.
-class SampledOscillator final : public LeafSystem {
- public:
-  explicit SampledOscillator(double omega) : omega_(omega) {
-    DeclareContinuousState(Eigen::Vector2d(1.0, 0.0));
-    samples_ = DeclareRecord(std::vector<std::array<double, 3>>{});
-    DeclarePerStepPublishEvent([this](const Context& c) {
-      const auto x = c.get_continuous_state();
-      c.get_mutable_record<std::vector<std::array<double, 3>>>(samples_).push_back(
-          {c.get_time(), x[0], x[1]});
-    });
-  }
-  const std::vector<std::array<double, 3>>& samples(const Context& c) const {
-    return c.get_record<std::vector<std::array<double, 3>>>(samples_);
-  }
-
- private:
-  void DoCalcTimeDerivatives(const Context& c, Eigen::Ref<Eigen::VectorXd> xdot) const override {
-    const auto x = c.get_continuous_state();
-    xdot[0] = x[1];
-    xdot[1] = -omega_ * omega_ * x[0];
-  }
-  double omega_;
-  int samples_ = 0;
-};
-
 // A crossing found between steps whose handler moves the state: the
 // integrator restarts from the moved state at the crossing, and finds the
 // next one a full pass later.
@@ -364,7 +349,7 @@ TEST_P(SimulatorTest, ChecksBetweenStepsRestartFromAHandlersState) {
 // at least every interval, and they change no step.
 TEST_P(SimulatorTest, ChecksBetweenStepsSeeTheSolution) {
   constexpr double kTolerance = 1e-8, kOmega = 2.0, kInterval = 0.001, kEnd = 3.0;
-  SampledOscillator oscillator(kOmega);
+  HarmonicOscillator oscillator(kOmega, /*record=*/true);
   Simulator plain(oscillator);
   plain.set_integrator(GetParam(), {kTolerance, kTolerance});
   plain.AdvanceTo(kEnd);
