@@ -222,7 +222,7 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
       << " after " << FormatNumber(std::round(run.stop_seconds * 1e3) / 1e3) << " s\n"
       << "loop: " << run.loop.Summary() << "\n"
       << DescribeWritten({log_csv, folder.writing() + "/summary.json", scenario_yaml,
-                          driver_log_path, brake_path},
+                          driver_log_path, brake_path, folder.writing() + "/run_angles.png"},
                          folder.final())
       << "\n";
   if (run.faulted) {

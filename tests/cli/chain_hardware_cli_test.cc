@@ -115,6 +115,7 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_EQ(log.substr(0, log.find('\n')).find("t,q1,q2,q3,q4,q5,q6,v1,"), 0u);
   EXPECT_GT(CountLines(out / "log.csv"), 400);
   EXPECT_TRUE(fs::exists(out / "run_angles.png"));
+  EXPECT_NE(r.out.find((out / "run_angles.png").string()), std::string::npos) << r.out;
   const std::string driver_log = ReadFile(out / "driver.log");
   EXPECT_NE(driver_log.find("servo on: SH ABCDEF"), std::string::npos) << driver_log;
   EXPECT_NE(driver_log.find("shutdown: at rest after"), std::string::npos) << driver_log;
