@@ -107,8 +107,12 @@ struct CvodeIntegrator::Impl final : internal::SundialsCore {
     long value = 0;
     if (CVodeGetNumSteps(cvode_mem, &value) == CV_SUCCESS) raw.steps = value;
     if (CVodeGetNumRhsEvals(cvode_mem, &value) == CV_SUCCESS) raw.derivative_evaluations = value;
-    // The difference-quotient Jacobian's evaluations count too.
-    if (method == Method::kBdf && CVodeGetNumLinRhsEvals(cvode_mem, &value) == CV_SUCCESS) {
+    // The difference-quotient Jacobian's evaluations count too. CVodeReInit
+    // leaves the linear solver's counters as they were; CVODE zeroes them
+    // in the first step after it. Until then they count the past, which the
+    // core has banked already.
+    if (method == Method::kBdf && !watching_first_step &&
+        CVodeGetNumLinRhsEvals(cvode_mem, &value) == CV_SUCCESS) {
       raw.derivative_evaluations += value;
     }
     if (num_roots() > 0 && CVodeGetNumGEvals(cvode_mem, &value) == CV_SUCCESS) {

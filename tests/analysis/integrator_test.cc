@@ -466,6 +466,35 @@ TEST_P(PerKind, DenseStateInsideTheLastStep) {
   EXPECT_LT(worst, GlobalErrorFactor(GetParam()) * 1e-9);
 }
 
+// The statistics count every evaluation of f, also across restarts (CVODE
+// BDF's difference-quotient Jacobian included): against the OdeSystem's own
+// count of its calls.
+class CountingDecay final : public OdeSystem {
+ public:
+  int state_size() const override { return 1; }
+  void CalcDerivatives(double, const double* x, double* xdot) override {
+    ++calls;
+    xdot[0] = -x[0];
+  }
+  long calls = 0;
+};
+
+TEST_P(PerKind, DerivativeEvaluationsCountedAcrossRestarts) {
+  auto integrator = Make(GetParam(), 1e-8, 1e-10);
+  CountingDecay decay;
+  std::array<double, 1> x = {1.0};
+  integrator->Initialize(&decay, 0.0, x.data());
+  for (int k = 1; k <= 50; ++k) {
+    const double stop = 0.02 * k;
+    while (!integrator->Step(stop, x.data()).reached_stop) {
+    }
+    integrator->Reinitialize(stop, x.data());
+    ASSERT_EQ(integrator->statistics().derivative_evaluations, decay.calls) << "period " << k;
+  }
+  std::printf("[measure] %s: %ld evaluations of f over 50 restarts\n", integrator->name().c_str(),
+              decay.calls);
+}
+
 // A controller sample restarts the solver every period (the simulator
 // reinitializes after every discrete update). Where the step bound, not the
 // error test, sets the step, a restart must not add steps: 10 per period of
