@@ -73,24 +73,26 @@ void Simulator::set_integrator(IntegratorKind kind, const IntegratorSettings& se
   integrator_settings_ = settings;
 }
 
+namespace {
+
+// A setting that must be finite and >= 0; 0 means `zero_means`.
+void RequireFiniteNonNegative(const char* what, double value, const char* zero_means) {
+  if (std::isfinite(value) && value >= 0.0) return;
+  std::ostringstream message;
+  message << what << " " << value << " must be finite and >= 0 (0 = " << zero_means << ")";
+  throw std::invalid_argument(message.str());
+}
+
+}  // namespace
+
 void Simulator::set_target_realtime_rate(double rate) {
-  if (!(std::isfinite(rate) && rate >= 0.0)) {
-    std::ostringstream message;
-    message << "target realtime rate " << rate
-            << " must be finite and >= 0 (0 = as fast as possible)";
-    throw std::invalid_argument(message.str());
-  }
+  RequireFiniteNonNegative("target realtime rate", rate, "as fast as possible");
   target_realtime_rate_ = rate;
   pace_anchored_ = false;
 }
 
 void Simulator::set_check_interval(double interval) {
-  if (!(std::isfinite(interval) && interval >= 0.0)) {
-    std::ostringstream message;
-    message << "check interval " << interval
-            << " s must be finite and >= 0 (0 = check at step ends only)";
-    throw std::invalid_argument(message.str());
-  }
+  RequireFiniteNonNegative("check interval (s)", interval, "check at step ends only");
   check_interval_ = interval;
 }
 
@@ -211,16 +213,16 @@ void Simulator::HandlePublishesAt(double time) {
 }
 
 void Simulator::HandlePerStepPublishes() {
+  RunPerStepPublishes();
+  if (check_interval_ > 0.0) EvaluateWitnesses(&witness_checked_);
+}
+
+void Simulator::RunPerStepPublishes() {
   for (const BoundEvent& event : events_.per_step_publish) {
     event.handler->publish(*event.context);
     ++statistics_.publishes;
   }
-  MarkChecked();
-}
-
-void Simulator::MarkChecked() {
   last_check_time_ = context_->get_time();
-  if (check_interval_ > 0.0) EvaluateWitnesses(&witness_checked_);
 }
 
 void Simulator::EvaluateWitnesses(std::vector<double>* g) const {
@@ -262,14 +264,14 @@ bool Simulator::CheckInsideStep(double step_end) {
        t = last_check_time_ + check_interval_) {
     integrator_->CalcDenseState(t, dense_state_.data());
     context_->SetTimeAndContinuousState(t, dense_state_.data());
-    if (!events_.witnesses.empty()) {
-      EvaluateWitnesses(&witness_probe_);
-      if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
-        CutStepAtCrossing(last_check_time_, t);
-        return true;
-      }
+    EvaluateWitnesses(&witness_probe_);
+    if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
+      CutStepAtCrossing(last_check_time_, t);
+      return true;
     }
-    HandlePerStepPublishes();
+    // Publishes do not change the state: these values are the check's.
+    witness_checked_.swap(witness_probe_);
+    RunPerStepPublishes();
   }
   return false;
 }

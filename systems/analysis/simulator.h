@@ -151,9 +151,10 @@ class Simulator {
   /// those that rise / fall, 0 for the others.
   bool FlagCrossings(const std::vector<double>& before, const std::vector<double>& after,
                      int* flags) const;
-  /// Remembers the Context's time as the last check, and its witness
-  /// values as the ones the next check compares with.
-  void MarkChecked();
+  /// The per-step publishes, and the Context's time as the last check.
+  /// HandlePerStepPublishes() also takes the witness values the next check
+  /// compares with.
+  void RunPerStepPublishes();
   double NextEventTime() const;
   bool IsDue(std::size_t periodic_index, double time) const;
   double EventTime(std::size_t periodic_index) const;
