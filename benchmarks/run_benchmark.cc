@@ -13,7 +13,9 @@
 // is left per integrator step (framework_us_per_step: simulator, events,
 // ports, caches, controller, monitor, log).
 // BM_CampaignRuns: the first 40 runs of `armguard campaign --seed
-// 20261217` with the default base, on one thread: runs_per_s.
+// 20261217` with the default base, on one thread: runs_per_s; with
+// bdf:1 the same runs integrated by CVODE BDF, as the default base did
+// before 2026-12-25 (docs/campaigns.md, "The default base's integrator").
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -87,7 +89,8 @@ void BM_PaperRun(benchmark::State& state) {
 BENCHMARK(BM_PaperRun)->ArgName("guard_off_log")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 void BM_CampaignRuns(benchmark::State& state) {
-  const cli::Scenario base = cli::DefaultCampaignBase();
+  cli::Scenario base = cli::DefaultCampaignBase();
+  if (state.range(0) == 1) base.simulation.integrator = systems::IntegratorKind::kCvodeBdf;
   std::vector<cli::Scenario> runs;
   for (int index = 0; index < 40; ++index) {
     runs.push_back(cli::CampaignScenario(base, 20261217, index));
@@ -104,7 +107,7 @@ void BM_CampaignRuns(benchmark::State& state) {
   }
   state.counters["runs_per_s"] = static_cast<double>(count) / wall;
 }
-BENCHMARK(BM_CampaignRuns)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CampaignRuns)->ArgName("bdf")->DenseRange(0, 1)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace armguard

@@ -140,6 +140,12 @@ Scenario DefaultCampaignBase() {
   Scenario base = DefaultScenario();
   base.simulation.plant = diagrams::PlantKind::kAnalytic;
   base.simulation.duration = 3.0;
+  // The analytic plant has no contact stiffness and the linearised loop's
+  // poles are those of the gains, so the runs are not stiff: Adams with
+  // fixed-point iteration takes fewer steps than BDF at the same tolerances
+  // and builds no Newton matrix after each guard sample's restart
+  // (docs/campaigns.md, "The default base's integrator").
+  base.simulation.integrator = systems::IntegratorKind::kCvodeAdams;
   // Even with an exact model the feedback answers the integration error:
   // planned with the whole torque, the command ends up to 1e-6 above it.
   base.guard.torque_reserve = 0.01;

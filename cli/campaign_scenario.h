@@ -70,7 +70,8 @@ inline constexpr double kMismatchErrorFraction = 0.064;
 inline constexpr double kMismatchTorqueFraction = 0.66;
 
 /// The base used without --base: the default scenario on the analytic plant
-/// for 3 s, with a 1 % torque reserve for the feedback.
+/// for 3 s, integrated by CVODE Adams, with a 1 % torque reserve for the
+/// feedback.
 Scenario DefaultCampaignBase();
 
 /// Run `index` of the campaign with seed `seed`: a valid scenario
