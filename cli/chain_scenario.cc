@@ -80,6 +80,7 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
       << "  duration: " << n(s.duration) << "\n"
       << "  plant: " << (s.plant == diagrams::ChainPlantKind::kSimbody ? "simbody" : "analytic")
       << "\n"
+      << "  integrator: " << systems::ToString(s.integrator) << "\n"
       << "  rtol: " << n(s.rtol) << "\n"
       << "  atol: " << n(s.atol) << "\n";
   if (s.initial_state.on_reference) {
@@ -101,6 +102,7 @@ diagrams::ChainSimulationOptions ChainSimulationOptionsOf(const ChainScenario& s
   options.controller_payload = s.controller_payload;
   options.duration = s.duration;
   options.plant = s.plant;
+  options.integrator = s.integrator;
   options.rtol = s.rtol;
   options.atol = s.atol;
   if (!s.initial_state.on_reference) {

@@ -15,7 +15,8 @@
 ///   guard:          enabled, period, margin, lambda, payload [lo, hi],
 ///                   torque_reserve, max_enclosures, stop_horizon
 ///   controller:     kv (N), payload (the controller's model's, kg)
-///   simulation:     duration, plant simbody | analytic, rtol, atol
+///   simulation:     duration, plant simbody | analytic,
+///                   integrator cvode_bdf | cvode_adams | arkode_dp5, rtol, atol
 ///   initial_state:  reference | {q (N), v (N)}
 ///   hardware:       the Galil controller for `armguard hardware`: the
 ///                   two-joint file's section (scenario.h, HardwareSpec)
@@ -62,6 +63,7 @@ struct ChainScenario {
   double controller_payload = 0.0;
   diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
   double duration = 8.0;            ///< s, > 0
+  systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;  ///< which integrator
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   ChainInitialState initial_state;
   /// The Galil controller (hardware runs); its axes default to

@@ -328,7 +328,7 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
     }
   }
   if (const YAML::Node node = Present(root, "simulation")) {
-    r.ExpectMap(node, "simulation", {"duration", "plant", "rtol", "atol"});
+    r.ExpectMap(node, "simulation", {"duration", "plant", "integrator", "rtol", "atol"});
     r.RememberKeys(node, "simulation");
     if (node["duration"])
       s->duration = r.Number(node["duration"], "simulation.duration", "> 0 (s)");
@@ -336,6 +336,14 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
       s->plant = r.Choice(node["plant"], "simulation.plant", {"simbody", "analytic"}) == 0
                      ? diagrams::ChainPlantKind::kSimbody
                      : diagrams::ChainPlantKind::kAnalytic;
+    }
+    if (node["integrator"]) {
+      using systems::IntegratorKind;
+      constexpr IntegratorKind kKinds[] = {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
+                                           IntegratorKind::kArkodeDormandPrince};
+      std::vector<std::string> names;
+      for (IntegratorKind kind : kKinds) names.push_back(systems::ToString(kind));
+      s->integrator = kKinds[r.Choice(node["integrator"], "simulation.integrator", names)];
     }
     if (node["rtol"]) s->rtol = r.Number(node["rtol"], "simulation.rtol", "in (0, 1)");
     if (node["atol"]) s->atol = r.Number(node["atol"], "simulation.atol", "> 0");

@@ -75,7 +75,7 @@ ChainSimulationResult RunChainSimulation(const ChainSimulationOptions& options) 
   builder.Connect(controller->get_torque_output_port(), plant->get_torque_input_port());
   auto diagram = builder.Build("chain_simulation");
   systems::Simulator simulator(*diagram);
-  simulator.set_integrator(systems::IntegratorKind::kCvodeBdf, {options.rtol, options.atol});
+  simulator.set_integrator(options.integrator, {options.rtol, options.atol});
   simulator.set_check_interval(options.check_interval);
 
   Eigen::VectorXd q0, v0;

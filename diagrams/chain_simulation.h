@@ -14,6 +14,7 @@
 
 #include "armguard/multibody/arm_plant_base.h"
 #include "armguard/multibody/serial_chain.h"
+#include "armguard/systems/analysis/integrator.h"
 #include "armguard/systems/primitives/trajectory.h"
 #include "armguard/systems/safety/chain_guard_model.h"
 
@@ -50,7 +51,12 @@ struct ChainSimulationOptions {
   std::shared_ptr<const systems::Trajectory> reference;  ///< N positions and their derivatives
   double duration = 8.0;                                 ///< s
   ChainPlantKind plant = ChainPlantKind::kSimbody;       ///< which plant
-  double rtol = 1e-6, atol = 1e-8;                       ///< CVODE BDF tolerances
+  /// The integrator: BDF by default, for the Simbody plant's hard stops;
+  /// Adams or Dormand-Prince integrate the analytic plant's runs, which
+  /// have no contact stiffness, in fewer steps (docs/campaigns.md, "The
+  /// default base's integrator").
+  systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;
+  double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   /// The longest gap between the plant's checks of its torque and joint
   /// limits, s (as SimulationOptions::check_interval).
   double check_interval = 1e-3;

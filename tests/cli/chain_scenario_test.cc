@@ -58,6 +58,8 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
         std::string("chain: {preset: puma560, payload: 0.7}\nguard: {period: 0.005, payload: "
                     "[0.25, 1.5], enabled: false}\nsimulation: {plant: analytic, duration: 2}\n"),
         std::string("chain: {preset: planar3}\nguard: {stop_horizon: .inf}\n"),
+        std::string("chain: {preset: planar3}\nsimulation: {plant: analytic, integrator: "
+                    "cvode_adams}\n"),
         std::string("chain: {preset: planar3, payload: 0.2}\ncontroller: {payload: 0.45}\n"
                     "hardware: {period: 0.002, axes: [{axis: C}, {axis: A}, {axis: H}]}\n"),
         std::string(kTwoJoints),
@@ -75,6 +77,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
     }
     EXPECT_EQ(first.guard.payload_upper, second.guard.payload_upper);
     EXPECT_EQ(first.guarded, second.guarded);
+    EXPECT_EQ(first.integrator, second.integrator);
     EXPECT_EQ(first.guard.stop_horizon, second.guard.stop_horizon);
     EXPECT_EQ(first.controller_payload, second.controller_payload);
     EXPECT_EQ(first.hardware.given, second.hardware.given);
@@ -155,6 +158,8 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
        "hardware.axes", "3 axes", 3},
       {"chain: {preset: planar3}\ninitial_state: {q: [0, 9, 0]}\n", "initial_state.q[1]", "9", 2},
       {"chain: {preset: planar3}\nsimulation: {duration: 0}\n", "simulation.duration", "0", 2},
+      {"chain: {preset: planar3}\nsimulation: {integrator: rk4}\n", "simulation.integrator", "rk4",
+       2},
       {"chain: {preset: planar3}\nguard: {stop_horizon: 0}\n", "guard.stop_horizon", "0", 2},
       {"chain: {preset: planar3}\nlimits: {torque: [1, 1, 1]}\n", "limits", "", 2},
       {"chain: {preset: planar3}\nreference: {type: knots, knots: [[0, 0, 0, 0], [0, 1, 1, 1]]}\n",

@@ -102,6 +102,27 @@ TEST_F(ChainSimulate, UnguardedRunCrossesTheLimitsAndSaysSo) {
   EXPECT_EQ(ReadRows(dir_ / "out/log.csv")[1].back(), "OFF");
 }
 
+// The scenario's integrator is the one the run uses, and each of them keeps
+// the oracle's verdicts: the guarded run stays clear of every limit, the
+// unguarded one crosses (the plant's own record).
+TEST_F(ChainSimulate, EveryIntegratorKeepsTheVerdicts) {
+  for (const std::string integrator : {"cvode_adams", "arkode_dp5"}) {
+    for (const bool guarded : {true, false}) {
+      std::string text = Planar3("4", guarded);
+      text.replace(text.find("plant: analytic"), 15, "plant: analytic, integrator: " + integrator);
+      const fs::path out = dir_ / (integrator + (guarded ? "_guarded" : "_unguarded"));
+      WriteFile(dir_ / "p.yaml", text);
+      const Outcome o = Run({"simulate", (dir_ / "p.yaml").string(), "--out", out.string()});
+      ASSERT_EQ(o.status, guarded ? 0 : 1) << integrator << o.out << o.err;
+      EXPECT_EQ(LoadChainScenarioFile((out / "scenario.yaml").string()).integrator,
+                systems::IntegratorKindFromString(integrator));
+      const json summary = json::parse(ReadFile(out / "summary.json"));
+      EXPECT_EQ(summary["status"], guarded ? "safe" : "collision") << integrator;
+      EXPECT_EQ(summary["collisions"].empty(), guarded) << integrator;
+    }
+  }
+}
+
 TEST_F(ChainSimulate, CheckPrintsTheResolvedScenarioOrNamesTheBadKey) {
   WriteFile(dir_ / "p.yaml", Planar3("4", true));
   const Outcome good = Run({"check", (dir_ / "p.yaml").string()});
