@@ -167,7 +167,7 @@ void BM_ChainGuardBudget(benchmark::State& bench) {
                  " ms, max_enclosures = " + std::to_string(bench.range(2)));
 }
 BENCHMARK(BM_ChainGuardBudget)
-    ->ArgsProduct({{0, 1}, {10, 1}, {3000, 1000, 300, 100}})
+    ->ArgsProduct({{0, 1}, {10, 1}, {3000, 1000, 300, 100, 40}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
