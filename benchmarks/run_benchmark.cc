@@ -107,7 +107,11 @@ void BM_CampaignRuns(benchmark::State& state) {
   }
   state.counters["runs_per_s"] = static_cast<double>(count) / wall;
 }
-BENCHMARK(BM_CampaignRuns)->ArgName("bdf")->DenseRange(0, 1)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CampaignRuns)
+    ->ArgName("bdf")
+    ->DenseRange(0, 1)
+    ->Iterations(3)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace armguard

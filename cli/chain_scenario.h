@@ -62,7 +62,7 @@ struct ChainScenario {
   /// (controller.payload; default: chain.payload, what the arm carries).
   double controller_payload = 0.0;
   diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
-  double duration = 8.0;            ///< s, > 0
+  double duration = 8.0;                                                    ///< s, > 0
   systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;  ///< which integrator
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   ChainInitialState initial_state;
