@@ -62,8 +62,9 @@ struct ChainScenario {
   /// (controller.payload; default: chain.payload, what the arm carries).
   double controller_payload = 0.0;
   diagrams::ChainPlantKind plant = diagrams::ChainPlantKind::kSimbody;
-  double duration = 8.0;                                                    ///< s, > 0
-  systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;  ///< which integrator
+  double duration = 8.0;  ///< s, > 0
+  /// The integrator (simulation.integrator).
+  systems::IntegratorKind integrator = systems::IntegratorKind::kCvodeBdf;
   double rtol = 1e-6, atol = 1e-8;  ///< the integrator's tolerances
   ChainInitialState initial_state;
   /// The Galil controller (hardware runs); its axes default to
