@@ -338,12 +338,12 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
                      : diagrams::ChainPlantKind::kAnalytic;
     }
     if (node["integrator"]) {
-      using systems::IntegratorKind;
-      constexpr IntegratorKind kKinds[] = {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
-                                           IntegratorKind::kArkodeDormandPrince};
       std::vector<std::string> names;
-      for (IntegratorKind kind : kKinds) names.push_back(systems::ToString(kind));
-      s->integrator = kKinds[r.Choice(node["integrator"], "simulation.integrator", names)];
+      for (systems::IntegratorKind kind : systems::kIntegratorKinds) {
+        names.push_back(systems::ToString(kind));
+      }
+      s->integrator =
+          systems::kIntegratorKinds[r.Choice(node["integrator"], "simulation.integrator", names)];
     }
     if (node["rtol"]) s->rtol = r.Number(node["rtol"], "simulation.rtol", "in (0, 1)");
     if (node["atol"]) s->atol = r.Number(node["atol"], "simulation.atol", "> 0");

@@ -2,7 +2,7 @@
 /// @file
 /// RunMetrics: what one closed-loop run is judged by (the columns of the
 /// results table, run_report.h, that `armguard paper` writes:
-/// cli/paper_runs.h), computed by RunMonitor at every integrator step.
+/// cli/paper_runs.h), computed by RunMonitor at every check of the run.
 
 #include <array>
 #include <limits>
@@ -57,7 +57,7 @@ struct RunMetrics {
   /// Time of the first check at which max_torque_ratio was reached, s
   /// (NaN while every commanded torque is 0).
   std::array<double, 2> max_torque_ratio_time{kNaN, kNaN};
-  /// Step ends at which some |tau_i| > tau_max_i (commanded).
+  /// Checks at which some |tau_i| > tau_max_i (commanded).
   long torque_excess_steps = 0;
   /// max over steps of |q_i'| / v_max_i (the plant's speed).
   std::array<double, 2> max_speed_ratio{0.0, 0.0};

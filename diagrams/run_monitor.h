@@ -10,10 +10,11 @@
 ///   statistics (n) ------------->+-------------+
 ///
 /// A per-step publish event (after every integrator step, between steps at
-/// the simulator's check interval, and at initialization) updates distances, torque ratios,
-/// tracking error, departures and total variations. With a guard period T > 0 a periodic publish at
-/// t = T/2 + k T reads the guard's statistics (the sample taken at k T) for the timing and the mode
-/// counts.
+/// the simulator's check interval, and at initialization) updates
+/// distances, torque ratios, tracking error, departures and total
+/// variations. With a guard period T > 0 a periodic publish at t = T/2 + k T
+/// reads the guard's statistics (the sample taken at k T) for the timing
+/// and the mode counts.
 ///
 /// What "every step" sees: the inputs at step ends and at the checks between
 /// them (the integrator's interpolant, as accurate as a step's end).

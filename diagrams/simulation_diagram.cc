@@ -71,7 +71,7 @@ void Validate(const SimulationOptions& options) {
     Reject("check_interval", options.check_interval, "finite and >= 0 (0 = at step ends only)");
   }
   if (!(std::isfinite(options.log_period) && options.log_period >= 0.0)) {
-    Reject("log_period", options.log_period, "finite and >= 0 (0 = every step)");
+    Reject("log_period", options.log_period, "finite and >= 0 (0 = at every check)");
   }
   if (options.reference && options.reference->size() != 2) {
     Reject("reference size", options.reference->size(), "2 (one per joint)");

@@ -101,7 +101,8 @@ struct SimulationOptions {
   /// at step ends only).
   double check_interval = 1e-3;
 
-  /// Recorder: 0 logs every integrator step, > 0 every log_period seconds.
+  /// Recorder: 0 logs at every check (every integrator step end and the
+  /// checks between them), > 0 every log_period seconds.
   double log_period = 0.0;
   /// When not empty, the log streams to this CSV file as it is taken.
   std::string csv_path;

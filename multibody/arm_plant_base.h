@@ -64,8 +64,9 @@ struct CollisionEvent {
   double position = 0.0;  ///< q_i at the crossing (the limit, to root-finding accuracy)
 };
 
-/// When the torque input exceeded the actuator limits, as seen at the end of
-/// each integrator step (and at initialization).
+/// When the torque input exceeded the actuator limits, as seen at each check
+/// (the per-step publishes: initialization, every integrator step end, and
+/// between them at the simulator's check interval).
 struct SaturationRecord {
   long checks = 0;                         ///< checks made (per-step publishes)
   std::array<long, 2> saturated_checks{};  ///< of those, with |tau_i| > limit

@@ -85,8 +85,7 @@ std::string ToString(IntegratorKind kind) {
 }
 
 IntegratorKind IntegratorKindFromString(const std::string& name) {
-  for (IntegratorKind kind : {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
-                              IntegratorKind::kArkodeDormandPrince}) {
+  for (IntegratorKind kind : kIntegratorKinds) {
     if (name == ToString(kind)) return kind;
   }
   throw std::invalid_argument("unknown integrator \"" + name +

@@ -4,6 +4,7 @@
 /// variable-step solver for x' = f(t, x) with optional root (witness)
 /// functions g(t, x), stepping "no further than" a stop time.
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ enum class IntegratorKind {
   kCvodeAdams,          ///< CVODE, Adams-Moulton with fixed-point iteration.
   kArkodeDormandPrince  ///< ARKODE ERKStep, Dormand-Prince 5(4).
 };
+
+/// Every kind, in the order their names are listed to users.
+inline constexpr std::array<IntegratorKind, 3> kIntegratorKinds = {
+    IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams, IntegratorKind::kArkodeDormandPrince};
 
 /// Settings shared by every integrator. The error test on state i compares
 /// the local error estimate with rtol * |x_i| + atol_i, where atol_i is

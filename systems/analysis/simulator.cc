@@ -258,13 +258,17 @@ bool Simulator::FlagCrossings(const std::vector<double>& before, const std::vect
   return any;
 }
 
+void Simulator::ProbeAt(double t) {
+  integrator_->CalcDenseState(t, dense_state_.data());
+  context_->SetTimeAndContinuousState(t, dense_state_.data());
+  EvaluateWitnesses(&witness_probe_);
+}
+
 bool Simulator::CheckInsideStep(double step_end) {
   if (check_interval_ <= 0.0) return false;
   for (double t = last_check_time_ + check_interval_; t < step_end;
        t = last_check_time_ + check_interval_) {
-    integrator_->CalcDenseState(t, dense_state_.data());
-    context_->SetTimeAndContinuousState(t, dense_state_.data());
-    EvaluateWitnesses(&witness_probe_);
+    ProbeAt(t);
     if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
       CutStepAtCrossing(last_check_time_, t);
       return true;
@@ -285,9 +289,7 @@ void Simulator::CutStepAtCrossing(double t_before, double t_after) {
   while (t_after - t_before > tolerance) {
     const double middle = 0.5 * (t_before + t_after);
     if (!(middle > t_before && middle < t_after)) break;
-    integrator_->CalcDenseState(middle, dense_state_.data());
-    context_->SetTimeAndContinuousState(middle, dense_state_.data());
-    EvaluateWitnesses(&witness_probe_);
+    ProbeAt(middle);
     if (FlagCrossings(witness_checked_, witness_probe_, nullptr)) {
       t_after = middle;
     } else {
@@ -295,9 +297,7 @@ void Simulator::CutStepAtCrossing(double t_before, double t_after) {
       witness_checked_.swap(witness_probe_);
     }
   }
-  integrator_->CalcDenseState(t_after, dense_state_.data());
-  context_->SetTimeAndContinuousState(t_after, dense_state_.data());
-  EvaluateWitnesses(&witness_probe_);
+  ProbeAt(t_after);
   FlagCrossings(witness_checked_, witness_probe_, root_flags_.data());
   HandleWitnesses();
   // The integrator stands at the step's end, past the crossing.

@@ -144,6 +144,9 @@ class Simulator {
   /// moves the Context there, flags the witnesses that crossed and runs
   /// their handlers.
   void CutStepAtCrossing(double t_before, double t_after);
+  /// Moves the Context to the integrator's interpolant at t (inside the
+  /// last step) and evaluates the witnesses there into witness_probe_.
+  void ProbeAt(double t);
   /// The witness values at the Context's time and state into `g`.
   void EvaluateWitnesses(std::vector<double>* g) const;
   /// True if a witness crosses, in its direction, between the values
