@@ -339,6 +339,7 @@ void ReadRest(Reader& r, const YAML::Node& root, ChainScenario* s) {
     }
     if (node["integrator"]) {
       std::vector<std::string> names;
+      names.reserve(systems::kIntegratorKinds.size());
       for (systems::IntegratorKind kind : systems::kIntegratorKinds) {
         names.push_back(systems::ToString(kind));
       }
