@@ -15,10 +15,14 @@
 //   enclosures_{median,p99,max}  torque enclosures per sample
 //   candidates_max               candidates checked in one sample
 //   cut_samples                  samples the work bound (max_enclosures) cut
+//   TRACK_boxed_samples          TRACK samples the verified boxes answered
+//                                whole (no enclosure: chain_boxes_ahead.h)
 //   rms_plan_error_mrad          RMS over the samples whose reference at
 //                                t + T is inside every joint's limits of
 //                                q_r(t + T) - q_ref(t + T), joints pooled
 //   us_per_enclosure             wall time over enclosures, all samples
+// BM_ChainGuardWithoutBoxes: the same runs without the verified boxes ahead,
+// the point checks on every candidate (the baseline of the boxes).
 // BM_ChainGuardBudget: the same runs under smaller work bounds (below).
 // And BM_ChainDynamics/<preset>: one Newton-Euler pass in doubles, in
 // intervals (split payload) and on Dual<Interval>, the unit of the guard's
@@ -69,7 +73,7 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
   const ChainGuardModel model = MakeChainGuardModel(chain, settings);
   const int n = chain.size();
   std::vector<double> times[3], mode_enclosures[3], enclosures;
-  long candidates_max = 0, cut = 0, total_enclosures = 0;
+  long candidates_max = 0, cut = 0, total_enclosures = 0, boxed = 0;
   double total_us = 0.0, squared_error = 0.0;
   long error_samples = 0;
   for (auto _ : bench) {
@@ -102,6 +106,7 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
           static_cast<double>(statistics.torque_enclosures));
       candidates_max = std::max<long>(candidates_max, statistics.candidates);
       cut += statistics.budget_cut;
+      boxed += statistics.mode == GuardMode::kTrack && statistics.torque_enclosures == 0;
       total_enclosures += statistics.torque_enclosures;
       total_us += us;
       bool inside = true;
@@ -131,6 +136,7 @@ void RunGuard(benchmark::State& bench, const multibody::SerialChain& chain,
   bench.counters["enclosures_max"] = Percentile(enclosures, 1.0);
   bench.counters["candidates_max"] = static_cast<double>(candidates_max);
   bench.counters["cut_samples"] = static_cast<double>(cut);
+  bench.counters["TRACK_boxed_samples"] = static_cast<double>(boxed);
   bench.counters["rms_plan_error_mrad"] =
       error_samples > 0 ? 1e3 * std::sqrt(squared_error / static_cast<double>(error_samples)) : 0.0;
   bench.counters["us_per_enclosure"] =
@@ -149,6 +155,20 @@ void BM_ChainGuardRun(benchmark::State& bench) {
 }
 BENCHMARK(BM_ChainGuardRun)
     ->ArgsProduct({{0, 1}, {10, 1}, {0, 500}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+// BM_ChainGuardWithoutBoxes/<preset>/<period in ms>: H = 0.5 s and
+// boxes_ahead false, in the same process as BM_ChainGuardRun's H = 0.5 s.
+void BM_ChainGuardWithoutBoxes(benchmark::State& bench) {
+  const multibody::SerialChain chain = Preset(static_cast<int>(bench.range(0)));
+  ChainGuardSettings settings = SettingsFor(chain, bench.range(1));
+  settings.boxes_ahead = false;
+  RunGuard(bench, chain, settings);
+  bench.SetLabel(chain.name + " T = " + std::to_string(bench.range(1)) + " ms, no boxes");
+}
+BENCHMARK(BM_ChainGuardWithoutBoxes)
+    ->ArgsProduct({{0, 1}, {10, 1}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

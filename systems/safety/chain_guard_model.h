@@ -52,6 +52,11 @@ struct ChainGuardSettings {
   /// this horizon (s, > 0; +inf: at the margin-limit, as the two-joint
   /// guard's): docs/method.md section 8, "The stop horizon".
   double stop_horizon = 0.5;
+  /// Keep verified boxes ahead of the TRACK candidates, so that a
+  /// candidate inside them needs no enclosure (docs/method.md section 8,
+  /// "Verified boxes ahead"). The guarantees are the same either way;
+  /// false runs the point checks on every candidate (the baseline).
+  bool boxes_ahead = true;
 };
 
 /// Throws systems::ConfigurationError (object "ChainGuardSettings") naming

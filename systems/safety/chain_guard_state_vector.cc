@@ -12,6 +12,10 @@ class Packer {
   void Field(int* value) { x_[next_++] = static_cast<double>(*value); }
   void Field(bool* value) { x_[next_++] = *value ? 1.0 : 0.0; }
   void Field(long* value) { x_[next_++] = static_cast<double>(*value); }
+  void Field(Interval* value) {
+    x_[next_++] = value->lower();
+    x_[next_++] = value->upper();
+  }
   template <typename Enum>
   void Enumeration(Enum* value) {
     x_[next_++] = static_cast<double>(static_cast<int>(*value));
@@ -29,6 +33,10 @@ class Unpacker {
   void Field(int* value) { *value = static_cast<int>(x_[next_++]); }
   void Field(bool* value) { *value = x_[next_++] != 0.0; }
   void Field(long* value) { *value = static_cast<long>(x_[next_++]); }
+  void Field(Interval* value) {
+    const double lower = x_[next_++];
+    *value = Interval(lower, x_[next_++]);
+  }
   template <typename Enum>
   void Enumeration(Enum* value) {
     *value = static_cast<Enum>(static_cast<int>(x_[next_++]));
@@ -44,7 +52,28 @@ void Joints(Visitor* visitor, int joints, JointVector<T>* values) {
   for (int i = 0; i < joints; ++i) visitor->Field(&(*values)[i]);
 }
 
-// 14 N + 19 fields (ChainGuardStateVectorSize).
+template <typename Visitor>
+void Lookahead(Visitor* v, ChainLookahead* lookahead) {
+  v->Field(&lookahead->periods);
+  v->Field(&lookahead->rest);
+}
+
+// 10 N + 7 fields.
+template <typename Visitor>
+void Boxes(Visitor* v, int n, ChainBoxesAhead* boxes) {
+  v->Field(&boxes->stop.verified);
+  v->Field(&boxes->stop.horizon);
+  Joints(v, n, &boxes->stop.q);
+  Joints(v, n, &boxes->stop.v);
+  v->Field(&boxes->motion.verified);
+  Joints(v, n, &boxes->motion.box.q);
+  Joints(v, n, &boxes->motion.box.v);
+  Joints(v, n, &boxes->motion.box.a);
+  Lookahead(v, &boxes->stop_lookahead);
+  Lookahead(v, &boxes->motion_lookahead);
+}
+
+// 24 N + 27 fields (ChainGuardStateVectorSize).
 template <typename Visitor>
 void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* statistics) {
   Joints(v, n, &state->q);
@@ -74,10 +103,12 @@ void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* stat
   Joints(v, n, &controlled.q);
   Joints(v, n, &controlled.v);
   v->Field(&controlled.time_constant);
+  Boxes(v, n, &state->boxes);
   v->Enumeration(&statistics->mode);
   v->Field(&statistics->torque_enclosures);
   v->Field(&statistics->candidates);
   v->Field(&statistics->screened);
+  v->Field(&statistics->box_answers);
   v->Field(&statistics->budget_cut);
   v->Field(&statistics->alpha);
   v->Field(&statistics->objective);

@@ -47,6 +47,28 @@ class Search {
   bool Verifies(const JointVector<double>& q1, const JointVector<double>& v1) {
     ++statistics_->candidates;
     const ChainGuardSettings& s = model_.settings;
+    answers_ = ChainBoxAnswers{};
+    // A candidate inside the verified boxes needs no check of its own
+    // (chain_boxes_ahead.h); its step enclosure is what the step check
+    // would enclose first.
+    if (s.boxes_ahead && StopBoxHolds(state_.boxes.stop, model_.joints, s.stop_horizon, q1, v1)) {
+      answers_.stop = true;
+      ++statistics_->box_answers;
+      answers_.step = MotionBoxHolds(state_.boxes.motion, model_.joints,
+                                     EncloseChainStep(model_, state_.q, state_.v, q1, v1));
+      if (answers_.step) {
+        ++statistics_->box_answers;
+      } else if (!ChainStepPasses(model_, ChainHermiteSegment(model_.joints, state_.q, state_.v, q1,
+                                                              v1, 0.0, s.period))) {
+        ++statistics_->screened;
+        return false;
+      } else if (CheckChainStep(model_, state_.q, state_.v, q1, v1, s.max_step_pieces,
+                                &counters_) != Verdict::kValid) {
+        return false;
+      }
+      verified_horizon_ = s.stop_horizon;
+      return true;
+    }
     // The screen first (chain_candidate_screen.h): most candidates of a
     // bisection that fail exceed a limit at a sample, which costs a few
     // double evaluations to see and hundreds of enclosures to prove.
@@ -85,6 +107,8 @@ class Search {
 
   // The stop horizon of the candidate Verifies() last verified.
   double verified_horizon() const { return verified_horizon_; }
+  // Which of its checks the boxes answered.
+  ChainBoxAnswers box_answers() const { return answers_; }
 
   // The LIMIT objective (docs/method.md section 8): (53) in velocity
   // units with the velocity error to the reference in place of the
@@ -110,6 +134,7 @@ class Search {
   ChainGuardStatistics* statistics_;
   CheckCounters counters_;
   double verified_horizon_ = kStopAtTheLimits;
+  ChainBoxAnswers answers_;
 };
 
 // The verified stop the committed state follows on BRAKE: the stop under
@@ -247,8 +272,12 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
       statistics->alpha = 1.0;
       statistics->join_periods = periods;
       state->verified = true;
-      finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kTrack,
-             search.verified_horizon());
+      const ChainSegment step = ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period);
+      if (model.settings.boxes_ahead) {
+        RefreshChainBoxesAhead(model, step, search.verified_horizon(), search.box_answers(),
+                               &state->boxes, &search.counters());
+      }
+      finish(step, GuardMode::kTrack, search.verified_horizon());
       return;
     }
     if (search.counters().Spent()) break;

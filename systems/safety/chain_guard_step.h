@@ -32,8 +32,11 @@
 ///          of the verified stop, which needs no check (every point of a
 ///          verified stop is valid).
 ///
-/// Each candidate's end state is verified with the stop of the settings'
-/// stop_horizon H first and, when that stop is ruled out (it needs more
+/// A candidate's step and stop are verified by the boxes ahead
+/// (chain_boxes_ahead.h) when they lie inside them, by the point checks
+/// otherwise; after a TRACK sample the boxes that did not answer are built
+/// again, ahead of the motion. Each candidate's end state is verified with
+/// the stop of the settings' stop_horizon H first and, when that stop is ruled out (it needs more
 /// torque at its start than the arm has), with the stop to the
 /// margin-limits (docs/method.md section 8, "The stop horizon"); the state
 /// records which, so that BRAKE follows the stop that was verified.
@@ -43,13 +46,15 @@
 /// a step check of at most max_step_pieces and at most two stop checks
 /// of at most max_stop_pieces torque enclosures, each enclosure one recursive
 /// Newton-Euler pass in intervals, O(N); and never more than max_enclosures
-/// enclosures in all. So a sample's work grows as N^2, not 2^N.
+/// enclosures in all (the boxes' checks, at most 2 kMaxBoxPieces, among
+/// them). So a sample's work grows as N^2, not 2^N.
 ///
 /// Invariant (by induction from a verified committed state): every
 /// committed segment is verified within the position, speed and torque
 /// limits over its whole period and ends in a verified-valid state, or is a
 /// piece of a verified stop. ChainGuardStep() does not allocate.
 
+#include "armguard/systems/safety/chain_boxes_ahead.h"
 #include "armguard/systems/safety/chain_segment.h"
 #include "armguard/systems/safety/controlled_stop.h"
 #include "armguard/systems/safety/guard_statistics.h"
@@ -78,6 +83,8 @@ struct ChainGuardState {
   /// guard follows `controlled_stop` instead of its reference inputs.
   bool stopping = false;
   ChainControlledStop controlled_stop;  ///< valid when `stopping`
+  /// The verified boxes ahead of the TRACK candidates (chain_boxes_ahead.h).
+  ChainBoxesAhead boxes;
 };
 
 /// Per-sample statistics.
@@ -86,6 +93,7 @@ struct ChainGuardStatistics {
   long torque_enclosures = 0;          ///< interval evaluations of the dynamics
   int candidates = 0;                  ///< candidates checked (TRACK's included)
   int screened = 0;                    ///< of those, ruled out by the screen (no enclosure)
+  int box_answers = 0;                 ///< checks a verified box answered (no enclosure)
   bool budget_cut = false;             ///< max_enclosures stopped a check
   double alpha = 0.0;                  ///< LIMIT: the family's verified alpha (1 on TRACK)
   double objective = 0.0;              ///< the LIMIT objective of the committed end state

@@ -13,15 +13,36 @@ constexpr int kMaxDepth = 40;
 
 using Cubics = std::array<HermiteCoefficients<Interval>, multibody::kMaxChainJoints>;
 
+// The cubic is enclosed from its coefficients computed in intervals from
+// the double end states.
+Cubics MakeCubics(const ChainGuardModel& model, const JointVector<double>& q0,
+                  const JointVector<double>& v0, const JointVector<double>& q1,
+                  const JointVector<double>& v1) {
+  Cubics cubics;
+  for (int i = 0; i < model.joints; ++i) {
+    cubics[i] =
+        MakeHermite(Point(q0[i]), Point(v0[i]), Point(q1[i]), Point(v1[i]), model.settings.period);
+  }
+  return cubics;
+}
+
+ChainMotionEnclosure EnclosePiece(const ChainGuardModel& model, const Cubics& cubics,
+                                  const Interval& x) {
+  ChainMotionEnclosure piece;
+  for (int i = 0; i < model.joints; ++i) {
+    EvaluateHermite(cubics[i], x, model.settings.period, &piece.q[i], &piece.v[i], &piece.a[i]);
+  }
+  return piece;
+}
+
 // Positions and speeds of one piece against their limits, then its torque.
 Verdict StepPieceVerdict(const ChainGuardModel& model, const Cubics& cubics, const Interval& x,
                          CheckCounters* counters) {
   const int n = model.joints;
-  const double period = model.settings.period;
-  JointVector<Interval> q, v, a;
+  const ChainMotionEnclosure piece = EnclosePiece(model, cubics, x);
+  const JointVector<Interval>&q = piece.q, &v = piece.v, &a = piece.a;
   Verdict verdict = Verdict::kValid;
   for (int i = 0; i < n; ++i) {
-    EvaluateHermite(cubics[i], x, period, &q[i], &v[i], &a[i]);
     verdict = Both(verdict, RangeVerdict(q[i], model.check_lower[i], model.check_upper[i]));
     verdict = Both(verdict, RangeVerdict(v[i], -model.velocity_limit[i], model.velocity_limit[i]));
     if (verdict == Verdict::kInvalid) return verdict;
@@ -34,14 +55,16 @@ Verdict StepPieceVerdict(const ChainGuardModel& model, const Cubics& cubics, con
 
 }  // namespace
 
+ChainMotionEnclosure EncloseChainStep(const ChainGuardModel& model, const JointVector<double>& q0,
+                                      const JointVector<double>& v0, const JointVector<double>& q1,
+                                      const JointVector<double>& v1) {
+  return EnclosePiece(model, MakeCubics(model, q0, v0, q1, v1), Interval(0.0, 1.0));
+}
+
 Verdict CheckChainStep(const ChainGuardModel& model, const JointVector<double>& q0,
                        const JointVector<double>& v0, const JointVector<double>& q1,
                        const JointVector<double>& v1, int max_pieces, CheckCounters* counters) {
-  Cubics cubics;
-  for (int i = 0; i < model.joints; ++i) {
-    cubics[i] =
-        MakeHermite(Point(q0[i]), Point(v0[i]), Point(q1[i]), Point(v1[i]), model.settings.period);
-  }
+  const Cubics cubics = MakeCubics(model, q0, v0, q1, v1);
   // The end of the step is examined first: that is where a step towards a
   // limit is closest to it.
   return BisectDepthFirst<kMaxDepth>(

@@ -11,6 +11,18 @@
 
 namespace armguard::safety {
 
+/// Positions, speeds and accelerations of every joint over a stretch of
+/// motion, enclosed.
+struct ChainMotionEnclosure {
+  JointVector<Interval> q{}, v{}, a{};
+};
+
+/// The Hermite step from (q0, v0) to (q1, v1) over the whole period,
+/// enclosed as CheckChainStep() encloses its first piece.
+ChainMotionEnclosure EncloseChainStep(const ChainGuardModel& model, const JointVector<double>& q0,
+                                      const JointVector<double>& v0, const JointVector<double>& q1,
+                                      const JointVector<double>& v1);
+
 /// The step's positions, speeds and torques over x = s / T in pieces of
 /// [0, 1]: the whole period first, then a depth-first bisection until every
 /// piece is decided, one piece is wholly outside a limit (invalid), or

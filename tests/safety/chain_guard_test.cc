@@ -21,89 +21,13 @@
 #include "armguard/testing/random_chain.h"
 #include "armguard/tests/common/malloc_counter.h"
 #include "armguard/tests/multibody/mpfr_oracle.h"
+#include "armguard/tests/safety/chain_guard_cases.h"
 #include "armguard/tests/safety/chain_limit_oracle.h"
 
 namespace armguard::safety {
 namespace {
 
 using multibody::SerialChain;
-using Rng = std::mt19937_64;
-
-double Uniform(Rng& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-// The stop from a plan, densely: 400 steps out to where every moving
-// joint's rho is below 1e-9 (the rest of the way the state changes by less).
-void SampleStop(const ChainStopPlan& plan, LimitOracle* oracle, const std::string& where) {
-  double slowest = INFINITY;
-  for (int i = 0; i < plan.joints; ++i) {
-    if (plan.direction[i] != 0) slowest = std::min(slowest, plan.gain[i]);
-  }
-  const double end = std::isfinite(slowest) ? 2.0 * std::log(1e9) / slowest : 0.0;
-  JointVector<double> q{}, v{}, a{};
-  for (int k = 0; k <= 400; ++k) {
-    // Denser near the start, where the deceleration peaks.
-    const double s = end * std::pow(k / 400.0, 2.0);
-    EvaluateChainStop(plan, s, &q, &v, &a);
-    oracle->Check(q, v, a, where + " s " + std::to_string(s));
-  }
-}
-
-ChainGuardSettings Settings(double period, double payload_lower, double payload_upper) {
-  ChainGuardSettings s;
-  s.period = period;
-  s.payload_lower = payload_lower;
-  s.payload_upper = payload_upper;
-  return s;
-}
-
-JointVector<double> RandomState(Rng& rng, const SerialChain& chain, double speed_fraction,
-                                JointVector<double>* v) {
-  JointVector<double> q{};
-  for (int i = 0; i < chain.size(); ++i) {
-    q[i] = Uniform(rng, chain.limits[i].position_lower, chain.limits[i].position_upper);
-    (*v)[i] = speed_fraction * Uniform(rng, -chain.limits[i].velocity, chain.limits[i].velocity);
-  }
-  return q;
-}
-
-// A chain and the payload interval its guard is built for.
-struct Case {
-  SerialChain chain;
-  double payload_lower, payload_upper;
-};
-
-// The presets with payloads they can carry (planar3's last joint holds 0.5
-// kg at its tip with 1 N m to spare), and random arms of 3 to 6 joints
-// described by DH tables, as industrial arms are (testing/random_chain.h),
-// whose torque limits are three times the most gravity demands over 200
-// random poses plus what accelerates each joint alone at 10 rad/s^2 there.
-std::vector<Case> CasesUnderTest(Rng& rng) {
-  std::vector<Case> cases = {{multibody::Planar3Chain(), 0.0, 0.5},
-                             {multibody::Puma560Chain(), 0.5, 1.5}};
-  for (int n = 3; n <= 6; ++n) {
-    SerialChain chain = testing::RandomDhChain(rng, n);
-    for (int i = 0; i < n; ++i) chain.limits[i] = {-2.5, 2.5, 2.0, 1.0};
-    const multibody::ChainModel<double> arm = multibody::MakeChainModel<double>(chain, 1.0);
-    JointVector<double> worst_gravity{}, worst_inertia{};
-    for (int k = 0; k < 200; ++k) {
-      JointVector<double> v{};
-      const JointVector<double> q = RandomState(rng, chain, 0.0, &v);
-      const JointVector<double> g = multibody::Gravity(arm, q);
-      const multibody::JointMatrix<double> m = multibody::MassMatrix(arm, q);
-      for (int i = 0; i < n; ++i) {
-        worst_gravity[i] = std::max(worst_gravity[i], std::fabs(g[i]));
-        worst_inertia[i] = std::max(worst_inertia[i], m[i][i]);
-      }
-    }
-    for (int i = 0; i < n; ++i)
-      chain.limits[i].torque = 3.0 * worst_gravity[i] + 10.0 * worst_inertia[i];
-    chain.name = "random" + std::to_string(n);
-    cases.push_back({chain, 0.0, 1.0});
-  }
-  return cases;
-}
 
 TEST(ChainStopCheck, EveryVerifiedStopKeepsTheLimitsInDenseSimulation) {
   Rng rng(1301);
@@ -275,6 +199,7 @@ struct GuardRun {
   long cut = 0;                // samples the work bound cut
   long reference_outside = 0;  // samples where the reference itself left the limits
   bool back_to_track = false;  // TRACK again after a LIMIT or BRAKE phase
+  long boxed = 0;              // TRACK samples the verified boxes answered whole
   LimitOracle* oracle;
 };
 
@@ -309,6 +234,8 @@ void RunGuard(const SerialChain& chain, double period, double duration, Rng& rng
     ChainGuardStep(model, t, now, next, &state, &statistics);
     ++run->samples;
     run->track += statistics.mode == GuardMode::kTrack;
+    run->boxed += statistics.mode == GuardMode::kTrack && statistics.box_answers >= 2 &&
+                  statistics.torque_enclosures == 0;
     run->limit += statistics.mode == GuardMode::kLimit;
     run->brake += statistics.mode == GuardMode::kBrake;
     run->faults += statistics.fault != kFaultNone;
@@ -340,9 +267,9 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       // Long enough for each reference to leave its limits and come back.
       RunGuard(chain, period, 8.0, rng, &run);
       std::printf(
-          "%s T = %g: %ld samples, TRACK %ld LIMIT %ld BRAKE %ld, reference outside %ld, "
-          "worst enclosures %ld, candidates %ld; %ld violations\n",
-          chain.name.c_str(), period, run.samples, run.track, run.limit, run.brake,
+          "%s T = %g: %ld samples, TRACK %ld (%ld answered by the boxes) LIMIT %ld BRAKE %ld, "
+          "reference outside %ld, worst enclosures %ld, candidates %ld; %ld violations\n",
+          chain.name.c_str(), period, run.samples, run.track, run.boxed, run.limit, run.brake,
           run.reference_outside, run.max_enclosures, run.max_candidates, oracle.violations);
       EXPECT_EQ(oracle.violations, 0) << chain.name << ": " << oracle.first;
       EXPECT_EQ(run.faults, 0) << chain.name;
@@ -356,6 +283,13 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       // and stays in LIMIT and BRAKE (docs/method.md section 8).
       if (model.joints <= 5 || preset) {
         EXPECT_TRUE(run.back_to_track) << chain.name;
+      }
+      // The verified boxes ahead (chain_boxes_ahead.h) answer for a share
+      // of the presets' TRACK samples at T = 0.01 s, whose segments the
+      // oracle sampled as well (at 0.05 s a box over the motion of even two
+      // periods seldom verifies).
+      if (preset && period < 0.05) {
+        EXPECT_GT(run.boxed, run.track / 5) << chain.name;
       }
       // The work bound: candidates J + F + N J', enclosures max_enclosures.
       const ChainGuardSettings& s = model.settings;
