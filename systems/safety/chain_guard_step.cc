@@ -317,6 +317,20 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   double best_horizon = kStopAtTheLimits;
   bool found = false;
   double lower = 0.0, upper = 1.0;
+  // alpha = 1, a_ref itself, first: it minimises the objective over the
+  // family and over every joint's own alpha_i (each joint's term falls all
+  // the way from a_stop_i to a_ref_i, the clamp of its minimiser), so when
+  // it verifies the search is done. Most LIMIT samples are of this kind:
+  // the reference beyond a limit, the target held on it within reach.
+  weights.fill(1.0);
+  step_to(weights, &q1, &v1);
+  if (search.Verifies(q1, v1)) {
+    statistics->alpha = 1.0;
+    state->verified = true;
+    finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kLimit,
+           search.verified_horizon());
+    return;
+  }
   for (int k = 0; k < model.settings.family_bisections && !search.counters().Spent(); ++k) {
     const double middle = 0.5 * (lower + upper);
     weights.fill(middle);

@@ -20,8 +20,10 @@
 ///            a(alpha) = a_stop + alpha (a_ref - a_stop),  alpha in [0, 1],
 ///          a_stop the verified stop's mean acceleration over the period and
 ///          a_ref the unconstrained minimiser of the LIMIT objective (within
-///          twice each joint's reach tau_max_i / M_ii(q) of a_stop): the
-///          largest alpha that bisection verifies (step and stop checks),
+///          twice each joint's reach tau_max_i / M_ii(q) of a_stop):
+///          alpha = 1 when it verifies (step and stop checks; it is the
+///          best the search can find), else the largest alpha that
+///          bisection verifies,
 ///          then each joint's own alpha_i moved towards 1 by bisection while
 ///          the objective falls and the candidate verifies (from alpha = 0
 ///          when no alpha verified: the joints that can still move towards
@@ -41,7 +43,7 @@
 /// margin-limits (docs/method.md section 8, "The stop horizon"); the state
 /// records which, so that BRAKE follows the stop that was verified.
 ///
-/// Work: at most J + family_bisections + N joint_bisections candidates (J
+/// Work: at most J + 1 + family_bisections + N joint_bisections candidates (J
 /// the join lengths tried, 1 + log2 max_join_periods), each
 /// a step check of at most max_step_pieces and at most two stop checks
 /// of at most max_stop_pieces torque enclosures, each enclosure one recursive

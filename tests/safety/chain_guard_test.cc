@@ -291,9 +291,10 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       if (preset && period < 0.05) {
         EXPECT_GT(run.boxed, run.track / 5) << chain.name;
       }
-      // The work bound: candidates J + F + N J', enclosures max_enclosures.
+      // The work bound: candidates J + 1 + F + N J' (the joins, alpha = 1,
+      // the family's bisection, the joints'), enclosures max_enclosures.
       const ChainGuardSettings& s = model.settings;
-      EXPECT_LE(run.max_candidates, 1 + std::log2(s.max_join_periods) + s.family_bisections +
+      EXPECT_LE(run.max_candidates, 1 + std::log2(s.max_join_periods) + 1 + s.family_bisections +
                                         model.joints * s.joint_bisections);
       EXPECT_LE(run.max_enclosures, s.max_enclosures);
     }
