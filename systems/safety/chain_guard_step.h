@@ -14,21 +14,20 @@
 ///          off the reference needs (docs/method.md section 5).
 ///   LIMIT  otherwise, towards the reference's next state pulled inside
 ///          the margin-limits (a joint whose reference is beyond its limit
-///          aims at the limit, at rest), a constant-acceleration step from the committed
-///          state (q1 = q + v T + a T^2 / 2, v1 = v + a T) of the
-///          one-parameter family
+///          aims at the limit, at rest), a constant-acceleration step from
+///          the committed state (q1 = q + v T + a T^2 / 2, v1 = v + a T) of
+///          the one-parameter family
 ///            a(alpha) = a_stop + alpha (a_ref - a_stop),  alpha in [0, 1],
 ///          a_stop the verified stop's mean acceleration over the period and
 ///          a_ref the unconstrained minimiser of the LIMIT objective (within
 ///          twice each joint's reach tau_max_i / M_ii(q) of a_stop):
 ///          alpha = 1 when it verifies (step and stop checks; it is the
 ///          best the search can find), else the largest alpha that
-///          bisection verifies,
-///          then each joint's own alpha_i moved towards 1 by bisection while
-///          the objective falls and the candidate verifies (from alpha = 0
-///          when no alpha verified: the joints that can still move towards
-///          their targets do while one the reference drives into its limit
-///          stops). The search is
+///          bisection verifies, then each joint's own alpha_i moved
+///          towards 1 by bisection while the objective falls and the
+///          candidate verifies (from alpha = 0 when no alpha verified: the
+///          joints that can still move towards their targets do while one
+///          the reference drives into its limit stops). The search is
 ///          anytime: the best verified candidate is kept throughout.
 ///   BRAKE  nothing verified (alpha = 0 is the stop itself): one more period
 ///          of the verified stop, which needs no check (every point of a
@@ -37,11 +36,12 @@
 /// A candidate's step and stop are verified by the boxes ahead
 /// (chain_boxes_ahead.h) when they lie inside them, by the point checks
 /// otherwise; after a TRACK sample the boxes that did not answer are built
-/// again, ahead of the motion. Each candidate's end state is verified with
-/// the stop of the settings' stop_horizon H first and, when that stop is ruled out (it needs more
-/// torque at its start than the arm has), with the stop to the
-/// margin-limits (docs/method.md section 8, "The stop horizon"); the state
-/// records which, so that BRAKE follows the stop that was verified.
+/// again, ahead of the motion. The point checks verify a candidate's end
+/// state with the stop of the settings' stop_horizon H first and, when
+/// that stop is ruled out (it needs more torque at its start than the arm
+/// has), with the stop to the margin-limits (docs/method.md section 8,
+/// "The stop horizon"); the state records which, so that BRAKE follows the
+/// stop that was verified.
 ///
 /// Work: at most J + 1 + family_bisections + N joint_bisections candidates (J
 /// the join lengths tried, 1 + log2 max_join_periods), each

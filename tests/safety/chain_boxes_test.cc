@@ -309,16 +309,22 @@ TEST(ChainMotionBox, HoldsOnlyWhatLiesInside) {
   EXPECT_EQ(spent.torque_enclosures, 0);
 }
 
+// A box of the settings' horizon with the same ranges for every joint.
+ChainStopBox SameForEveryJoint(const ChainGuardModel& model, const Interval& q, const Interval& v) {
+  ChainStopBox box;
+  box.horizon = model.settings.stop_horizon;
+  for (int i = 0; i < model.joints; ++i) {
+    box.q[i] = q;
+    box.v[i] = v;
+  }
+  return box;
+}
+
 // A box is for its own horizon, and holds only the states inside it.
 TEST(ChainStopBox, HoldsOnlyItsHorizonsStatesInside) {
   const ChainGuardModel model =
       MakeChainGuardModel(multibody::Planar3Chain(), Settings(0.01, 0.0, 0.5));
-  ChainStopBox box;
-  box.horizon = model.settings.stop_horizon;
-  for (int i = 0; i < model.joints; ++i) {
-    box.q[i] = Interval(0.0, 0.01);
-    box.v[i] = Interval(0.1, 0.11);
-  }
+  ChainStopBox box = SameForEveryJoint(model, Interval(0.0, 0.01), Interval(0.1, 0.11));
   const JointVector<double> q{0.005, 0.005, 0.005}, v{0.105, 0.105, 0.105};
   EXPECT_FALSE(StopBoxHolds(box, model.joints, box.horizon, q, v));  // not verified
   CheckCounters counters;
@@ -336,17 +342,12 @@ TEST(ChainStopBox, HoldsOnlyItsHorizonsStatesInside) {
   EXPECT_FALSE(VerifyChainStopBox(model, 64, &box, &counters));
 }
 
-// A box over a state on the margin-limit moving out of it, or over speeds
-// beyond the limit, is refused without an enclosure.
+// A box over a state on its margin-limit still moving towards it, or over
+// speeds beyond the speed limit, is refused without an enclosure.
 TEST(ChainStopBox, RefusesBoxesWithStatesThatCannotStop) {
   const ChainGuardModel model =
       MakeChainGuardModel(multibody::Planar3Chain(), Settings(0.01, 0.0, 0.5));
-  ChainStopBox box;
-  box.horizon = model.settings.stop_horizon;
-  for (int i = 0; i < model.joints; ++i) {
-    box.q[i] = Interval(0.0, 0.01);
-    box.v[i] = Interval(-0.01, 0.01);
-  }
+  ChainStopBox box = SameForEveryJoint(model, Interval(0.0, 0.01), Interval(-0.01, 0.01));
   box.q[0] = Interval(model.stop_upper[0] - 1e-3, model.stop_upper[0]);
   box.v[0] = Interval(0.5, 0.6);  // the distance left reaches 0
   CheckCounters counters;
