@@ -106,9 +106,9 @@ void JointAt(const JointBox& joint, const Interval& r, double horizon, Interval*
 }
 
 // The stops of one joint's box (chain_stop_box.h), or false when some
-// point's stop is of no form enclosed here: one that moves each way with
-// a stop to the limit, one on the limit moving out, or one that crawls
-// where a stop might go to the limit.
+// point's stop is of no form enclosed here: one on its margin-limit moving
+// into it, or one that crawls (or the box moves each way) where a stop
+// might go to the limit.
 bool EncloseJoint(const ChainGuardModel& model, int i, const Interval& q0, const Interval& v0,
                   double horizon, JointBox* joint) {
   joint->q0 = q0;
