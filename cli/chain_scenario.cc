@@ -74,7 +74,8 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
       << "  payload: " << List({g.payload_lower, g.payload_upper}) << "\n"
       << "  torque_reserve: " << n(g.torque_reserve) << "\n"
       << "  max_enclosures: " << g.max_enclosures << "\n"
-      << "  stop_horizon: " << (std::isinf(g.stop_horizon) ? ".inf" : n(g.stop_horizon)) << "\n";
+      << "  stop_horizon: " << (std::isinf(g.stop_horizon) ? ".inf" : n(g.stop_horizon)) << "\n"
+      << "  search_headroom: " << n(g.search_headroom) << "\n";
   out << "controller:\n  kv: " << List(s.kv) << "\n  payload: " << n(s.controller_payload) << "\n";
   out << "simulation:\n"
       << "  duration: " << n(s.duration) << "\n"

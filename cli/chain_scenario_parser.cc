@@ -276,7 +276,7 @@ void ReadGuard(Reader& r, const YAML::Node& node, ChainScenario* s) {
   if (!node) return;
   r.ExpectMap(node, "guard",
               {"enabled", "period", "margin", "lambda", "payload", "torque_reserve",
-               "max_enclosures", "stop_horizon"});
+               "max_enclosures", "stop_horizon", "search_headroom"});
   r.RememberKeys(node, "guard");
   if (node["enabled"]) s->guarded = r.Boolean(node["enabled"], "guard.enabled");
   if (node["period"]) g.period = r.Number(node["period"], "guard.period", "> 0 (s)");
@@ -301,6 +301,9 @@ void ReadGuard(Reader& r, const YAML::Node& node, ChainScenario* s) {
   }
   if (node["max_enclosures"]) {
     g.max_enclosures = r.Integer(node["max_enclosures"], "guard.max_enclosures", ">= 1");
+  }
+  if (node["search_headroom"]) {
+    g.search_headroom = r.Number(node["search_headroom"], "guard.search_headroom", "in [0, 1)");
   }
 }
 

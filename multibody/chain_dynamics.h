@@ -434,6 +434,26 @@ JointVector<T> InverseDynamics(const ChainSplitModel<T>& model, const JointVecto
   return tau;
 }
 
+/// The two parts of tau at a point state, tau = base + m per_kg for a
+/// payload of m kg at the tool: the kinematics once, then the arm's forces
+/// (armature included) and the unit payload's. What a torque at several
+/// payloads costs little more than at one (the guard's screens evaluate
+/// both ends of the payload interval).
+template <typename T>
+struct SplitTorque {
+  JointVector<T> base, per_kg;
+};
+template <typename T>
+SplitTorque<T> SplitInverseDynamics(const CanonicalChain& chain, const JointVector<T>& q,
+                                    const JointVector<T>& v, const JointVector<T>& a) {
+  const internal::JointAngles<T> angles = internal::AnglesOf(chain.base.joints, q);
+  const auto motion = internal::ForwardPass(chain.base, angles, v, a, true, true);
+  SplitTorque<T> tau{internal::BackwardPass(chain.base, angles, motion, true),
+                     internal::BackwardPass(chain.per_kg, angles, motion, true)};
+  internal::AddArmature(chain.base, a, &tau.base);  // the payload adds no armature
+  return tau;
+}
+
 /// G(q) = G_base + m_p G_per_kg.
 template <typename T>
 JointVector<T> Gravity(const ChainSplitModel<T>& model, const JointVector<T>& q) {

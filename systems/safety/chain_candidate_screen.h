@@ -16,12 +16,18 @@
 namespace armguard::safety {
 
 /// False when a sample of the Hermite step `step` (kScreenStepSamples
-/// times) leaves a position, speed or torque limit.
-bool ChainStepPasses(const ChainGuardModel& model, const ChainSegment& step);
+/// times) leaves a position, speed or torque limit. With `headroom` > 0
+/// (a fraction of each limit, [0, 1)) a sampled torque must also stay
+/// within (1 - headroom) of its limit: the LIMIT search's look at a
+/// candidate in doubles (chain_guard_step.h), which picks candidates the
+/// checks can verify in few pieces. That look can rule out valid
+/// candidates; the screen before the checks runs with headroom 0.
+bool ChainStepPasses(const ChainGuardModel& model, const ChainSegment& step, double headroom = 0.0);
 
 /// False when a sample of the stop `plan` (kScreenStopSamples values of its
 /// path parameter, from its start to rest) needs more torque than the
-/// limits.
-bool ChainStopPasses(const ChainGuardModel& model, const ChainStopPlan& plan);
+/// limits, or than (1 - headroom) of them (as ChainStepPasses()).
+bool ChainStopPasses(const ChainGuardModel& model, const ChainStopPlan& plan,
+                     double headroom = 0.0);
 
 }  // namespace armguard::safety

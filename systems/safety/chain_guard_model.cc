@@ -43,6 +43,9 @@ void Validate(const ChainGuardSettings& s) {
   if (s.max_enclosures < 1) Reject("max_enclosures", static_cast<double>(s.max_enclosures), ">= 1");
   if (s.family_bisections < 1) Reject("family_bisections", s.family_bisections, ">= 1");
   if (s.joint_bisections < 0) Reject("joint_bisections", s.joint_bisections, ">= 0");
+  if (!(s.search_headroom >= 0.0 && s.search_headroom < 1.0)) {
+    Reject("search_headroom", s.search_headroom, "in [0, 1) (a fraction of tau_max)");
+  }
   if (!(s.stop_horizon > 0.0)) Reject("stop_horizon", s.stop_horizon, "> 0 (s), or +inf");
   const bool power_of_two = s.max_join_periods >= 1 && s.max_join_periods <= 1024 &&
                             (s.max_join_periods & (s.max_join_periods - 1)) == 0;

@@ -41,10 +41,17 @@ struct ChainGuardSettings {
   long max_enclosures = 3000;  ///< torque enclosures one sample may spend, >= 1
   /// Halvings of the family of candidates between the verified stop and the
   /// reference (section 8), >= 1.
-  int family_bisections = 12;
+  int family_bisections = 8;
   /// Halvings per joint when each joint is then moved towards its own
   /// target, >= 0 (0: no per-joint refinement).
-  int joint_bisections = 6;
+  int joint_bisections = 4;
+  /// Fraction of each torque limit the LIMIT search leaves unused when it
+  /// picks its candidate in doubles, [0, 1) (docs/method.md section 8,
+  /// "The search in doubles"): the checks then verify the one candidate
+  /// picked, with that much room, in a few pieces, where verifying every
+  /// candidate of the bisections on the boundary of what verifies took
+  /// hundreds of enclosures each.
+  double search_headroom = 0.02;
   /// Longest TRACK join back to the reference, in periods: joins of 1, 2,
   /// 4, ... up to this are tried (a power of two, 1 to 1024).
   int max_join_periods = 16;

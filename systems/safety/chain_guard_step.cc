@@ -105,6 +105,25 @@ class Search {
     return false;
   }
 
+  // The LIMIT search's look at a candidate in doubles, no enclosure: the
+  // screens of the step and of a stop from its end (the settings' horizon,
+  // else to the margin-limits), every sampled torque within (1 -
+  // search_headroom) of its limit. A candidate that passes has that room
+  // at the samples, so the checks verify it in few pieces.
+  bool Probe(const JointVector<double>& q1, const JointVector<double>& v1) {
+    ++statistics_->probes;
+    const ChainGuardSettings& s = model_.settings;
+    const ChainSegment step =
+        ChainHermiteSegment(model_.joints, state_.q, state_.v, q1, v1, 0.0, s.period);
+    if (!ChainStepPasses(model_, step, s.search_headroom)) return false;
+    for (const double horizon : {s.stop_horizon, kStopAtTheLimits}) {
+      if (ChainStopPasses(model_, MakeChainStopPlan(model_, q1, v1, horizon), s.search_headroom)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
   // The stop horizon of the candidate Verifies() last verified.
   double verified_horizon() const { return verified_horizon_; }
   // Which of its checks the boxes answered.
@@ -285,7 +304,7 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   // The family: constant-acceleration steps from the committed state,
   // a(alpha) = a_stop + alpha (a_ref - a_stop), a_stop the stop's mean
   // acceleration over the period and a_ref the objective's unconstrained
-  // minimiser. The largest alpha that bisection verifies.
+  // minimiser.
   JointVector<double> q_stop{}, v_stop{}, unused{};
   EvaluateChainStop(stop.plan, stop.elapsed + period, &q_stop, &v_stop, &unused);
   const double lambda = model.settings.lambda;
@@ -313,73 +332,89 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
       (*v1)[i] = state->v[i] + a * period;
     }
   };
-  JointVector<double> weights{}, q1{}, v1{}, best_q{}, best_v{};
-  double best_horizon = kStopAtTheLimits;
-  bool found = false;
-  double lower = 0.0, upper = 1.0;
+  const auto verifies_at = [&](const JointVector<double>& weights) {
+    JointVector<double> q1{}, v1{};
+    step_to(weights, &q1, &v1);
+    if (!search.Verifies(q1, v1)) return false;
+    state->verified = true;
+    finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kLimit,
+           search.verified_horizon());
+    return true;
+  };
+  const auto probe_at = [&](const JointVector<double>& weights) {
+    JointVector<double> q1{}, v1{};
+    step_to(weights, &q1, &v1);
+    return search.Probe(q1, v1);
+  };
+  JointVector<double> weights{};
   // alpha = 1, a_ref itself, first: it minimises the objective over the
   // family and over every joint's own alpha_i (each joint's term falls all
   // the way from a_stop_i to a_ref_i, the clamp of its minimiser), so when
   // it verifies the search is done. Most LIMIT samples are of this kind:
   // the reference beyond a limit, the target held on it within reach.
   weights.fill(1.0);
-  step_to(weights, &q1, &v1);
-  if (search.Verifies(q1, v1)) {
-    statistics->alpha = 1.0;
-    state->verified = true;
-    finish(ChainHermiteSegment(n, state->q, state->v, q1, v1, time, period), GuardMode::kLimit,
-           search.verified_horizon());
-    return;
-  }
-  for (int k = 0; k < model.settings.family_bisections && !search.counters().Spent(); ++k) {
+  statistics->alpha = 1.0;
+  if (probe_at(weights) && verifies_at(weights)) return;
+  // The search in doubles (docs/method.md section 8): the bisections are
+  // judged by Probe(), which leaves search_headroom of every torque limit
+  // unused, and only the candidate they pick is checked. The largest alpha
+  // of the family that passes,
+  double lower = 0.0, upper = 1.0;
+  bool passed = false;
+  for (int k = 0; k < model.settings.family_bisections; ++k) {
     const double middle = 0.5 * (lower + upper);
     weights.fill(middle);
-    step_to(weights, &q1, &v1);
-    if (search.Verifies(q1, v1)) {
+    if (probe_at(weights)) {
       lower = middle;
-      best_q = q1;
-      best_v = v1;
-      best_horizon = search.verified_horizon();
-      found = true;
+      passed = true;
     } else {
       upper = middle;
     }
   }
-  statistics->alpha = lower;
-  // Then each joint towards its own target, while the objective falls,
-  // from the family's verified alpha (or from alpha = 0 when none
-  // verified: a joint the reference drives into its limit then stops while
-  // the others still move towards their targets).
+  // then each joint towards its own target while the objective falls, from
+  // the family's alpha (or from alpha = 0 when none passed: a joint the
+  // reference drives into its limit then stops while the others still move
+  // towards their targets): the whole way first (alpha_i = 1, a joint that
+  // does not bind), else by halving.
   weights.fill(lower);
-  double best_objective = found ? search.Objective(best_q, best_v) : INFINITY;
+  JointVector<double> best = weights;
+  double best_objective = INFINITY;
+  if (passed) {
+    JointVector<double> q1{}, v1{};
+    step_to(weights, &q1, &v1);
+    best_objective = search.Objective(q1, v1);
+  }
+  bool refined = false;
   for (int i = 0; i < n; ++i) {
     double joint_lower = weights[i], joint_upper = 1.0;
-    for (int k = 0; k < model.settings.joint_bisections && !search.counters().Spent(); ++k) {
-      const double middle = 0.5 * (joint_lower + joint_upper);
-      JointVector<double> trial = weights;
+    for (int k = -1; k < model.settings.joint_bisections; ++k) {
+      const double middle = k < 0 ? 1.0 : 0.5 * (joint_lower + joint_upper);
+      JointVector<double> trial = weights, q1{}, v1{};
       trial[i] = middle;
       step_to(trial, &q1, &v1);
       const double objective = search.Objective(q1, v1);
-      if (objective < best_objective && search.Verifies(q1, v1)) {
+      if (objective < best_objective && search.Probe(q1, v1)) {
         joint_lower = middle;
         weights[i] = middle;
-        best_q = q1;
-        best_v = v1;
-        best_horizon = search.verified_horizon();
+        best = weights;
         best_objective = objective;
-        found = true;
+        refined = true;
+        if (k < 0) break;  // the whole way
       } else {
         joint_upper = middle;
       }
     }
   }
-  if (!found) {
-    brake();
-    return;
-  }
-  state->verified = true;
-  finish(ChainHermiteSegment(n, state->q, state->v, best_q, best_v, time, period),
-         GuardMode::kLimit, best_horizon);
+  // The checks: the candidate picked, else the family's alone (the joints'
+  // moves are what the samples of Probe() are likeliest to misjudge),
+  // else BRAKE.
+  statistics->alpha = lower;
+  if ((passed || refined) && verifies_at(best)) return;
+  JointVector<double> family{};
+  family.fill(lower);
+  if (passed && refined && verifies_at(family)) return;
+  statistics->alpha = 0.0;
+  brake();
 }
 
 void FollowVerifiedChainStop(const ChainGuardModel& model, double time, ChainGuardState* state,

@@ -21,14 +21,20 @@
 ///          a_stop the verified stop's mean acceleration over the period and
 ///          a_ref the unconstrained minimiser of the LIMIT objective (within
 ///          twice each joint's reach tau_max_i / M_ii(q) of a_stop):
-///          alpha = 1 when it verifies (step and stop checks; it is the
-///          best the search can find), else the largest alpha that
-///          bisection verifies, then each joint's own alpha_i moved
-///          towards 1 by bisection while the objective falls and the
-///          candidate verifies (from alpha = 0 when no alpha verified: the
-///          joints that can still move towards their targets do while one
-///          the reference drives into its limit stops). The search is
-///          anytime: the best verified candidate is kept throughout.
+///          alpha = 1 when it passes the probe (below) and verifies (step
+///          and stop checks; it is the best the search can find). Else the search picks a candidate
+///          in doubles (docs/method.md section 8, "The search in
+///          doubles"): the largest alpha that bisection finds passing the
+///          probe (the candidate screen with search_headroom of every
+///          torque limit left unused), then each joint's own alpha_i moved
+///          towards 1 (the whole way first, else by halving) while the
+///          objective falls and the probe passes (from alpha = 0 when no
+///          alpha passed: the joints that can still move towards their
+///          targets do while one the reference drives into its limit
+///          stops). Only the candidate picked is checked, and the family's
+///          candidate at the alpha found when that fails: picked with room
+///          under every limit, a candidate takes the checks a few pieces,
+///          where one on the boundary of what verifies takes hundreds.
 ///   BRAKE  nothing verified (alpha = 0 is the stop itself): one more period
 ///          of the verified stop, which needs no check (every point of a
 ///          verified stop is valid).
@@ -43,11 +49,14 @@
 /// "The stop horizon"); the state records which, so that BRAKE follows the
 /// stop that was verified.
 ///
-/// Work: at most J + 1 + family_bisections + N joint_bisections candidates (J
-/// the join lengths tried, 1 + log2 max_join_periods), each
-/// a step check of at most max_step_pieces and at most two stop checks
-/// of at most max_stop_pieces torque enclosures, each enclosure one recursive
-/// Newton-Euler pass in intervals, O(N); and never more than max_enclosures
+/// Work: at most J + 3 candidates checked (J the join lengths tried,
+/// 1 + log2 max_join_periods; alpha = 1; the candidate picked; the
+/// family's), each a step check of at most max_step_pieces and at most two
+/// stop checks of at most max_stop_pieces torque enclosures, each enclosure
+/// one recursive Newton-Euler pass in intervals, O(N); at most
+/// 1 + family_bisections + N (1 + joint_bisections) probes, each
+/// kScreenStepSamples + 2 kScreenStopSamples passes in doubles at both
+/// ends of the payload interval, O(N); and never more than max_enclosures
 /// enclosures in all (the boxes' checks, at most 2 kMaxBoxPieces, among
 /// them). So a sample's work grows as N^2, not 2^N.
 ///
@@ -96,8 +105,9 @@ struct ChainGuardStatistics {
   int candidates = 0;                  ///< candidates checked (TRACK's included)
   int screened = 0;                    ///< of those, ruled out by the screen (no enclosure)
   int box_answers = 0;                 ///< checks a verified box answered (no enclosure)
+  int probes = 0;                      ///< LIMIT candidates judged in doubles only (Probe)
   bool budget_cut = false;             ///< max_enclosures stopped a check
-  double alpha = 0.0;                  ///< LIMIT: the family's verified alpha (1 on TRACK)
+  double alpha = 0.0;                  ///< LIMIT: the family's alpha the search found (1 on TRACK)
   double objective = 0.0;              ///< the LIMIT objective of the committed end state
   int join_periods = 0;    ///< TRACK: the join's length P in periods (1: on the reference)
   int fault = kFaultNone;  ///< GuardFault bits

@@ -1,5 +1,6 @@
 #include "armguard/systems/safety/chain_step_check.h"
 
+#include <algorithm>
 #include <array>
 
 #include "armguard/systems/safety/chain_segment.h"
@@ -26,6 +27,13 @@ Cubics MakeCubics(const ChainGuardModel& model, const JointVector<double>& q0,
   return cubics;
 }
 
+// The intersection of two enclosures of one value (an empty one, which
+// rounding alone could make, falls back to the first).
+Interval Intersect(const Interval& x, const Interval& y) {
+  const double lower = std::max(x.lower(), y.lower()), upper = std::min(x.upper(), y.upper());
+  return lower <= upper ? Interval(lower, upper) : x;
+}
+
 ChainMotionEnclosure EnclosePiece(const ChainGuardModel& model, const Cubics& cubics,
                                   const Interval& x) {
   ChainMotionEnclosure piece;
@@ -35,22 +43,52 @@ ChainMotionEnclosure EnclosePiece(const ChainGuardModel& model, const Cubics& cu
   return piece;
 }
 
-// Positions and speeds of one piece against their limits, then its torque.
+// A joint's position and speed on the piece x, tightened by the cubic
+// expanded about the piece's upper end u, d = x - u in [x_lower - u, 0]:
+//   q = q(u) + d (T q'(u) + d (k + d c3)),  T q' = T q'(u) + d (2 k + 3 d c3),
+// k = c2 + 3 c3 u. Horner's form in x is about h (|T v0| + 2 |c2| + 3 |c3|)
+// wide on a piece of width h, this one about h |T q'(u)| + h^2 |k|: tight
+// where a step ends at rest, as a LIMIT step that holds a joint on its
+// margin-limit does, whose last piece must fit within the position slack.
+void TightenAboutTheEnd(const HermiteCoefficients<Interval>& h, const Interval& x, double period,
+                        Interval* q, Interval* v) {
+  const Interval u = Point(x.upper());
+  const Interval d((Point(x.lower()) - u).lower(), 0.0);
+  const Interval k = h.c2 + 3.0 * h.c3 * u;
+  const Interval q_at_u = h.q0 + u * (h.tv0 + u * (h.c2 + u * h.c3));
+  const Interval tv_at_u = h.tv0 + u * (2.0 * h.c2 + 3.0 * u * h.c3);
+  *q = Intersect(*q, q_at_u + d * (tv_at_u + d * (k + d * h.c3)));
+  *v = Intersect(*v, (tv_at_u + d * (2.0 * k + 3.0 * d * h.c3)) / period);
+}
+
+Verdict JointRangeVerdict(const ChainGuardModel& model, int i, const Interval& q,
+                          const Interval& v) {
+  return Both(RangeVerdict(q, model.check_lower[i], model.check_upper[i]),
+              RangeVerdict(v, -model.velocity_limit[i], model.velocity_limit[i]));
+}
+
+// Positions and speeds of one piece against their limits (a joint that
+// Horner's form leaves undecided tightened about the piece's end), then
+// its torque.
 Verdict StepPieceVerdict(const ChainGuardModel& model, const Cubics& cubics, const Interval& x,
                          CheckCounters* counters) {
   const int n = model.joints;
-  const ChainMotionEnclosure piece = EnclosePiece(model, cubics, x);
-  const JointVector<Interval>&q = piece.q, &v = piece.v, &a = piece.a;
+  ChainMotionEnclosure piece = EnclosePiece(model, cubics, x);
   Verdict verdict = Verdict::kValid;
   for (int i = 0; i < n; ++i) {
-    verdict = Both(verdict, RangeVerdict(q[i], model.check_lower[i], model.check_upper[i]));
-    verdict = Both(verdict, RangeVerdict(v[i], -model.velocity_limit[i], model.velocity_limit[i]));
+    Verdict joint = JointRangeVerdict(model, i, piece.q[i], piece.v[i]);
+    if (joint == Verdict::kUndecided) {
+      TightenAboutTheEnd(cubics[i], x, model.settings.period, &piece.q[i], &piece.v[i]);
+      joint = JointRangeVerdict(model, i, piece.q[i], piece.v[i]);
+    }
+    verdict = Both(verdict, joint);
     if (verdict == Verdict::kInvalid) return verdict;
   }
   if (counters->OutOfWork()) return Verdict::kUndecided;
   ++counters->torque_enclosures;
-  return Both(verdict, ChainTorqueVerdict(n, multibody::InverseDynamics(model.arm, q, v, a),
-                                          model.torque_limit));
+  return Both(verdict, ChainTorqueVerdict(
+                           n, multibody::InverseDynamics(model.arm, piece.q, piece.v, piece.a),
+                           model.torque_limit));
 }
 
 }  // namespace

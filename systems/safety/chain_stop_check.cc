@@ -224,12 +224,27 @@ Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<doub
   const Verdict at_start = StopPieceVerdict(model, joints, SameRho(n, Interval(1.0)), counters);
   if (at_start == Verdict::kInvalid) return Verdict::kInvalid;
   if (max_pieces <= 2) return Verdict::kUndecided;
-  // r = u^c with c the largest gain, so that the fastest joint's rho is r
-  // itself and rho_i = r^(kv_i / c) (stop_check.h explains the choice).
-  double scale = 0.0;
+  // r = u^c with c the smallest gain, so that the slowest joint's rho is r
+  // itself and rho_i = r^(kv_i / c), every exponent >= 1: a joint with
+  // exponent x does its stop within r in [1 - a few / x, 1], log2(x)
+  // halvings deeper. With exponents below 1 (c the largest gain, as for
+  // two joints: stop_check.h) a joint does its stop within r in
+  // [0, 2^(-1 / x)], 1 / x halvings per halving of its rho: a joint
+  // stopping to a limit 0.5 mrad away at 0.1 rad/s (kv = 400) left the
+  // PUMA's other joints (kv = 2 / H = 4) undecided at any depth. Crawling
+  // joints, whose stop moves them by a few doubles, are left out of the
+  // smallest: within the horizon every other joint's gain is at least 2 / H
+  // (section 8, "The stop horizon"), and c is at least 2^-10 of the largest
+  // gain, so that no exponent is above 1024. Those below take exponents
+  // under 1 and sweep nothing that matters.
+  constexpr double kMaxExponent = 1024.0;
+  double fastest = 0.0, scale = INFINITY;
   for (int i = 0; i < n; ++i) {
-    if (joints[i].direction != 0) scale = std::max(scale, joints[i].gain.upper());
+    if (joints[i].direction == 0) continue;
+    fastest = std::max(fastest, joints[i].gain.upper());
+    scale = std::min(scale, joints[i].gain.lower());
   }
+  scale = std::max({scale, 2.0 / horizon, fastest / kMaxExponent});
   JointVector<Interval> exponent;
   for (int i = 0; i < n; ++i) {
     exponent[i] = joints[i].direction != 0 && std::isfinite(scale) && scale > 0.0

@@ -51,7 +51,8 @@ Verdict ChainTorqueVerdict(int joints, const JointVector<Interval>& tau,
 /// and the positions only approach the margin-limits), then the torque over
 /// the whole stop: the path r in [0, 1] at once, then its start (r = 1,
 /// where the deceleration peaks), then a depth-first bisection of r with
-/// rho_i = r^(kv_i / c), c the largest gain, until every piece is decided,
+/// rho_i = r^(kv_i / c), c the smallest gain (crawling joints aside:
+/// chain_stop_check.cc), until every piece is decided,
 /// one is wholly outside the limits (invalid), or `max_pieces` enclosures
 /// are spent (undecided); for the stop to the margin-limits (horizon
 /// +inf) a piece the natural enclosure leaves undecided gets the

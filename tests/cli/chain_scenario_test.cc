@@ -58,6 +58,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
         std::string("chain: {preset: puma560, payload: 0.7}\nguard: {period: 0.005, payload: "
                     "[0.25, 1.5], enabled: false}\nsimulation: {plant: analytic, duration: 2}\n"),
         std::string("chain: {preset: planar3}\nguard: {stop_horizon: .inf}\n"),
+        std::string("chain: {preset: planar3}\nguard: {search_headroom: 0.05}\n"),
         std::string("chain: {preset: planar3}\nsimulation: {plant: analytic, integrator: "
                     "cvode_adams}\n"),
         std::string("chain: {preset: planar3, payload: 0.2}\ncontroller: {payload: 0.45}\n"
@@ -79,6 +80,7 @@ TEST(ChainScenario, WrittenFormReadsBackIdentically) {
     EXPECT_EQ(first.guarded, second.guarded);
     EXPECT_EQ(first.integrator, second.integrator);
     EXPECT_EQ(first.guard.stop_horizon, second.guard.stop_horizon);
+    EXPECT_EQ(first.guard.search_headroom, second.guard.search_headroom);
     EXPECT_EQ(first.controller_payload, second.controller_payload);
     EXPECT_EQ(first.hardware.given, second.hardware.given);
     ASSERT_EQ(second.hardware.axes.size(), first.chain.joints.size());
@@ -161,6 +163,7 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
       {"chain: {preset: planar3}\nsimulation: {integrator: rk4}\n", "simulation.integrator", "rk4",
        2},
       {"chain: {preset: planar3}\nguard: {stop_horizon: 0}\n", "guard.stop_horizon", "0", 2},
+      {"chain: {preset: planar3}\nguard: {search_headroom: 1}\n", "guard.search_headroom", "1", 2},
       {"chain: {preset: planar3}\nlimits: {torque: [1, 1, 1]}\n", "limits", "", 2},
       {"chain: {preset: planar3}\nreference: {type: knots, knots: [[0, 0, 0, 0], [0, 1, 1, 1]]}\n",
        "reference.knots[1][0]", "0", 2},

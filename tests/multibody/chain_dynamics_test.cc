@@ -371,6 +371,13 @@ TEST(ChainDynamics, NewtonEulerCompositeInertiaAndForwardDynamicsAreConsistent) 
       worst_split = std::max(
           worst_split,
           (ToEigen(InverseDynamics(split, q, v, a), n) - tau).cwiseAbs().maxCoeff() / scale);
+      // The two parts apart, combined at the chain's payload.
+      const SplitTorque<double> parts = SplitInverseDynamics(MakeCanonicalChain(chain), q, v, a);
+      for (int i = 0; i < n; ++i) {
+        worst_split =
+            std::max(worst_split,
+                     std::abs(parts.base[i] + chain.payload * parts.per_kg[i] - tau[i]) / scale);
+      }
     }
   }
   std::printf("worst: tau - bias - M a %.2e, M - M^T %.2e, forward %.2e (per cond M), split %.2e\n",

@@ -104,6 +104,35 @@ TEST(ChainStopCheck, TheDenseOracleSeesATighterLimit) {
   EXPECT_GT(oracle.violations, 0);
 }
 
+// A joint stopping to a limit close ahead has a gain far above the
+// others' (kv = 2 w / e: 200 at 0.1 rad/s and 1 mrad, against 2 / H = 4):
+// the path is parametrised by the slowest joint's rho (chain_stop_check.cc),
+// so that the fast joint's stop takes a few halvings more near the start
+// instead of the slow joints' taking more than the depth allows near the
+// end. Each of these stops of the PUMA verifies and keeps the limits in
+// dense simulation; parametrised by the fastest joint's rho, all but the
+// first were undecided.
+TEST(ChainStopCheck, AJointStoppingCloseToItsLimitDoesNotHoldUpTheOthers) {
+  const ChainGuardModel model =
+      MakeChainGuardModel(multibody::Puma560Chain(), Settings(0.01, 0.5, 1.5));
+  LimitOracle oracle{model};
+  const JointVector<double> v{-0.1, -1.6, -0.12, -2.2, -2.3, -1.5};
+  for (const double room : {1e-2, 1e-3, 5e-4}) {
+    JointVector<double> q{0.0, -0.29, -1.64, 2.51, 0.42, 2.90};
+    q[0] = model.stop_lower[0] + room;
+    for (const double horizon : {model.settings.stop_horizon, kStopAtTheLimits}) {
+      CheckCounters counters;
+      EXPECT_EQ(
+          CheckChainStopPoint(model, q, v, horizon, model.settings.max_stop_pieces, &counters),
+          Verdict::kValid)
+          << "room " << room << ", horizon " << horizon;
+      SampleStop(MakeChainStopPlan(model, q, v, horizon), &oracle,
+                 "room " + std::to_string(room) + ", horizon " + std::to_string(horizon));
+    }
+  }
+  EXPECT_EQ(oracle.violations, 0) << oracle.first;
+}
+
 TEST(ChainStepCheck, EveryVerifiedStepKeepsTheLimitsInDenseSimulation) {
   Rng rng(1303);
   const long count = multibody::test::RandomCount(1000);
@@ -149,6 +178,44 @@ TEST(ChainStepCheck, EveryVerifiedStepKeepsTheLimitsInDenseSimulation) {
   EXPECT_GT(invalid_in_all, 0);
 }
 
+// A step that ends at rest on the margin-limits, as a LIMIT step holding a
+// joint there does, must fit its last piece within the position slack
+// (1e-9 rad): the cubic's enclosure about the piece's end is tight there
+// (chain_step_check.cc), where Horner's form in x left the check
+// undecided at 64 pieces. Every joint of both presets at once, from two
+// speeds; each step verifies and keeps the limits densely.
+TEST(ChainStepCheck, AStepToRestOnTheMarginLimitsVerifies) {
+  const Case presets[] = {{multibody::Planar3Chain(), 0.0, 0.5},
+                          {multibody::Puma560Chain(), 0.5, 1.5}};
+  for (const Case& c : presets) {
+    const ChainGuardModel model =
+        MakeChainGuardModel(c.chain, Settings(0.01, c.payload_lower, c.payload_upper));
+    LimitOracle oracle{model};
+    for (const double speed : {0.05, 0.2}) {
+      for (const int side : {-1, 1}) {
+        JointVector<double> q0{}, v0{}, q1{}, v1{};
+        for (int i = 0; i < model.joints; ++i) {
+          q1[i] = side > 0 ? model.stop_upper[i] : model.stop_lower[i];
+          v0[i] = side * speed;
+          q0[i] = q1[i] - 0.5 * v0[i] * model.settings.period;  // constant deceleration
+        }
+        CheckCounters counters;
+        EXPECT_EQ(CheckChainStep(model, q0, v0, q1, v1, model.settings.max_step_pieces, &counters),
+                  Verdict::kValid)
+            << c.chain.name << " speed " << speed << " side " << side;
+        const ChainSegment step =
+            ChainHermiteSegment(model.joints, q0, v0, q1, v1, 0.0, model.settings.period);
+        JointVector<double> q{}, v{}, a{};
+        for (int k = 0; k <= 200; ++k) {
+          EvaluateChainSegment(step, model.settings.period * k / 200.0, &q, &v, &a);
+          oracle.Check(q, v, a, c.chain.name + " step to the limits");
+        }
+      }
+    }
+    EXPECT_EQ(oracle.violations, 0) << c.chain.name << ": " << oracle.first;
+  }
+}
+
 // The screen (chain_candidate_screen.h) is a shortcut that must never cost
 // a valid candidate: every candidate the interval checks verify passes it,
 // and it does rule out some that the checks leave unverified.
@@ -160,6 +227,7 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
     const ChainGuardModel model =
         MakeChainGuardModel(chain, Settings(0.01, c.payload_lower, c.payload_upper));
     long verified = 0, ruled_out = 0, wrongly_ruled_out = 0;
+    long probes_passed = 0, probed_verified = 0, probed_not_passing = 0, passed_not_probed = 0;
     for (long k = 0; k < count; ++k) {
       JointVector<double> v0{}, v1{}, q1{};
       const JointVector<double> q0 = RandomState(rng, chain, 0.5, &v0);
@@ -171,6 +239,11 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
       const double horizon = model.settings.stop_horizon;
       const bool passes = ChainStepPasses(model, step) &&
                           ChainStopPasses(model, MakeChainStopPlan(model, q1, v1, horizon));
+      // The LIMIT search's probe: the same screen with headroom.
+      const double headroom = model.settings.search_headroom;
+      const bool probed =
+          ChainStepPasses(model, step, headroom) &&
+          ChainStopPasses(model, MakeChainStopPlan(model, q1, v1, horizon), headroom);
       CheckCounters counters;
       const bool valid =
           CheckChainStep(model, q0, v0, q1, v1, 64, &counters) == Verdict::kValid &&
@@ -178,10 +251,25 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
       verified += valid;
       ruled_out += !passes;
       wrongly_ruled_out += valid && !passes;
+      probed_not_passing += probed && !passes;
+      passed_not_probed += passes && !probed;
+      if (probed) {
+        ++probes_passed;
+        probed_verified += valid;
+      }
     }
-    std::printf("%s: %ld verified, %ld ruled out by the screen, %ld of them verified\n",
-                chain.name.c_str(), verified, ruled_out, wrongly_ruled_out);
+    std::printf(
+        "%s: %ld verified, %ld ruled out by the screen, %ld of them verified; %ld pass the probe, "
+        "%ld of them verified\n",
+        chain.name.c_str(), verified, ruled_out, wrongly_ruled_out, probes_passed, probed_verified);
     EXPECT_EQ(wrongly_ruled_out, 0) << chain.name;
+    // The probe is the screen with less room: what it passes, the screen
+    // passes, and it rules out some the screen passes.
+    EXPECT_EQ(probed_not_passing, 0) << chain.name;
+    EXPECT_GT(passed_not_probed, 0) << chain.name;
+    // And the checks verify what it passes (random5: 98 %; the search
+    // falls back to the family's candidate, then BRAKE, when they do not).
+    EXPECT_GE(probed_verified, 0.95 * static_cast<double>(probes_passed)) << chain.name;
     // Not vacuous (the random 5-joint arm verifies the fewest, about 3 %).
     EXPECT_GT(verified, count / 50) << chain.name;
     EXPECT_GT(ruled_out, count / 100) << chain.name;
@@ -195,7 +283,7 @@ TEST(ChainCandidateScreen, NeverRulesOutAVerifiedCandidate) {
 
 struct GuardRun {
   long samples = 0, track = 0, limit = 0, brake = 0, faults = 0;
-  long max_enclosures = 0, max_candidates = 0;
+  long max_enclosures = 0, max_candidates = 0, max_probes = 0;
   long cut = 0;                // samples the work bound cut
   long reference_outside = 0;  // samples where the reference itself left the limits
   bool back_to_track = false;  // TRACK again after a LIMIT or BRAKE phase
@@ -242,6 +330,7 @@ void RunGuard(const SerialChain& chain, double period, double duration, Rng& rng
     run->max_enclosures = std::max(run->max_enclosures, statistics.torque_enclosures);
     run->cut += statistics.budget_cut;
     run->max_candidates = std::max<long>(run->max_candidates, statistics.candidates);
+    run->max_probes = std::max<long>(run->max_probes, statistics.probes);
     if (previous != GuardMode::kTrack && statistics.mode == GuardMode::kTrack)
       run->back_to_track = true;
     previous = statistics.mode;
@@ -268,9 +357,11 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       RunGuard(chain, period, 8.0, rng, &run);
       std::printf(
           "%s T = %g: %ld samples, TRACK %ld (%ld answered by the boxes) LIMIT %ld BRAKE %ld, "
-          "reference outside %ld, worst enclosures %ld, candidates %ld; %ld violations\n",
+          "reference outside %ld, worst enclosures %ld, candidates %ld, probes %ld; %ld "
+          "violations\n",
           chain.name.c_str(), period, run.samples, run.track, run.boxed, run.limit, run.brake,
-          run.reference_outside, run.max_enclosures, run.max_candidates, oracle.violations);
+          run.reference_outside, run.max_enclosures, run.max_candidates, run.max_probes,
+          oracle.violations);
       EXPECT_EQ(oracle.violations, 0) << chain.name << ": " << oracle.first;
       EXPECT_EQ(run.faults, 0) << chain.name;
       // Not vacuous: the reference leaves the limits and the guard acts,
@@ -291,25 +382,28 @@ TEST(ChainGuard, PlansStayInsideTheLimitsWhileTheReferenceLeavesThem) {
       if (preset && period < 0.05) {
         EXPECT_GT(run.boxed, run.track / 5) << chain.name;
       }
-      // The work bound: candidates J + 1 + F + N J' (the joins, alpha = 1,
-      // the family's bisection, the joints'), enclosures max_enclosures.
+      // The work bound: J + 3 candidates checked (the joins, alpha = 1, the
+      // candidate the search picked, the family's), 1 + F + N (1 + J')
+      // probes (alpha = 1, the family's bisection, the joints'), enclosures
+      // max_enclosures.
       const ChainGuardSettings& s = model.settings;
-      EXPECT_LE(run.max_candidates, 1 + std::log2(s.max_join_periods) + 1 + s.family_bisections +
-                                        model.joints * s.joint_bisections);
+      EXPECT_LE(run.max_candidates, 1 + std::log2(s.max_join_periods) + 3);
+      EXPECT_LE(run.max_probes, 1 + s.family_bisections + model.joints * (1 + s.joint_bisections));
+      EXPECT_GT(run.max_probes, 1) << chain.name;  // the search in doubles ran
       EXPECT_LE(run.max_enclosures, s.max_enclosures);
     }
   }
 }
 
 // The work bound is hard and costs tracking, never safety: with bounds far
-// below what the searches want, every sample stays within the bound (cut
-// samples commit the best verified candidate, or BRAKE) and every committed
-// segment still keeps the limits densely.
+// below what the searches want, every sample stays within the bound (a cut
+// sample commits a candidate verified before the cut, or BRAKEs) and every
+// committed segment still keeps the limits densely.
 TEST(ChainGuard, ASmallWorkBoundCostsTrackingNeverSafety) {
   const Case presets[] = {{multibody::Planar3Chain(), 0.0, 0.5},
                           {multibody::Puma560Chain(), 0.5, 1.5}};
   for (const Case& c : presets) {
-    for (const long bound : {40L, 150L}) {
+    for (const long bound : {6L, 20L}) {
       Rng rng(1304);
       ChainGuardSettings settings = Settings(0.01, c.payload_lower, c.payload_upper);
       settings.max_enclosures = bound;
@@ -412,6 +506,17 @@ TEST(ChainGuardSettings, ValidationNamesTheField) {
   s = ChainGuardSettings{};
   s.stop_horizon = INFINITY;  // the stop to the margin-limit
   EXPECT_NO_THROW(Validate(s));
+  for (const double headroom : {-0.1, 1.0, std::nan("")}) {
+    s = ChainGuardSettings{};
+    s.search_headroom = headroom;
+    try {
+      Validate(s);
+      ADD_FAILURE() << "accepted search_headroom = " << headroom;
+    } catch (const systems::ConfigurationError& e) {
+      EXPECT_EQ(e.field(), "search_headroom");
+      EXPECT_EQ(e.accepted(), "in [0, 1) (a fraction of tau_max)");
+    }
+  }
 }
 
 // The stop horizon (docs/method.md section 8): a joint whose margin-limit
