@@ -22,16 +22,16 @@
 ///          a_ref the unconstrained minimiser of the LIMIT objective (within
 ///          twice each joint's reach tau_max_i / M_ii(q) of a_stop):
 ///          alpha = 1 when it passes the probe (below) and verifies (step
-///          and stop checks; it is the best the search can find). Else the search picks a candidate
-///          in doubles (docs/method.md section 8, "The search in
-///          doubles"): the largest alpha that bisection finds passing the
-///          probe (the candidate screen with search_headroom of every
-///          torque limit left unused), then each joint's own alpha_i moved
-///          towards 1 (the whole way first, else by halving) while the
-///          objective falls and the probe passes (from alpha = 0 when no
-///          alpha passed: the joints that can still move towards their
-///          targets do while one the reference drives into its limit
-///          stops). Only the candidate picked is checked, and the family's
+///          and stop checks; it is the best the search can find). Else
+///          the search picks a candidate in doubles (docs/method.md
+///          section 8, "The search in doubles"): the largest alpha that
+///          bisection finds passing the probe (the candidate screen with
+///          search_headroom of every torque limit left unused), then each
+///          joint's own alpha_i moved towards 1 (the whole way first, else
+///          by halving) while the objective falls and the probe passes
+///          (from alpha = 0 when no alpha passed: the joints that can
+///          still move towards their targets do while one the reference
+///          drives into its limit stops). Only the candidate picked is checked, and the family's
 ///          candidate at the alpha found when that fails: picked with room
 ///          under every limit, a candidate takes the checks a few pieces,
 ///          where one on the boundary of what verifies takes hundreds.

@@ -493,15 +493,21 @@ TEST(ChainGuardSettings, ValidationNamesTheField) {
   s = ChainGuardSettings{};
   s.margin = 3.0;
   EXPECT_THROW(MakeChainGuardModel(multibody::Planar3Chain(), s), systems::ConfigurationError);
+  // Settings that must be refused, naming `field`: what they accept.
+  const auto refusal = [](const ChainGuardSettings& bad, const std::string& field) {
+    try {
+      Validate(bad);
+      ADD_FAILURE() << "accepted " << field;
+    } catch (const systems::ConfigurationError& e) {
+      EXPECT_EQ(e.field(), field);
+      return e.accepted();
+    }
+    return std::string();
+  };
   for (const double horizon : {0.0, -1.0, std::nan("")}) {
     s = ChainGuardSettings{};
     s.stop_horizon = horizon;
-    try {
-      Validate(s);
-      ADD_FAILURE() << "accepted stop_horizon = " << horizon;
-    } catch (const systems::ConfigurationError& e) {
-      EXPECT_EQ(e.field(), "stop_horizon");
-    }
+    refusal(s, "stop_horizon");
   }
   s = ChainGuardSettings{};
   s.stop_horizon = INFINITY;  // the stop to the margin-limit
@@ -509,13 +515,7 @@ TEST(ChainGuardSettings, ValidationNamesTheField) {
   for (const double headroom : {-0.1, 1.0, std::nan("")}) {
     s = ChainGuardSettings{};
     s.search_headroom = headroom;
-    try {
-      Validate(s);
-      ADD_FAILURE() << "accepted search_headroom = " << headroom;
-    } catch (const systems::ConfigurationError& e) {
-      EXPECT_EQ(e.field(), "search_headroom");
-      EXPECT_EQ(e.accepted(), "in [0, 1) (a fraction of tau_max)");
-    }
+    EXPECT_EQ(refusal(s, "search_headroom"), "in [0, 1) (a fraction of tau_max)");
   }
 }
 
