@@ -264,13 +264,29 @@ Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<doub
       [&](double lower, double upper) {
         if (counters->OutOfWork()) return Verdict::kUndecided;
         JointVector<Interval> rho;
+        bool rests = false;  // a joint the plan may report at rest on this piece
         for (int i = 0; i < n; ++i) {
           rho[i] =
               joints[i].direction == 0 ? Interval(1.0) : PowerOnUnit(lower, upper, exponent[i]);
+          // Near rest the plan's position rounds to its target, and
+          // EvaluateChainStop() reports the joint at rest there while the
+          // others still move: rho 0 for this joint, as in the box check
+          // (chain_stop_box.cc). 2 psi bounds the distance left below which
+          // target - d (e rho) can round to the target, psi four spacings
+          // of doubles there.
+          const double psi =
+              4.0 * (multibody::NextUp(std::fabs(joints[i].target)) - std::fabs(joints[i].target));
+          if (joints[i].direction != 0 &&
+              !(rho[i].lower() * joints[i].distance.upper() > 2.0 * psi)) {
+            rho[i] = Hull(Interval(0.0), rho[i]);
+            rests = true;
+          }
         }
         const JointVector<Interval> natural = StopTorque(model, joints, rho, counters);
         Verdict verdict = ChainTorqueVerdict(n, natural, model.torque_limit);
-        if (verdict == Verdict::kUndecided && lower > 0.0 && mean_value_form) {
+        // The mean-value form follows the smooth path, not a joint at rest
+        // off it.
+        if (verdict == Verdict::kUndecided && lower > 0.0 && mean_value_form && !rests) {
           verdict = CentredStopPiece(model, joints, exponent, lower, upper, rho, natural, counters);
         }
         return verdict;
