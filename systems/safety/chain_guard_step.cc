@@ -360,13 +360,11 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   // unused, and only the candidate they pick is checked. The largest alpha
   // of the family that passes,
   double lower = 0.0, upper = 1.0;
-  bool passed = false;
   for (int k = 0; k < model.settings.family_bisections; ++k) {
     const double middle = 0.5 * (lower + upper);
     weights.fill(middle);
     if (probe_at(weights)) {
       lower = middle;
-      passed = true;
     } else {
       upper = middle;
     }
@@ -377,14 +375,14 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   // towards their targets): the whole way first (alpha_i = 1, a joint that
   // does not bind), else by halving.
   weights.fill(lower);
-  JointVector<double> best = weights;
+  const JointVector<double> family = weights;  // the family's candidate found
+  const bool passed = lower > 0.0;             // lower moves up only on a pass
   double best_objective = INFINITY;
   if (passed) {
     JointVector<double> q1{}, v1{};
     step_to(weights, &q1, &v1);
     best_objective = search.Objective(q1, v1);
   }
-  bool refined = false;
   for (int i = 0; i < n; ++i) {
     double joint_lower = weights[i], joint_upper = 1.0;
     for (int k = -1; k < model.settings.joint_bisections; ++k) {
@@ -395,10 +393,8 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
       const double objective = search.Objective(q1, v1);
       if (objective < best_objective && search.Probe(q1, v1)) {
         joint_lower = middle;
-        weights[i] = middle;
-        best = weights;
+        weights[i] = middle;  // the joint's moves so far, all passed
         best_objective = objective;
-        refined = true;
         if (k < 0) break;  // the whole way
       } else {
         joint_upper = middle;
@@ -409,9 +405,8 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   // moves are what the samples of Probe() are likeliest to misjudge),
   // else BRAKE.
   statistics->alpha = lower;
-  if ((passed || refined) && verifies_at(best)) return;
-  JointVector<double> family{};
-  family.fill(lower);
+  const bool refined = weights != family;
+  if ((passed || refined) && verifies_at(weights)) return;
   if (passed && refined && verifies_at(family)) return;
   statistics->alpha = 0.0;
   brake();
