@@ -1,6 +1,5 @@
 #include "armguard/systems/safety/chain_step_check.h"
 
-#include <algorithm>
 #include <array>
 
 #include "armguard/systems/safety/chain_segment.h"
@@ -27,13 +26,6 @@ Cubics MakeCubics(const ChainGuardModel& model, const JointVector<double>& q0,
   return cubics;
 }
 
-// The intersection of two enclosures of one value (an empty one, which
-// rounding alone could make, falls back to the first).
-Interval Intersect(const Interval& x, const Interval& y) {
-  const double lower = std::max(x.lower(), y.lower()), upper = std::min(x.upper(), y.upper());
-  return lower <= upper ? Interval(lower, upper) : x;
-}
-
 ChainMotionEnclosure EnclosePiece(const ChainGuardModel& model, const Cubics& cubics,
                                   const Interval& x) {
   ChainMotionEnclosure piece;
@@ -57,8 +49,8 @@ void TightenAboutTheEnd(const HermiteCoefficients<Interval>& h, const Interval& 
   const Interval k = h.c2 + 3.0 * h.c3 * u;
   const Interval q_at_u = h.q0 + u * (h.tv0 + u * (h.c2 + u * h.c3));
   const Interval tv_at_u = h.tv0 + u * (2.0 * h.c2 + 3.0 * u * h.c3);
-  *q = Intersect(*q, q_at_u + d * (tv_at_u + d * (k + d * h.c3)));
-  *v = Intersect(*v, (tv_at_u + d * (2.0 * k + 3.0 * d * h.c3)) / period);
+  *q = IntersectEnclosures(*q, q_at_u + d * (tv_at_u + d * (k + d * h.c3)));
+  *v = IntersectEnclosures(*v, (tv_at_u + d * (2.0 * k + 3.0 * d * h.c3)) / period);
 }
 
 Verdict JointRangeVerdict(const ChainGuardModel& model, int i, const Interval& q,

@@ -59,9 +59,6 @@ struct JointBox {
   double crawl = 0.0;   ///< the crawl speed, rad/s
 };
 
-// A bound on the spacing of doubles at magnitude m, times four.
-double RoundingOfPositions(double m) { return 4.0 * (multibody::NextUp(m) - m); }
-
 Interval Widen(const Interval& x, double relative) {
   return x * Interval(1.0 - relative, 1.0 + relative);
 }

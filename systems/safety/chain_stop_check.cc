@@ -94,11 +94,7 @@ Verdict CentredStopPiece(const ChainGuardModel& model, const JointStops& joints,
   for (int j = 0; j < n; ++j) {
     const Interval slope = base[j].slope + model.arm.payload * per_kg[j].slope;
     const Interval centred = at_middle[j] + slope * offset;
-    // Both contain the torque, so their intersection does (an empty one,
-    // from rounding, falls back to the natural enclosure).
-    const double lo = std::max(centred.lower(), natural[j].lower());
-    const double hi = std::min(centred.upper(), natural[j].upper());
-    tau[j] = lo <= hi ? Interval(lo, hi) : natural[j];
+    tau[j] = IntersectEnclosures(natural[j], centred);
   }
   return ChainTorqueVerdict(n, tau, model.torque_limit);
 }
@@ -272,10 +268,8 @@ Verdict CheckChainStopPoint(const ChainGuardModel& model, const JointVector<doub
           // EvaluateChainStop() reports the joint at rest there while the
           // others still move: rho 0 for this joint, as in the box check
           // (chain_stop_box.cc). 2 psi bounds the distance left below which
-          // target - d (e rho) can round to the target, psi four spacings
-          // of doubles there.
-          const double psi =
-              4.0 * (multibody::NextUp(std::fabs(joints[i].target)) - std::fabs(joints[i].target));
+          // target - d (e rho) can round to the target.
+          const double psi = RoundingOfPositions(std::fabs(joints[i].target));
           if (joints[i].direction != 0 &&
               !(rho[i].lower() * joints[i].distance.upper() > 2.0 * psi)) {
             rho[i] = Hull(Interval(0.0), rho[i]);

@@ -39,6 +39,20 @@ struct CheckCounters {
 /// A degenerate interval [x, x].
 inline Interval Point(double x) { return Interval(x, x); }
 
+/// The intersection of two enclosures of one value: both contain it, so
+/// their intersection does. An empty one, which rounding alone can make,
+/// falls back to `kept`; an empty (NaN) `kept` stays empty, and an empty
+/// `other` leaves `kept` as it is.
+inline Interval IntersectEnclosures(const Interval& kept, const Interval& other) {
+  const double lower = std::max(kept.lower(), other.lower());
+  const double upper = std::min(kept.upper(), other.upper());
+  return lower <= upper ? Interval(lower, upper) : kept;
+}
+
+/// A bound on the rounding of a planned position of magnitude about m:
+/// four spacings of doubles there (the N-joint stop checks).
+inline double RoundingOfPositions(double m) { return 4.0 * (multibody::NextUp(m) - m); }
+
 /// valid: x inside [lower, upper]; invalid: x disjoint from it; else
 /// undecided. An empty (NaN) x is undecided, never valid.
 inline Verdict RangeVerdict(const Interval& x, double lower, double upper) {
