@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "armguard/diagrams/chain_brake_condition.h"
 #include "armguard/diagrams/limit_crossing_record.h"
 #include "armguard/diagrams/planner_thread_scheduling.h"
 #include "armguard/diagrams/still_window.h"
@@ -76,7 +77,8 @@ ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& option
   driver->set_name("driver");
   if (options.guarded) {
     auto* guard = builder.AddSystem(std::make_unique<safety::ChainIntervalGuard>(
-        chain, options.guard, multibody::JointVector<double>{}, multibody::JointVector<double>{},
+        chain, ChainGuardSettingsOf(options), multibody::JointVector<double>{},
+        multibody::JointVector<double>{},
         execution));
     builder.Connect(source->get_stacked_output(), guard->get_reference_input_port());
     builder.Connect(source->get_preview_output(), guard->get_reference_preview_input_port());
@@ -189,6 +191,28 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
 drivers::ChainBrakeProgram ChainBrakeProgramOf(const ChainHardwareOptions& run) {
   return drivers::MakeChainBrakeProgram(
       run.chain, drivers::MakeChainBrakeConstants(run.chain, run.driver.axes));
+}
+
+safety::ChainGuardSettings ChainGuardSettingsOf(const ChainHardwareOptions& run) {
+  safety::ChainGuardSettings settings = run.guard;
+  if (!run.guard_keeps_brake || !run.require_brake_program || settings.controller_brake) {
+    return settings;
+  }
+  const drivers::ChainBrakeConstants constants =
+      drivers::MakeChainBrakeConstants(run.chain, run.driver.axes);
+  safety::ChainControllerBrakeCondition condition;
+  condition.brake = ChainControllerBrakeParametersOf(
+      constants, drivers::MakeChainBrakeProgram(run.chain, constants), run.driver.axes,
+      run.brake_line_us);
+  condition.position_allowance = run.brake_position_allowance;
+  condition.velocity_allowance = run.brake_velocity_allowance;
+  for (int j = 0; j < run.chain.size() && j < static_cast<int>(run.kv.size()); ++j) {
+    condition.kv[j] = run.kv[j];
+    condition.kp[j] = 0.25 * run.kv[j] * run.kv[j];  // kp = kv^2 / 4, as the controller's
+  }
+  condition.command_payload = run.chain.payload;
+  settings.controller_brake = condition;
+  return settings;
 }
 
 drivers::GalilEmulatorOptions ChainEmulatorOptionsOf(const ChainHardwareOptions& run) {

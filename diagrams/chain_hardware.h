@@ -72,6 +72,18 @@ struct ChainHardwareOptions {
   /// (BRKID). False: any program, or none (a lost link is then the
   /// watchdog's motors off, category 0).
   bool require_brake_program = true;
+  /// The guard keeps the controller's brake able to stop the arm short of
+  /// its limits if the link is lost on any segment it commits
+  /// (ChainGuardSettingsOf(): the condition for ChainBrakeProgramOf() with
+  /// the allowances below). Only with require_brake_program and a guard.
+  /// False: a lost link is braked from wherever the arm is, unverified.
+  bool guard_keeps_brake = true;
+  /// The tracking error the condition covers: rad ...
+  double brake_position_allowance = 0.001;
+  double brake_velocity_allowance = 0.02;  ///< ... and rad/s
+  /// Controller time per line of the brake program, us (the emulator's
+  /// assumption, GalilControllerModelOptions::program_line_us).
+  double brake_line_us = 40.0;
   /// The controlled stop before the motors go off: its time constant, s
   /// (> 0)...
   double stop_time_constant = 0.1;
@@ -137,6 +149,13 @@ drivers::GalilArmDriverOptions ChainDriverOptionsOf(const ChainHardwareOptions& 
 /// heartbeat timeout of the hardware scenarios (a deployment may set its
 /// own WDT: the identity leaves it out).
 drivers::ChainBrakeProgram ChainBrakeProgramOf(const ChainHardwareOptions& run);
+
+/// The guard's settings for `run`: run.guard, with the controller-brake
+/// condition (safety::ChainGuardSettings::controller_brake) when
+/// guard_keeps_brake and require_brake_program are set and run.guard has
+/// none: the program's parameters (ChainControllerBrakeParametersOf()),
+/// the allowances, the controller's gains and its payload (the chain's).
+safety::ChainGuardSettings ChainGuardSettingsOf(const ChainHardwareOptions& run);
 
 /// The emulated hardware for `run` (armguard-galil-sim and the tests): the
 /// chain with its payload behind a DMC-40x0 with as many axes as the

@@ -481,6 +481,19 @@ JointMatrix<T> MassMatrix(const ChainSplitModel<T>& model, const JointVector<T>&
   return mass;
 }
 
+/// The two parts of M(q), M = base + m per_kg for a payload of m kg at
+/// the tool: the joint angles' sines and cosines once for both.
+template <typename T>
+struct SplitMass {
+  JointMatrix<T> base, per_kg;
+};
+template <typename T>
+SplitMass<T> SplitMassMatrix(const CanonicalChain& chain, const JointVector<T>& q) {
+  const internal::JointAngles<T> angles = internal::AnglesOf(chain.base.joints, q);
+  return {internal::CompositeRigidBody(chain.base, angles),
+          internal::CompositeRigidBody(chain.per_kg, angles)};
+}
+
 /// The tool point in the base frame (forward kinematics).
 template <typename C, typename T>
 Vec3<T> ToolPosition(const ChainModel<C>& model, const JointVector<T>& q) {

@@ -123,6 +123,26 @@ long ProgramId(const std::string& text) {
   return static_cast<long>(hash % 1000000u);
 }
 
+// Downloaded lines from the line `first` to the next line `last`, both
+// included (0 when either is missing).
+int DownloadedLinesBetween(const std::string& text, std::string_view first,
+                           std::string_view last) {
+  int count = 0;
+  bool inside = false;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    if (line.substr(0, 4) == "REM ") continue;
+    if (!inside && line == first) inside = true;
+    if (!inside) continue;
+    ++count;
+    if (line == last && count > 1) return count;
+  }
+  return 0;
+}
+
 // Builds the program's lines; counts them and checks each against the
 // controller's 80 characters.
 class ProgramText {
@@ -492,6 +512,8 @@ ChainBrakeProgram MakeChainBrakeProgram(const multibody::SerialChain& chain,
                        "BRKID=" + std::to_string(program.id));
   program.lines = p.lines();
   program.torque_lines = static_cast<int>(torque.size());
+  program.loop_lines = DownloadedLinesBetween(program.text, "#WDOG", "JP #WDOG");
+  program.brake_lines = DownloadedLinesBetween(program.text, "#BRAKE", "EN");
   const DmcProgram parsed(program.text);  // every line in the subset the emulator runs
   program.variables = parsed.variables();
   return program;

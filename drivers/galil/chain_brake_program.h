@@ -89,6 +89,12 @@ struct ChainBrakeProgram {
   int lines = 0;         ///< downloaded lines (REM lines are not)
   int torque_lines = 0;  ///< of which the computed torque
   int variables = 0;     ///< distinct variables it defines
+  /// Lines of one pass of its loop (#WDOG to JP #WDOG) and of the brake
+  /// it calls once per pass while braking (#BRAKE to EN): a pass runs
+  /// each at most once, so it takes at most their lines' time and the
+  /// loop's WT (ChainBrakeTiming()).
+  int loop_lines = 0;
+  int brake_lines = 0;  ///< see loop_lines
   /// Its identity, BRKID in the program (0 to 999999): a hash of every
   /// downloaded line but WDT and WDTS, so that the driver can tell the
   /// program for this arm, axes and limits from any other

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armguard/systems/safety/chain_controller_brake_condition.h"
+
 namespace armguard::safety {
 namespace {
 
@@ -104,8 +106,16 @@ void RefreshChainBoxesAhead(const ChainGuardModel& model, const ChainSegment& st
       box.box.a[i] = Ahead(now.a[i], rates.jerk[i], 0.0, ahead);
     }
     CheckCounters box_counters = BoxCounters(*counters);
-    const bool verified = VerifyChainMotionBox(model, &box, &box_counters);
+    // With a controller-brake condition the box must keep it too
+    // (chain_controller_brake_condition.h): a step inside it then needs no
+    // brake check of its own.
+    bool verified = VerifyChainMotionBox(model, &box, &box_counters);
     counters->torque_enclosures += box_counters.torque_enclosures;
+    if (verified && model.settings.controller_brake) {
+      CheckCounters brake_counters = BoxCounters(*counters);
+      verified = KeepsChainControllerBrake(model, box.box, &brake_counters);
+      counters->torque_enclosures += brake_counters.torque_enclosures;
+    }
     if (verified) boxes->motion = box;
     return verified;
   });

@@ -1,5 +1,6 @@
 #include "armguard/systems/safety/chain_guard_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -50,6 +51,7 @@ void Validate(const ChainGuardSettings& s) {
   const bool power_of_two = s.max_join_periods >= 1 && s.max_join_periods <= 1024 &&
                             (s.max_join_periods & (s.max_join_periods - 1)) == 0;
   if (!power_of_two) Reject("max_join_periods", s.max_join_periods, "a power of two, 1 to 1024");
+  if (s.controller_brake) Validate(*s.controller_brake);
 }
 
 ChainGuardModel MakeChainGuardModel(const multibody::SerialChain& chain,
@@ -64,6 +66,15 @@ ChainGuardModel MakeChainGuardModel(const multibody::SerialChain& chain,
   model.payload_end_arms = {
       multibody::MakeChainModel<double>(model.canonical, settings.payload_lower),
       multibody::MakeChainModel<double>(model.canonical, settings.payload_upper)};
+  if (settings.controller_brake) {
+    const ChainControllerBrakeCondition& brake = *settings.controller_brake;
+    if (brake.brake.joints != model.joints) {
+      Reject("controller_brake.brake.joints", brake.brake.joints,
+             "the chain's joints, " + std::to_string(model.joints));
+    }
+    model.brake_payload = Interval(std::min(settings.payload_lower, brake.command_payload),
+                                   std::max(settings.payload_upper, brake.command_payload));
+  }
   for (int i = 0; i < model.joints; ++i) {
     const multibody::ChainJointLimits& limits = chain.limits[i];
     if (!(2.0 * settings.margin < limits.position_upper - limits.position_lower)) {

@@ -8,10 +8,12 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 
 #include "armguard/multibody/chain_dynamics.h"
 #include "armguard/multibody/interval.h"
 #include "armguard/multibody/serial_chain.h"
+#include "armguard/systems/safety/chain_controller_brake.h"
 
 namespace armguard::safety {
 
@@ -64,6 +66,11 @@ struct ChainGuardSettings {
   /// "Verified boxes ahead"). The guarantees are the same either way;
   /// false runs the point checks on every candidate (the baseline).
   bool boxes_ahead = true;
+  /// On hardware: the controller's brake for a lost link, which every
+  /// segment committed must leave able to stop the arm short of its
+  /// limits (chain_controller_brake_condition.h). Unset: no condition (a
+  /// simulation, or a controller without the brake program).
+  std::optional<ChainControllerBrakeCondition> controller_brake;
 };
 
 /// Throws systems::ConfigurationError (object "ChainGuardSettings") naming
@@ -88,6 +95,10 @@ struct ChainGuardModel {
   JointVector<double> check_lower{}, check_upper{};  ///< margin-limits widened by the slack
   JointVector<double> torque_limit{};                ///< (1 - torque_reserve) tau_max, rounded down
   JointVector<double> velocity_limit{};              ///< rad/s
+  /// With a controller-brake condition: the hull of the payload interval
+  /// and the controller's payload (the brake's torque and the delay's
+  /// dynamics), kg.
+  Interval brake_payload{0.0};
 };
 
 /// Validates both and builds the model. A margin that leaves a joint no

@@ -73,7 +73,7 @@ void Boxes(Visitor* v, int n, ChainBoxesAhead* boxes) {
   Lookahead(v, &boxes->motion_lookahead);
 }
 
-// 24 N + 28 fields (ChainGuardStateVectorSize).
+// 24 N + 30 fields (ChainGuardStateVectorSize).
 template <typename Visitor>
 void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* statistics) {
   Joints(v, n, &state->q);
@@ -110,6 +110,8 @@ void Visit(Visitor* v, int n, ChainGuardState* state, ChainGuardStatistics* stat
   v->Field(&statistics->screened);
   v->Field(&statistics->box_answers);
   v->Field(&statistics->probes);
+  v->Field(&statistics->brake_checks);
+  v->Field(&statistics->brake_unverified);
   v->Field(&statistics->budget_cut);
   v->Field(&statistics->alpha);
   v->Field(&statistics->objective);

@@ -9,7 +9,7 @@
 namespace armguard::safety {
 
 /// Doubles the packed state of an N-joint guard takes.
-constexpr int ChainGuardStateVectorSize(int joints) { return 24 * joints + 28; }
+constexpr int ChainGuardStateVectorSize(int joints) { return 24 * joints + 30; }
 
 /// Writes `state` and `statistics` of an N-joint guard to x[0 ..
 /// ChainGuardStateVectorSize(joints) - 1].

@@ -4,10 +4,16 @@
 #include <cmath>
 
 #include "armguard/systems/safety/chain_candidate_screen.h"
+#include "armguard/systems/safety/chain_controller_brake_condition.h"
 #include "armguard/systems/safety/chain_step_check.h"
 
 namespace armguard::safety {
 namespace {
+
+// Gentler candidates tried when the controller-brake condition rejected a
+// verified one (ChainGuardStep()): halvings of the picked candidate's
+// weights, down to 1/16.
+constexpr int kGentlerSteps = 4;
 
 bool Usable(int n, const JointVector<double>& q, const JointVector<double>& v) {
   for (int i = 0; i < n; ++i) {
@@ -44,7 +50,28 @@ class Search {
   // and a stop from its end: the stop of the settings' horizon, or the stop
   // to the margin-limits when the shorter one is ruled out (docs/method.md
   // section 8, "The stop horizon"). verified_horizon() is the one verified.
+  // With a controller-brake condition the step must keep it too
+  // (chain_controller_brake_condition.h), checked last: it costs about ten
+  // enclosures, the guard's own checks a few, and most candidates that fail
+  // fail those. A step inside the motion box ahead keeps it already (the
+  // box was verified with the condition, chain_boxes_ahead.h).
   bool Verifies(const JointVector<double>& q1, const JointVector<double>& v1) {
+    if (!GuardChecksVerify(q1, v1)) return false;
+    if (!model_.settings.controller_brake || answers_.step) return true;
+    const ChainSegment step =
+        ChainHermiteSegment(model_.joints, state_.q, state_.v, q1, v1, 0.0, model_.settings.period);
+    ++statistics_->brake_checks;
+    if (KeepsChainControllerBrake(model_, StatesOf(step), &counters_)) return true;
+    brake_rejected_ = true;
+    return false;
+  }
+
+  // Some candidate the guard's own checks verified did not keep the
+  // controller-brake condition.
+  bool brake_rejected() const { return brake_rejected_; }
+
+  // The guard's own checks of Verifies(): the step, and the stop from its end.
+  bool GuardChecksVerify(const JointVector<double>& q1, const JointVector<double>& v1) {
     ++statistics_->candidates;
     const ChainGuardSettings& s = model_.settings;
     answers_ = ChainBoxAnswers{};
@@ -154,6 +181,7 @@ class Search {
   CheckCounters counters_;
   double verified_horizon_ = kStopAtTheLimits;
   ChainBoxAnswers answers_;
+  bool brake_rejected_ = false;
 };
 
 // The verified stop the committed state follows on BRAKE: the stop under
@@ -262,6 +290,15 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
     if (!state->verified) statistics->fault |= kFaultUnverifiedStop;
     finish(ChainStopSegment(stop.plan, stop.elapsed, time, period), GuardMode::kBrake,
            state->stop_horizon);
+    if (model.settings.controller_brake) {
+      // BRAKE follows the verified stop whatever the condition says;
+      // whether this period of it keeps the condition is reported (outside
+      // the work bound: a report, not a plan).
+      CheckCounters report;
+      statistics->brake_unverified =
+          !KeepsChainControllerBrake(model, StatesOf(state->segment), &report);
+      statistics->torque_enclosures += report.torque_enclosures;
+    }
   };
   if (!Usable(n, q_ref, v_ref) || !Usable(n, now.q, now.v)) {
     bool finite = true;
@@ -408,6 +445,20 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
   const bool refined = weights != family;
   if ((passed || refined) && verifies_at(weights)) return;
   if (passed && refined && verifies_at(family)) return;
+  // With a controller-brake condition: a candidate the guard's checks
+  // verify but the condition does not is too violent for the controller's
+  // brake (its torque, held through the controller's delay, speeds the arm
+  // up too much: from rest towards a moving reference, tens of rad/s^2).
+  // Steps 1/2, 1/4, ... of the way from the stop to the candidate picked
+  // are gentler; the first that verifies and keeps the condition is taken.
+  // Without them the arm stays at rest while the reference moves on.
+  if (search.brake_rejected()) {
+    JointVector<double> gentler = weights;
+    for (int k = 1; k <= kGentlerSteps; ++k) {
+      for (int i = 0; i < n; ++i) gentler[i] *= 0.5;
+      if (verifies_at(gentler)) return;
+    }
+  }
   statistics->alpha = 0.0;
   brake();
 }

@@ -106,6 +106,12 @@ struct ChainGuardStatistics {
   int screened = 0;                    ///< of those, ruled out by the screen (no enclosure)
   int box_answers = 0;                 ///< checks a verified box answered (no enclosure)
   int probes = 0;                      ///< LIMIT candidates judged in doubles only (Probe)
+  /// Candidates the controller-brake condition was checked on (those the
+  /// guard's own checks verified; ChainGuardSettings::controller_brake).
+  int brake_checks = 0;
+  /// BRAKE with a controller-brake condition: this period of the stop is
+  /// not verified to keep it (the guard follows the stop regardless).
+  bool brake_unverified = false;
   bool budget_cut = false;             ///< max_enclosures stopped a check
   double alpha = 0.0;                  ///< LIMIT: the family's alpha the search found (1 on TRACK)
   double objective = 0.0;              ///< the LIMIT objective of the committed end state

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "armguard/systems/framework/configuration_error.h"
+#include "armguard/systems/safety/brake_joint_range.h"
 
 namespace armguard::safety {
 namespace {
@@ -22,8 +23,6 @@ using multibody::Vec2;
 constexpr int kMaxDepth = 8;
 // The delay is enclosed in steps of at most this, s.
 constexpr double kDelayStep = 0.005;
-// The program asks for AMX when the distance is at most this (EA > 0.001).
-constexpr double kProgramShortDistance = 0.001;
 
 // Is |tau_j| <= limit_j for every state of the box (q, v, a)? Bisects the
 // wider position interval while undecided.
@@ -205,66 +204,33 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>&
   //    both directions would pair a speed towards one target with the
   //    deceleration against the other and hold the whole range of
   //    positions: far wider than any brake.)
-  struct Case {
-    Interval q, v, a;
-  };
-  std::array<std::array<Case, 2>, 2> cases{};
+  std::array<std::array<BrakeJointRange, 2>, 2> cases{};
   std::array<int, 2> case_count{0, 0};
-  const Interval loop(p.loop_time);
-  const double rest = p.rest_speed;
-  const double damped = Upper(Interval(p.damping) * Interval(rest));
   double longest = 0.0;
   for (int j = 0; j < 2; ++j) {
-    for (const int direction : {+1, -1}) {
-      // The fastest start speed towards this direction's target (0 if none).
-      const double speed =
-          direction > 0 ? std::max(0.0, Upper(v_start[j])) : std::max(0.0, -Lower(v_start[j]));
-      if (!(speed > 0.0)) continue;
-      // Distance to the target ahead, shortened by a loop's travel.
-      const Interval ahead = direction > 0 ? Interval(p.target_upper[j]) - q_start[j]
-                                           : q_start[j] - Interval(p.target_lower[j]);
-      const double distance = Lower(ahead - loop * Interval(speed));
-      if (!(distance > kProgramShortDistance)) return V::kLeavesTargets;
-      // D0 from the speed raised by a loop of deceleration at D0 (two rounds).
-      double deceleration = p.min_deceleration[j];
-      for (int round = 0; round < 2; ++round) {
-        const Interval raised = Interval(speed) + loop * Interval(deceleration);
-        const double needed =
-            Upper(multibody::Square(raised) / (Interval(2.0) * Interval(distance)));
-        deceleration = std::max(p.min_deceleration[j], needed);
-      }
-      if (!(deceleration <= p.max_deceleration[j])) return V::kDecelerationCapped;
-      const double raised_speed = Upper(Interval(speed) + loop * Interval(deceleration));
-      // Positions from the start to the target ahead; speeds from the
-      // raised start speed down to rest, then damped (a = -damping v, |v|
-      // below rest_speed, either sign).
-      Case& c = cases[j][case_count[j]++];
-      if (direction > 0) {
-        c.q = Interval(Lower(q_start[j]), p.target_upper[j]);
-        c.v = Interval(-rest, raised_speed);
-        c.a = Interval(-deceleration, damped);
-      } else {
-        c.q = Interval(p.target_lower[j], Upper(q_start[j]));
-        c.v = Interval(-raised_speed, rest);
-        c.a = Interval(-damped, deceleration);
-      }
-      // Decelerating at least min_deceleration: at rest within speed / BMN.
-      longest = std::max(longest, Upper(Interval(raised_speed) / Interval(p.min_deceleration[j])));
+    const BrakeJointConstants joint{p.target_lower[j],     p.target_upper[j], p.min_deceleration[j],
+                                    p.max_deceleration[j], p.rest_speed,      p.damping,
+                                    p.loop_time};
+    switch (BrakeJointRanges(joint, q_start[j], v_start[j], cases[j].data(), &case_count[j])) {
+      case BrakeJointAnswer::kCovered:
+        break;
+      case BrakeJointAnswer::kLeavesTargets:
+        return V::kLeavesTargets;
+      case BrakeJointAnswer::kDecelerationCapped:
+        return V::kDecelerationCapped;
     }
-    if (case_count[j] == 0) {  // at rest throughout: damped in place
-      cases[j][case_count[j]++] = {q_start[j], Interval(-rest, rest), Interval(-damped, damped)};
-    }
+    for (int k = 0; k < case_count[j]; ++k) longest = std::max(longest, cases[j][k].seconds);
   }
   // Delay, brake, the last loops and the hold (held again once if the
   // encoders crept by a count) within the program's timeout.
-  if (!(Upper(Interval(p.reaction_delay) + Interval(longest) + Interval(4.0) * loop +
+  if (!(Upper(Interval(p.reaction_delay) + Interval(longest) + Interval(4.0) * Interval(p.loop_time) +
               Interval(2.0) * Interval(p.rest_hold)) < p.timeout)) {
     return V::kTooSlow;
   }
   for (int first = 0; first < case_count[0]; ++first) {
     for (int second = 0; second < case_count[1]; ++second) {
-      const Case& c0 = cases[0][first];
-      const Case& c1 = cases[1][second];
+      const BrakeJointRange& c0 = cases[0][first];
+      const BrakeJointRange& c1 = cases[1][second];
       if (!TorqueFits(model, p.torque_limit, {c0.q, c1.q}, {c0.v, c1.v}, {c0.a, c1.a}, 0,
                       evaluations)) {
         return V::kTorqueExceeded;

@@ -1,0 +1,377 @@
+#include "armguard/systems/safety/chain_controller_brake.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "armguard/multibody/dual.h"
+#include "armguard/systems/framework/configuration_error.h"
+#include "armguard/systems/safety/brake_joint_range.h"
+#include "armguard/systems/safety/interval_linear_system.h"
+#include "armguard/systems/safety/interval_tools.h"
+
+namespace armguard::safety {
+namespace {
+
+using multibody::Interval;
+using multibody::JointVector;
+using multibody::Lower;
+using multibody::Magnitude;
+using multibody::Upper;
+using Chain = multibody::CanonicalChain;
+
+// Above this many bisections of the positions an undecided torque check
+// counts as exceeded.
+constexpr int kMaxDepth = 12;
+// The delay is enclosed in steps of at most this, s: two for the PUMA
+// 560's 64 ms. Each costs a few evaluations (an a priori box); shorter
+// steps cover about as many states at more cost, longer ones fewer (on
+// random PUMA states at 0.1 and 0.3 of the speed limits, 20 ms steps: 0.5 %
+// more covered in 1.4 x the time; 70 ms: 4 and 9 % fewer).
+constexpr double kDelayStep = 0.035;
+// Iterations for one step's a priori velocity box.
+constexpr int kBoxIterations = 8;
+// The shortest step of the delay, s.
+constexpr double kShortestDelayStep = 0.002;
+
+bool Finite(const Interval& x) {
+  return !multibody::IsEmpty(x) && std::isfinite(Lower(x)) && std::isfinite(Upper(x));
+}
+
+// The torque M(q) a + C(q, v) v + G(q) over a box, in that form and split
+// in the payload, (M0 a + b0) + p (M1 a + b1): a enters once per entry of
+// M, so the box's accelerations (every joint's range in either direction)
+// cost no overestimation, where Newton-Euler with interval accelerations
+// carries them through every link's rotation (on the PUMA 560 braking from
+// 0.3 rad/s: +-49 N m on the waist against +-116 N m).
+JointVector<Interval> BrakeTorque(const Chain& chain, const Interval& payload,
+                                  const JointVector<Interval>& q, const JointVector<Interval>& v,
+                                  const JointVector<Interval>& a) {
+  const int n = chain.base.joints;
+  JointVector<Interval> zero{};
+  zero.fill(Interval(0.0));
+  const multibody::SplitTorque<Interval> bias = multibody::SplitInverseDynamics(chain, q, v, zero);
+  const multibody::SplitMass<Interval> mass = multibody::SplitMassMatrix(chain, q);
+  const multibody::JointMatrix<Interval>& base = mass.base;
+  const multibody::JointMatrix<Interval>& per_kg = mass.per_kg;
+  JointVector<Interval> tau{};
+  for (int i = 0; i < n; ++i) {
+    Interval t0 = bias.base[i], t1 = bias.per_kg[i];
+    for (int j = 0; j < n; ++j) {
+      t0 = t0 + base[i][j] * a[j];
+      t1 = t1 + per_kg[i][j] * a[j];
+    }
+    tau[i] = t0 + payload * t1;
+  }
+  return tau;
+}
+
+// Is |tau_j| <= limit_j for every state of the box (q, v, a)? Bisects the
+// widest position interval while undecided.
+bool TorqueFits(const Chain& chain, const Interval& payload, const JointVector<double>& limit,
+                JointVector<Interval> q, const JointVector<Interval>& v,
+                const JointVector<Interval>& a, int depth, long evaluation_limit,
+                long* evaluations) {
+  const int n = chain.base.joints;
+  if (*evaluations >= evaluation_limit) return false;
+  ++*evaluations;
+  const JointVector<Interval> tau = BrakeTorque(chain, payload, q, v, a);
+  bool inside = true, outside = false;
+  int widest = 0;
+  for (int j = 0; j < n; ++j) {
+    inside = inside && Upper(tau[j]) <= limit[j] && Lower(tau[j]) >= -limit[j];
+    outside = outside || Lower(tau[j]) > limit[j] || Upper(tau[j]) < -limit[j];
+    if (multibody::Width(q[j]) > multibody::Width(q[widest])) widest = j;
+  }
+  if (inside) return true;
+  if (outside || depth >= kMaxDepth) return false;
+  Interval low, high;
+  multibody::Bisect(q[widest], &low, &high);
+  q[widest] = low;
+  if (!TorqueFits(chain, payload, limit, q, v, a, depth + 1, evaluation_limit, evaluations)) {
+    return false;
+  }
+  q[widest] = high;
+  return TorqueFits(chain, payload, limit, q, v, a, depth + 1, evaluation_limit, evaluations);
+}
+
+// The delay's accelerations in a difference form. The plant starts in a
+// state s0 = (q0, v0) of the command's box and is at s0 + (dq, dv) during
+// the delay (dq, dv: the drift, narrow where the box is not). With the held
+// torque M_c(q0) a_c + b_c(q0, v0) (the controller's model, payload p_c)
+// and a_c = a_m + d (a_m the middle of the command's accelerations),
+//   M(q) (a - a_c) = -[ID(s0 + drift, a_m) - ID(s0, a_m)] - (p - p_c) ID_kg(s0, a_m)
+//                    + (M_c(q0) - M(q)) d
+// for the plant's payload p (ID, M on the plant's model, ID_kg the unit
+// payload's part). The first bracket is the mean-value form along the
+// drift, one pass of the dynamics on Dual<Interval> (multibody/dual.h): its
+// width is the drift's, not the box's. Formed directly, as M(q)^-1 of the
+// held torque less the plant's bias over the box, every torque width the
+// box leaves (+-0.02 N m of gravity over 2 mrad) is multiplied by |M^-1|
+// (about 300 on planar3, whose light wrist makes M ill-conditioned), and
+// the enclosures of the accelerations were tens of rad/s^2 wide at rest.
+// Both sides are affine in p - p_c (interval_linear_system.h), so with the
+// plant's payload the controller's the payload terms vanish.
+class DelayDynamics {
+ public:
+  DelayDynamics(const Chain& chain, const Interval& payload, const HeldChainCommand& command)
+      : chain_(chain),
+        n_(chain.base.joints),
+        command_payload_(command.payload),
+        payload_offset_(payload - Interval(command.payload)),
+        q0_(command.q),
+        v0_(command.v) {
+    for (int j = 0; j < n_; ++j) {
+      middle_[j] = Interval(multibody::Mid(command.a[j]));
+      change_[j] = command.a[j] - middle_[j];
+    }
+    per_kg_at_start_ = multibody::SplitInverseDynamics(chain, q0_, v0_, middle_).per_kg;
+    const multibody::SplitMass<Interval> mass = multibody::SplitMassMatrix(chain, q0_);
+    const multibody::JointMatrix<Interval>& base = mass.base;
+    const multibody::JointMatrix<Interval>& per_kg = mass.per_kg;
+    const Interval p(command.payload);
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j < n_; ++j) command_mass_[i][j] = base[i][j] + p * per_kg[i][j];
+    }
+  }
+
+  // The accelerations while the drift is within (dq, dv); false when the
+  // solve fails.
+  bool Accelerations(const JointVector<Interval>& dq, const JointVector<Interval>& dv,
+                     JointVector<Interval>* a) const {
+    using multibody::Dual;
+    const Interval unit(0.0, 1.0);
+    JointVector<Dual<Interval>> q{}, v{}, acceleration{};
+    JointVector<Interval> plant_q{};
+    for (int j = 0; j < n_; ++j) {
+      q[j] = Dual<Interval>(q0_[j] + unit * dq[j], dq[j]);
+      v[j] = Dual<Interval>(v0_[j] + unit * dv[j], dv[j]);
+      acceleration[j] = Dual<Interval>(middle_[j], Interval(0.0));
+      plant_q[j] = q0_[j] + dq[j];
+    }
+    // Its slope is ID(s0 + drift) - ID(s0), enclosed.
+    const multibody::SplitTorque<Dual<Interval>> drift =
+        multibody::SplitInverseDynamics(chain_, q, v, acceleration);
+    const multibody::SplitMass<Interval> mass = multibody::SplitMassMatrix(chain_, plant_q);
+    const multibody::JointMatrix<Interval>& base = mass.base;
+    const multibody::JointMatrix<Interval>& per_kg = mass.per_kg;
+    const Interval p(command_payload_);
+    AffineLinearSystem system;
+    system.p = payload_offset_;
+    for (int i = 0; i < n_; ++i) {
+      Interval r0 = -(drift.base[i].slope + p * drift.per_kg[i].slope);
+      Interval r1 = -(per_kg_at_start_[i] + drift.per_kg[i].slope);
+      for (int j = 0; j < n_; ++j) {
+        system.a0[i][j] = base[i][j] + p * per_kg[i][j];
+        system.a1[i][j] = per_kg[i][j];
+        r0 = r0 + (command_mass_[i][j] - system.a0[i][j]) * change_[j];
+        r1 = r1 - per_kg[i][j] * change_[j];
+      }
+      system.b0[i] = r0;
+      system.b1[i] = r1;
+    }
+    JointVector<Interval> difference{};
+    if (!EncloseLinearSolutions(n_, system, &difference)) return false;
+    for (int j = 0; j < n_; ++j) (*a)[j] = middle_[j] + change_[j] + difference[j];
+    return true;
+  }
+
+ private:
+  const Chain& chain_;
+  int n_;
+  double command_payload_;
+  Interval payload_offset_;  // p - p_c
+  JointVector<Interval> q0_, v0_;
+  JointVector<Interval> middle_{}, change_{}, per_kg_at_start_{};
+  multibody::JointMatrix<Interval> command_mass_{};
+};
+
+}  // namespace
+
+void Validate(const ChainControllerBrakeParameters& p) {
+  auto reject = [](const std::string& field, double value, const char* accepted) {
+    systems::RejectValue("ChainControllerBrakeParameters", field, value, accepted);
+  };
+  if (!(p.joints >= 1 && p.joints <= multibody::kMaxChainJoints)) {
+    reject("joints", p.joints, "1 to 8");
+  }
+  double least = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < p.joints; ++j) {
+    const std::string i = "[" + std::to_string(j) + "]";
+    if (!(p.target_lower[j] < p.target_upper[j]) || !std::isfinite(p.target_lower[j]) ||
+        !std::isfinite(p.target_upper[j])) {
+      reject("target_lower" + i, p.target_lower[j], "finite, below target_upper");
+    }
+    if (!(p.min_deceleration[j] > 0.0 && p.min_deceleration[j] <= p.max_deceleration[j] &&
+          std::isfinite(p.max_deceleration[j]))) {
+      reject("min_deceleration" + i, p.min_deceleration[j], "> 0 and <= max_deceleration (finite)");
+    }
+    if (!(p.torque_limit[j] > 0.0 && std::isfinite(p.torque_limit[j]))) {
+      reject("torque_limit" + i, p.torque_limit[j], "finite and > 0");
+    }
+    least = std::min(least, p.min_deceleration[j]);
+  }
+  if (!(p.rest_speed > 0.0 && std::isfinite(p.rest_speed))) {
+    reject("rest_speed", p.rest_speed, "finite and > 0");
+  }
+  if (!(p.damping >= 0.0 && p.damping * p.rest_speed <= least)) {
+    reject("damping", p.damping, ">= 0, damping x rest_speed <= each min_deceleration");
+  }
+  if (!(p.reaction_delay >= 0.0 && std::isfinite(p.reaction_delay))) {
+    reject("reaction_delay", p.reaction_delay, "finite and >= 0");
+  }
+  if (!(p.loop_time > 0.0 && std::isfinite(p.loop_time))) {
+    reject("loop_time", p.loop_time, "finite and > 0");
+  }
+  if (!(p.timeout > 0.0 && std::isfinite(p.timeout)))
+    reject("timeout", p.timeout, "finite and > 0");
+  if (!(p.rest_hold >= 0.0 && std::isfinite(p.rest_hold))) {
+    reject("rest_hold", p.rest_hold, "finite and >= 0");
+  }
+}
+
+void Validate(const ChainControllerBrakeCondition& c) {
+  Validate(c.brake);
+  auto require = [](const std::string& field, double value) {
+    if (!(value >= 0.0 && std::isfinite(value))) {
+      systems::RejectValue("ChainControllerBrakeCondition", field, value, "finite and >= 0");
+    }
+  };
+  require("position_allowance", c.position_allowance);
+  require("velocity_allowance", c.velocity_allowance);
+  require("command_payload", c.command_payload);
+  for (int j = 0; j < c.brake.joints; ++j) {
+    require("kp[" + std::to_string(j) + "]", c.kp[j]);
+    require("kv[" + std::to_string(j) + "]", c.kv[j]);
+  }
+}
+
+ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Interval& payload,
+                                                 const ChainControllerBrakeParameters& p,
+                                                 const HeldChainCommand& command,
+                                                 long evaluation_limit, long* evaluations) {
+  using V = ControllerBrakeVerdict;
+  const int n = p.joints;
+  for (int j = 0; j < n; ++j) {
+    if (!Finite(command.q[j]) || !Finite(command.v[j]) || !Finite(command.a[j])) {
+      return V::kLeavesTargets;
+    }
+    if (!(Lower(command.q[j]) > p.target_lower[j] && Upper(command.q[j]) < p.target_upper[j])) {
+      return V::kLeavesTargets;
+    }
+  }
+
+  // 1. The delay, in steps of at most kDelayStep, as the drift (dq, dv)
+  //    from the start box (q0, v0) = the command's: on each step of length
+  //    h an a priori drift dV = dv_k + [-r, r] such that the accelerations
+  //    A over the drift (dq_k + [0, h] (v0 + dV), dV) satisfy [0, h] A
+  //    inside [-r, r] (found by iteration, starting from the last step's
+  //    radius); then over the step dv in dv_k + [0, h] A and dq in dq_k +
+  //    [0, h] (v0 + dv_k) + [0, h^2/2] A. A step whose iteration does not
+  //    settle is halved (the iteration's gain grows as h^2), down to
+  //    kShortestDelayStep. The brake may start at any instant: its start
+  //    box is the hull over every step.
+  if (!std::isfinite(command.payload)) return V::kLeavesTargets;
+  ++*evaluations;  // the command's torque and mass matrix
+  const DelayDynamics dynamics(chain, payload, command);
+  const JointVector<Interval>& q0 = command.q;
+  const JointVector<Interval>& v0 = command.v;
+  JointVector<Interval> dq_k{}, dv_k{}, q_start = q0, v_start = v0;
+  dq_k.fill(Interval(0.0));
+  dv_k.fill(Interval(0.0));
+  JointVector<double> radius{};
+  double elapsed = 0.0, h = kDelayStep;
+  while (elapsed < p.reaction_delay) {
+    const bool last = h >= p.reaction_delay - elapsed;
+    if (last) h = p.reaction_delay - elapsed;
+    const Interval step(0.0, h);
+    JointVector<Interval> accel{};
+    bool bounded = false;
+    for (int iteration = 0; iteration < kBoxIterations && !bounded; ++iteration) {
+      JointVector<Interval> dv_box{}, dq_box{};
+      for (int j = 0; j < n; ++j) {
+        dv_box[j] = dv_k[j] + Interval(-radius[j], radius[j]);
+        dq_box[j] = dq_k[j] + step * (v0[j] + dv_box[j]);
+      }
+      if (*evaluations >= evaluation_limit) return V::kDelayUnbounded;
+      ++*evaluations;
+      bounded = dynamics.Accelerations(dq_box, dv_box, &accel);
+      for (int j = 0; j < n && bounded; ++j) {
+        const double needed = Upper(Interval(h) * Interval(Magnitude(accel[j])));
+        if (!(needed <= radius[j])) {
+          bounded = false;
+          radius[j] = std::isfinite(needed) ? 1.25 * needed + 1e-9 : needed;
+        }
+      }
+      if (!std::isfinite(*std::max_element(radius.begin(), radius.begin() + n))) break;
+    }
+    if (!bounded) {
+      h *= 0.5;
+      if (!(h >= kShortestDelayStep)) return V::kDelayUnbounded;
+      radius.fill(0.0);
+      continue;
+    }
+    const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
+    for (int j = 0; j < n; ++j) {
+      const Interval v_k = v0[j] + dv_k[j];
+      const Interval q_range = q0[j] + (dq_k[j] + step * v_k + half_step_squared * accel[j]);
+      if (!(Lower(q_range) > p.target_lower[j] && Upper(q_range) < p.target_upper[j])) {
+        return V::kLeavesTargets;
+      }
+      q_start[j] = multibody::Hull(q_start[j], q_range);
+      v_start[j] = multibody::Hull(v_start[j], v_k + step * accel[j]);
+      dq_k[j] = dq_k[j] + Interval(h) * v_k +
+                (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
+      dv_k[j] = dv_k[j] + Interval(h) * accel[j];
+    }
+    if (last) break;
+    elapsed += h;
+  }
+
+  // 2. The brake from any state of (q_start, v_start): each joint's range
+  //    (the hull of its directions), and the torque over their box.
+  JointVector<Interval> q_brake{}, v_brake{}, a_brake{};
+  double longest = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const BrakeJointConstants joint{p.target_lower[j],     p.target_upper[j], p.min_deceleration[j],
+                                    p.max_deceleration[j], p.rest_speed,      p.damping,
+                                    p.loop_time};
+    BrakeJointRange ranges[2];
+    int count = 0;
+    switch (BrakeJointRanges(joint, q_start[j], v_start[j], ranges, &count)) {
+      case BrakeJointAnswer::kCovered:
+        break;
+      case BrakeJointAnswer::kLeavesTargets:
+        return V::kLeavesTargets;
+      case BrakeJointAnswer::kDecelerationCapped:
+        return V::kDecelerationCapped;
+    }
+    for (int k = 0; k < count; ++k) {
+      // Short of the target when the joint is slow for it: its travel at
+      // BMN or more (a box to the target would hold postures far from
+      // any the brake passes through).
+      const double travel = BrakeTravel(joint, Magnitude(ranges[k].v));
+      const Interval reach = IntersectEnclosures(
+          ranges[k].q, q_start[j] + Interval(-travel, travel));
+      q_brake[j] = k == 0 ? reach : multibody::Hull(q_brake[j], reach);
+      v_brake[j] = k == 0 ? ranges[k].v : multibody::Hull(v_brake[j], ranges[k].v);
+      a_brake[j] = k == 0 ? ranges[k].a : multibody::Hull(a_brake[j], ranges[k].a);
+      longest = std::max(longest, ranges[k].seconds);
+    }
+  }
+  // Delay, brake, the last loops and the hold (held again once if the
+  // encoders crept by a count) within the program's timeout.
+  if (!(Upper(Interval(p.reaction_delay) + Interval(longest) +
+              Interval(4.0) * Interval(p.loop_time) + Interval(2.0) * Interval(p.rest_hold)) <
+        p.timeout)) {
+    return V::kTooSlow;
+  }
+  if (!TorqueFits(chain, payload, p.torque_limit, q_brake, v_brake, a_brake, 0, evaluation_limit,
+                  evaluations)) {
+    return V::kTorqueExceeded;
+  }
+  return V::kCovered;
+}
+
+}  // namespace armguard::safety

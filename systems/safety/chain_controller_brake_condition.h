@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// The condition the N-joint guard keeps for the controller's brake
+/// (docs/method.md section 8, "The controller's brake, kept by the guard";
+/// section 7 for two links): while the arm follows a committed segment the
+/// link may be lost at any instant; the controller then holds the last
+/// command through its reaction delay and brakes. So every segment
+/// committed must be one from whose every state, with every torque the
+/// controller may command along it held, the brake stops the arm short of
+/// its limits: CheckChainControllerBrake() on the box of the segment's
+/// states widened by the condition's allowances, the held torque the
+/// controller's computed torque over that box (its model, the segment's
+/// accelerations plus what its feedback adds at the allowances).
+
+#include "armguard/systems/safety/chain_guard_model.h"
+#include "armguard/systems/safety/chain_segment.h"
+#include "armguard/systems/safety/chain_step_check.h"
+#include "armguard/systems/safety/interval_tools.h"
+
+namespace armguard::safety {
+
+/// Evaluations of the dynamics one condition check may spend (its delay's
+/// steps take about 8 on the PUMA 560, its brake 1 to a few; a brake
+/// whose torque is near an axis's limit bisects and may take thousands).
+inline constexpr long kMaxBrakeConditionEvaluations = 64;
+/// The payload range is checked in pieces of at least 2^-this of it
+/// (KeepsChainControllerBrake()).
+inline constexpr int kMaxBrakePayloadHalvings = 5;
+/// 2^kMaxBrakePayloadHalvings.
+inline constexpr int kMaxBrakePayloadPieces = 1 << kMaxBrakePayloadHalvings;
+
+/// The segment's states over its period, a box (q, q', q''). A Hermite step: the hulls of its Bezier control
+/// points (the curve lies in their convex hull), in intervals. A piece of
+/// a stop: each joint's position, speed and acceleration along the stop is
+/// its distance to rest times exp(-kv s / 2) (chain_stop_check.h), so
+/// monotone, and the hull of the piece's two ends (and 0 for the
+/// acceleration) holds the whole period.
+ChainMotionEnclosure StatesOf(const ChainSegment& segment);
+
+/// True when the model has no controller-brake condition, or when the
+/// brake covers `states` (file comment). Its evaluations of the dynamics
+/// count as torque enclosures in `counters` (the sample's work bound), at
+/// most kMaxBrakeConditionEvaluations; once a bound is spent the answer is
+/// false (not verified). Does not allocate.
+bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEnclosure& states,
+                               CheckCounters* counters);
+
+}  // namespace armguard::safety
