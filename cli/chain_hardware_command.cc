@@ -88,6 +88,9 @@ diagrams::ChainHardwareOptions ChainHardwareOptionsOf(const ChainScenario& scena
   options.stop_time_constant = h.stop.time_constant;
   options.stop_speed = h.stop.speed;
   options.stop_timeout = h.stop.timeout;
+  options.guard_keeps_brake = h.controller_brake.guard_keeps;
+  options.brake_position_allowance = h.controller_brake.position_allowance;
+  options.brake_velocity_allowance = h.controller_brake.velocity_allowance;
   options.keep_samples = false;
   return options;
 }
@@ -152,8 +155,10 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
   log << ChainLogHeader(n) << "\n";
   ChainRunAccumulator accumulator(scenario);
   bool log_failed = false;
+  long brake_unverified = 0;
   options.on_sample = [&](const diagrams::ChainSample& s) {
     accumulator.Add(s);
+    brake_unverified += s.brake_unverified;
     WriteChainLogRow(log, s, n, scenario.guarded);
     log_failed = log_failed || !log;
   };
@@ -187,12 +192,19 @@ int ChainHardwareToDirectory(const ChainScenario& scenario, const std::string& s
     json_summary["loop"]["planner"] = scenario.guarded ? PlannerJson(run.planner) : json(nullptr);
     json_summary["driver"] = DriverJson(run, host, port, options.driver.period);
     json_summary["stop"] = StopJson(run);
-    json_summary["hardware"] = HardwareJson(scenario.hardware, false);
+    json_summary["hardware"] = HardwareJson(scenario.hardware, ControllerBrakeKeys::kChain);
     json_summary["brake_program"] = {{"file", "brake_program.dmc"},
                                      {"id", brake_program.id},
                                      {"lines", brake_program.lines},
                                      {"torque_lines", brake_program.torque_lines},
                                      {"variables", brake_program.variables}};
+    // Whether the guard kept the controller's brake able to stop the arm
+    // (diagrams::ChainGuardSettingsOf()), and the BRAKE periods that were
+    // not verified to (the guard follows its stop regardless).
+    const bool keeps = scenario.guarded && options.guard_keeps_brake;
+    json_summary["controller_brake"] = {
+        {"guard_keeps", keeps},
+        {"brake_unverified_samples", keeps ? json(brake_unverified) : json(nullptr)}};
     json_summary["scheduling"] = run_scheduling.Json();
     WriteJsonFile(folder.writing() + "/summary.json", json_summary);
     if (run.sample_count > 1) {

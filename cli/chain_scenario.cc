@@ -90,7 +90,7 @@ std::string ChainScenarioToYaml(const ChainScenario& s, const std::string& comme
     out << "initial_state:\n  q: " << List(s.initial_state.q)
         << "\n  v: " << List(s.initial_state.v) << "\n";
   }
-  WriteHardware(s.hardware, false, out);
+  WriteHardware(s.hardware, ControllerBrakeKeys::kChain, out);
   return out.str();
 }
 

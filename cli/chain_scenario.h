@@ -20,8 +20,10 @@
 ///   initial_state:  reference | {q (N), v (N)}
 ///   hardware:       the Galil controller for `armguard hardware`: the
 ///                   two-joint file's section (scenario.h, HardwareSpec)
-///                   with one axis per joint and no controller_brake (the
-///                   brake program is the two-link arm's)
+///                   with one axis per joint; its controller_brake takes
+///                   guard_keeps, position_allowance and velocity_allowance
+///                   (the chain's generated brake program fixes its own
+///                   timing and targets: diagrams/chain_brake_condition.h)
 
 #include <string>
 #include <vector>

@@ -403,7 +403,7 @@ void ReadChainHardware(Reader& r, const YAML::Node& root, ChainScenario* s) {
   HardwareSpec& h = s->hardware;
   h.axes = drivers::GalilAxesForTorques(TorqueLimitsOf(s->chain));
   h.given = root["hardware"].IsDefined();
-  ReadHardware(r, Present(root, "hardware"), s->chain.size(), false, &h);
+  ReadHardware(r, Present(root, "hardware"), s->chain.size(), ControllerBrakeKeys::kChain, &h);
 }
 
 void CheckChainHardware(const Reader& r, const ChainScenario& s) {

@@ -31,16 +31,14 @@ json PlannerJson(const safety::PlannerStatistics& p) {
               {"max_planning_ms", p.max_planning_seconds * 1e3}};
 }
 
-json HardwareJson(const HardwareSpec& h, bool controller_brake) {
+json HardwareJson(const HardwareSpec& h, ControllerBrakeKeys brake_keys) {
   json hardware{{"given", h.given}};
   hardware.update(FieldsJson(HardwareFields(), h));
   hardware["axes"] = json::array();
   for (const auto& a : h.axes) hardware["axes"].push_back(FieldsJson(AxisFields(), a));
   hardware["stop"] = FieldsJson(StopFields(), h.stop);
   hardware["start"] = FieldsJson(StartFields(), h.start);
-  if (controller_brake) {
-    hardware["controller_brake"] = FieldsJson(ControllerBrakeFields(), h.controller_brake);
-  }
+  hardware["controller_brake"] = FieldsJson(ControllerBrakeFields(brake_keys), h.controller_brake);
   return hardware;
 }
 

@@ -47,6 +47,6 @@ void AddRunEnd(const Result& r, nlohmann::ordered_json* driver) {
 
 /// "scenario.hardware": the section with the flags folded in (given, its
 /// keys, axes, stop, start, and controller_brake when the arm has one).
-nlohmann::ordered_json HardwareJson(const HardwareSpec& hardware, bool controller_brake);
+nlohmann::ordered_json HardwareJson(const HardwareSpec& hardware, ControllerBrakeKeys brake_keys);
 
 }  // namespace armguard::cli

@@ -140,6 +140,12 @@ struct HardwareStartSpec {
   bool sole_client = true;       ///< refuse when another client is on the controller (TH)
 };
 
+/// Which keys hardware.controller_brake takes: the two-link arm's (its
+/// brake program, drivers/galil/watchdog.dmc, has the timing the keys set)
+/// or a chain's (its generated program, drivers/galil/chain_brake_program.h,
+/// fixes its own timing: guard_keeps and the allowances only).
+enum class ControllerBrakeKeys { kTwoLink, kChain };
+
 /// The controller's own brake for a lost link (drivers/galil/watchdog.dmc)
 /// and the condition the guard keeps for it (docs/method.md section 7):
 /// hardware.controller_brake. The controller's program must hold the

@@ -43,22 +43,20 @@ void ReadAxes(Reader& r, const YAML::Node& axes, int joints, HardwareSpec* h) {
 
 }  // namespace
 
-void ReadHardware(Reader& r, const YAML::Node& node, int joints, bool controller_brake,
+void ReadHardware(Reader& r, const YAML::Node& node, int joints, ControllerBrakeKeys brake_keys,
                   HardwareSpec* h) {
   if (!node) return;
   std::vector<std::string> keys = KeysOf(HardwareFields());
   for (const char* key : {"axes", "stop", "start"}) keys.push_back(key);
-  if (controller_brake) keys.push_back("controller_brake");
+  keys.push_back("controller_brake");
   r.ExpectMap(node, "hardware", keys);
   r.RememberKeys(node, "hardware");
   ReadFields(r, node, "hardware", HardwareFields(), h);
   if (const YAML::Node axes = node["axes"]) ReadAxes(r, axes, joints, h);
   ReadSubsection(r, node["stop"], "hardware.stop", StopFields(), &h->stop);
   ReadSubsection(r, node["start"], "hardware.start", StartFields(), &h->start);
-  if (controller_brake) {
-    ReadSubsection(r, node["controller_brake"], "hardware.controller_brake",
-                   ControllerBrakeFields(), &h->controller_brake);
-  }
+  ReadSubsection(r, node["controller_brake"], "hardware.controller_brake",
+                 ControllerBrakeFields(brake_keys), &h->controller_brake);
 }
 
 }  // namespace armguard::cli

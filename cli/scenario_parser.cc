@@ -124,7 +124,7 @@ Scenario ParseScenarioText(const std::string& text, const std::string& source_na
     ReadInitialState(reader, present("initial_state"), &scenario);
     // "hardware:" with no content is a hardware section with every default.
     scenario.hardware.given = section("hardware").IsDefined();
-    ReadHardware(reader, present("hardware"), 2, true, &scenario.hardware);
+    ReadHardware(reader, present("hardware"), 2, ControllerBrakeKeys::kTwoLink, &scenario.hardware);
   } catch (const ScenarioError&) {
     throw;
   } catch (const YAML::Exception& e) {

@@ -33,7 +33,7 @@ void ReadInitialState(Reader& r, const YAML::Node& node, Scenario* s);
 /// The hardware section of an arm of `joints` joints (its axes list has one
 /// per joint; *h holds the defaults); controller_brake: the section may
 /// have a controller_brake (the two-link arm's brake program).
-void ReadHardware(Reader& r, const YAML::Node& node, int joints, bool controller_brake,
+void ReadHardware(Reader& r, const YAML::Node& node, int joints, ControllerBrakeKeys brake_keys,
                   HardwareSpec* h);
 
 /// Every rule on the resolved scenario, the hardware section's included.
@@ -56,6 +56,6 @@ void CheckHardwareAgainstArm(const Reader& r, const HardwareSpec& h,
 /// the two-link arm's brake program's); without a section in the file, as
 /// comment lines (the defaults `armguard hardware` uses), so that the text
 /// reads back to a scenario without one.
-void WriteHardware(const HardwareSpec& h, bool controller_brake, std::ostream& stream);
+void WriteHardware(const HardwareSpec& h, ControllerBrakeKeys brake_keys, std::ostream& stream);
 
 }  // namespace armguard::cli

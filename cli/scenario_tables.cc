@@ -250,8 +250,20 @@ const Fields<HardwareStartSpec>& StartFields() {
 // diagrams::MakeGalilBrakeCondition judges some of these, but only while
 // building the hardware run (with the arm and the axes) and with a plain
 // std::invalid_argument: the file checks its own ranges.
-const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields() {
+const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields(ControllerBrakeKeys keys) {
   using B = HardwareControllerBrakeSpec;
+  static const Fields<B> chain{
+      {.key = "guard_keeps", .member = &B::guard_keeps},
+      {.key = "position_allowance",
+       .member = &B::position_allowance,
+       .bounds = kNonNegative,
+       .unit = "rad"},
+      {.key = "velocity_allowance",
+       .member = &B::velocity_allowance,
+       .bounds = kNonNegative,
+       .unit = "rad/s"},
+  };
+  if (keys == ControllerBrakeKeys::kChain) return chain;
   static const Fields<B> fields{
       {.key = "guard_keeps", .member = &B::guard_keeps},
       {.key = "watchdog_ms",

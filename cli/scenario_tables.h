@@ -30,6 +30,6 @@ const Fields<HardwareStopSpec>& StopFields();
 /// hardware.start: judged by drivers::Validate(GalilArmDriverOptions).
 const Fields<HardwareStartSpec>& StartFields();
 /// hardware.controller_brake: the file's own ranges.
-const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields();
+const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields(ControllerBrakeKeys keys);
 
 }  // namespace armguard::cli

@@ -9,16 +9,15 @@
 
 namespace armguard::cli {
 
-void WriteHardware(const HardwareSpec& h, bool controller_brake, std::ostream& stream) {
+void WriteHardware(const HardwareSpec& h, ControllerBrakeKeys brake_keys, std::ostream& stream) {
   std::ostringstream out;
   out << "hardware:\n" << YamlBlock(HardwareFields(), h, "  ", "  ");
   out << "  axes:\n";
   for (const auto& a : h.axes) out << YamlBlock(AxisFields(), a, "      ", "    - ");
   out << "  stop: " << YamlFlow(StopFields(), h.stop) << "\n";
   out << "  start: " << YamlFlow(StartFields(), h.start) << "\n";
-  if (controller_brake) {
-    out << "  controller_brake: " << YamlFlow(ControllerBrakeFields(), h.controller_brake) << "\n";
-  }
+  out << "  controller_brake: " << YamlFlow(ControllerBrakeFields(brake_keys), h.controller_brake)
+      << "\n";
   if (h.given) {
     stream << out.str();
     return;
@@ -80,7 +79,7 @@ std::string ScenarioToYaml(const Scenario& s, const std::string& comment) {
     out << "initial_state: {q: " << pair(s.initial_state.q) << ", v: " << pair(s.initial_state.v)
         << "}\n";
   }
-  WriteHardware(s.hardware, true, out);
+  WriteHardware(s.hardware, ControllerBrakeKeys::kTwoLink, out);
   return out.str();
 }
 

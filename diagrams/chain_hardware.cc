@@ -138,6 +138,7 @@ class ChainSampler {
                                   &statistics_);
       sample->torque_enclosures = statistics_.torque_enclosures;
       sample->budget_cut = statistics_.budget_cut;
+      sample->brake_unverified = statistics_.brake_unverified;
     }
   }
 

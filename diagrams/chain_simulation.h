@@ -37,6 +37,9 @@ struct ChainSample {
   int mode = 0;                             ///< GuardMode code (0 when unguarded)
   long torque_enclosures = 0;               ///< the guard's work on the sample that committed it
   bool budget_cut = false;                  ///< max_enclosures cut that sample's search
+  /// On hardware with the controller-brake condition: a BRAKE period not
+  /// verified to keep it (safety::ChainGuardStatistics::brake_unverified).
+  bool brake_unverified = false;
 };
 
 /// What to run.

@@ -30,10 +30,12 @@ constexpr int kMaxDepth = 12;
 // random PUMA states at 0.1 and 0.3 of the speed limits, 20 ms steps: 0.5 %
 // more covered in 1.4 x the time; 70 ms: 4 and 9 % fewer).
 constexpr double kDelayStep = 0.035;
-// Iterations for one step's a priori velocity box.
-constexpr int kBoxIterations = 8;
-// The shortest step of the delay, s.
-constexpr double kShortestDelayStep = 0.002;
+// Iterations for one step's a priori velocity box: a box that has not
+// settled after these is taken as unbounded (8 cover 3 % more of the PUMA
+// 560's random states at 0.6 of its speed limits, but failing checks then
+// cost twice as much and the guard's work bound, spent on them, left the
+// arm at rest in the hardware scenario).
+constexpr int kBoxIterations = 6;
 
 bool Finite(const Interval& x) {
   return !multibody::IsEmpty(x) && std::isfinite(Lower(x)) && std::isfinite(Upper(x));
@@ -266,13 +268,16 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   //    from the start box (q0, v0) = the command's: on each step of length
   //    h an a priori drift dV = dv_k + [-r, r] such that the accelerations
   //    A over the drift (dq_k + [0, h] (v0 + dV), dV) satisfy [0, h] A
-  //    inside [-r, r] (found by iteration, starting from the last step's
-  //    radius); then over the step dv in dv_k + [0, h] A and dq in dq_k +
-  //    [0, h] (v0 + dv_k) + [0, h^2/2] A. A step whose iteration does not
-  //    settle is halved (the iteration's gain grows as h^2), down to
-  //    kShortestDelayStep. The brake may start at any instant: its start
-  //    box is the hull over every step.
+  //    inside [-r, r] (found by iteration from the last step's radius, the
+  //    first from the command's accelerations); then over the step dv in
+  //    dv_k + [0, h] A and dq in dq_k + [0, h] (v0 + dv_k) + [0, h^2/2] A.
+  //    The brake may start at any instant: its start box is the hull over
+  //    every step.
   if (!std::isfinite(command.payload)) return V::kLeavesTargets;
+  const int steps = std::max(1, static_cast<int>(std::ceil(p.reaction_delay / kDelayStep)));
+  const double h = p.reaction_delay / steps;
+  const Interval step(0.0, h);
+  const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
   ++*evaluations;  // the command's torque and mass matrix
   const DelayDynamics dynamics(chain, payload, command);
   const JointVector<Interval>& q0 = command.q;
@@ -281,11 +286,10 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   dq_k.fill(Interval(0.0));
   dv_k.fill(Interval(0.0));
   JointVector<double> radius{};
-  double elapsed = 0.0, h = kDelayStep;
-  while (elapsed < p.reaction_delay) {
-    const bool last = h >= p.reaction_delay - elapsed;
-    if (last) h = p.reaction_delay - elapsed;
-    const Interval step(0.0, h);
+  for (int j = 0; j < n; ++j) {
+    radius[j] = Upper(Interval(1.25 * h) * Interval(Magnitude(command.a[j])));
+  }
+  for (int k = 0; k < steps && h > 0.0; ++k) {
     JointVector<Interval> accel{};
     bool bounded = false;
     for (int iteration = 0; iteration < kBoxIterations && !bounded; ++iteration) {
@@ -296,23 +300,18 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
       }
       if (*evaluations >= evaluation_limit) return V::kDelayUnbounded;
       ++*evaluations;
-      bounded = dynamics.Accelerations(dq_box, dv_box, &accel);
-      for (int j = 0; j < n && bounded; ++j) {
+      if (!dynamics.Accelerations(dq_box, dv_box, &accel)) return V::kDelayUnbounded;
+      bounded = true;
+      for (int j = 0; j < n; ++j) {
         const double needed = Upper(Interval(h) * Interval(Magnitude(accel[j])));
         if (!(needed <= radius[j])) {
           bounded = false;
-          radius[j] = std::isfinite(needed) ? 1.25 * needed + 1e-9 : needed;
+          if (!std::isfinite(needed)) return V::kDelayUnbounded;
+          radius[j] = 1.25 * needed + 1e-9;
         }
       }
-      if (!std::isfinite(*std::max_element(radius.begin(), radius.begin() + n))) break;
     }
-    if (!bounded) {
-      h *= 0.5;
-      if (!(h >= kShortestDelayStep)) return V::kDelayUnbounded;
-      radius.fill(0.0);
-      continue;
-    }
-    const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
+    if (!bounded) return V::kDelayUnbounded;
     for (int j = 0; j < n; ++j) {
       const Interval v_k = v0[j] + dv_k[j];
       const Interval q_range = q0[j] + (dq_k[j] + step * v_k + half_step_squared * accel[j]);
@@ -325,8 +324,6 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
                 (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
       dv_k[j] = dv_k[j] + Interval(h) * accel[j];
     }
-    if (last) break;
-    elapsed += h;
   }
 
   // 2. The brake from any state of (q_start, v_start): each joint's range

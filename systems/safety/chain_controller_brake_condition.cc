@@ -42,9 +42,41 @@ ChainMotionEnclosure StatesOf(const ChainSegment& segment) {
   return states;
 }
 
+bool ChainBrakeScreenPasses(const ChainGuardModel& model, const ChainMotionEnclosure& states) {
+  const ChainControllerBrakeParameters& p = model.settings.controller_brake->brake;
+  const int n = model.joints;
+  const double d = p.reaction_delay;
+  JointVector<double> q{}, v{}, a{};
+  for (int i = 0; i < n; ++i) {
+    const double q0 = multibody::Mid(states.q[i]), v0 = multibody::Mid(states.v[i]);
+    const double a0 = multibody::Mid(states.a[i]);
+    q[i] = q0 + v0 * d + 0.5 * a0 * d * d;
+    v[i] = v0 + a0 * d;
+    if (!(q[i] > p.target_lower[i] && q[i] < p.target_upper[i])) return false;
+    const double ahead = v[i] >= 0.0 ? p.target_upper[i] - q[i] : q[i] - p.target_lower[i];
+    const double distance = ahead - std::abs(v[i]) * p.loop_time;
+    if (!(distance > kBrakeScreenShortDistance)) return false;
+    const double deceleration = std::max(p.min_deceleration[i], v[i] * v[i] / (2.0 * distance));
+    if (!(deceleration <= p.max_deceleration[i])) return false;
+    a[i] = v[i] >= 0.0 ? -deceleration : deceleration;
+  }
+  const multibody::SplitTorque<double> tau =
+      multibody::SplitInverseDynamics(model.canonical, q, v, a);
+  const double payload = model.settings.controller_brake->command_payload;
+  for (int i = 0; i < n; ++i) {
+    if (!(std::abs(tau.base[i] + payload * tau.per_kg[i]) <= p.torque_limit[i])) return false;
+  }
+  return true;
+}
+
 bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEnclosure& states,
                                CheckCounters* counters) {
   if (!model.settings.controller_brake) return true;
+  // The screen first: a segment whose middle state, held at its
+  // acceleration through the delay and then braked, already fails in
+  // doubles is not worth the interval check (its failures, tens of
+  // enclosures each, were most of a LIMIT sample's time).
+  if (!ChainBrakeScreenPasses(model, states)) return false;
   if (counters->OutOfWork()) return false;
   const ChainControllerBrakeCondition& condition = *model.settings.controller_brake;
   const int n = model.joints;
@@ -59,32 +91,17 @@ bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEn
     // acceleration.
     held.a[i] = states.a[i] + Interval(condition.kp[i]) * dq + Interval(condition.kv[i]) * dv;
   }
-  // The payload range in pieces: a piece whose delay cannot be enclosed
-  // (the solve of M(q) a = tau - C v - G fails when the payload changes M
-  // too much over it: planar3's inertia is mostly its payload's) is split
-  // in two, down to 1 / kMaxBrakePayloadPieces of the whole.
-  const long limit = std::min(kMaxBrakeConditionEvaluations,
-                              std::max(0L, counters->enclosure_limit - counters->torque_enclosures));
-  const double smallest = multibody::Width(model.brake_payload) / kMaxBrakePayloadPieces;
-  // Depth first: at most one pending piece per halving.
-  Interval pending[kMaxBrakePayloadHalvings + 1];
-  int count = 0;
-  pending[count++] = model.brake_payload;
-  long evaluations = 0;
-  bool covered = true;
-  while (covered && count > 0) {
-    const Interval payload = pending[--count];
-    const ControllerBrakeVerdict verdict = CheckChainControllerBrake(
-        model.canonical, payload, condition.brake, held, limit, &evaluations);
-    if (verdict == ControllerBrakeVerdict::kCovered) continue;
-    covered = verdict == ControllerBrakeVerdict::kDelayUnbounded && evaluations < limit &&
-              multibody::Width(payload) > smallest;
-    if (covered) {
-      multibody::Bisect(payload, &pending[count], &pending[count + 1]);
-      count += 2;
-    }
+  const long left = std::max(0L, counters->enclosure_limit - counters->torque_enclosures);
+  const long limit = std::min(kMaxBrakeConditionEvaluations, left / kBrakeEvaluationWeight);
+  if (limit == 0) {
+    counters->cut = true;
+    return false;
   }
-  counters->torque_enclosures += evaluations;
+  long evaluations = 0;
+  const bool covered =
+      CheckChainControllerBrake(model.canonical, model.brake_payload, condition.brake, held, limit,
+                                &evaluations) == ControllerBrakeVerdict::kCovered;
+  counters->torque_enclosures += kBrakeEvaluationWeight * evaluations;
   // Out of the sample's work (not of the check's own bound): a cut.
   if (!covered && counters->Spent()) counters->cut = true;
   return covered;

@@ -23,11 +23,12 @@ namespace armguard::safety {
 /// steps take about 8 on the PUMA 560, its brake 1 to a few; a brake
 /// whose torque is near an axis's limit bisects and may take thousands).
 inline constexpr long kMaxBrakeConditionEvaluations = 64;
-/// The payload range is checked in pieces of at least 2^-this of it
-/// (KeepsChainControllerBrake()).
-inline constexpr int kMaxBrakePayloadHalvings = 5;
-/// 2^kMaxBrakePayloadHalvings.
-inline constexpr int kMaxBrakePayloadPieces = 1 << kMaxBrakePayloadHalvings;
+/// What one of the check's evaluations counts for in the sample's work
+/// bound (ChainGuardSettings::max_enclosures), in torque enclosures: a mass
+/// matrix, a Newton-Euler pass on Dual<Interval> and a solve take about
+/// four times one interval Newton-Euler pass (on the PUMA 560, 15-20 us
+/// against 4-5 us), so that the bound still bounds a sample's time.
+inline constexpr long kBrakeEvaluationWeight = 4;
 
 /// The segment's states over its period, a box (q, q', q''). A Hermite step: the hulls of its Bezier control
 /// points (the curve lies in their convex hull), in intervals. A piece of
@@ -37,10 +38,23 @@ inline constexpr int kMaxBrakePayloadPieces = 1 << kMaxBrakePayloadHalvings;
 /// acceleration) holds the whole period.
 ChainMotionEnclosure StatesOf(const ChainSegment& segment);
 
+/// The condition's screen, in doubles (no enclosure, a few microseconds):
+/// the box's middle state and acceleration, held at that acceleration
+/// through the reaction delay (the drift's own change ignored), then braked
+/// as the program brakes: within the targets, no more than AMX needed, the
+/// computed torque at the brake's start within each axis's. A candidate
+/// that fails it is not checked (as the guard's candidate screens: it may
+/// cost a candidate the check would verify, never safety).
+bool ChainBrakeScreenPasses(const ChainGuardModel& model, const ChainMotionEnclosure& states);
+
+/// The screen's shortest distance to a target, rad: the program's 1 mm.
+inline constexpr double kBrakeScreenShortDistance = 0.001;
+
 /// True when the model has no controller-brake condition, or when the
 /// brake covers `states` (file comment). Its evaluations of the dynamics
-/// count as torque enclosures in `counters` (the sample's work bound), at
-/// most kMaxBrakeConditionEvaluations; once a bound is spent the answer is
+/// count as kBrakeEvaluationWeight torque enclosures each in `counters`
+/// (the sample's work bound), at most kMaxBrakeConditionEvaluations of
+/// them; once a bound is spent the answer is
 /// false (not verified). Does not allocate.
 bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEnclosure& states,
                                CheckCounters* counters);

@@ -292,9 +292,12 @@ void ChainGuardStep(const ChainGuardModel& model, double time,
            state->stop_horizon);
     if (model.settings.controller_brake) {
       // BRAKE follows the verified stop whatever the condition says;
-      // whether this period of it keeps the condition is reported (outside
-      // the work bound: a report, not a plan).
+      // whether this period of it keeps the condition is reported, with
+      // what the sample's work bound leaves (not verified when nothing is
+      // left; the report does not count as a cut of the search).
       CheckCounters report;
+      report.enclosure_limit =
+          std::max(0L, model.settings.max_enclosures - statistics->torque_enclosures);
       statistics->brake_unverified =
           !KeepsChainControllerBrake(model, StatesOf(state->segment), &report);
       statistics->torque_enclosures += report.torque_enclosures;

@@ -100,6 +100,12 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_TRUE(summary["collisions"].empty());
   EXPECT_GT(summary["guard"]["limit"].get<long>() + summary["guard"]["brake"].get<long>(), 0);
   EXPECT_LE(summary["guard"]["enclosures_max"].get<long>(), 300);
+  // The guard kept the controller's brake (the default), and the arm moved.
+  EXPECT_TRUE(summary["controller_brake"]["guard_keeps"].get<bool>());
+  EXPECT_GE(summary["controller_brake"]["brake_unverified_samples"].get<long>(), 0);
+  EXPECT_EQ(summary["hardware"]["controller_brake"]["guard_keeps"], true);
+  EXPECT_GT(summary["guard"]["track"].get<long>() + summary["guard"]["limit"].get<long>(),
+            summary["guard"]["samples"].get<long>() / 4);
   EXPECT_EQ(summary["driver"]["end"], "completed");
   EXPECT_TRUE(summary["driver"]["shutdown_confirmed"].get<bool>());
   EXPECT_EQ(summary["driver"]["start_state"].size(), 12u);
@@ -162,7 +168,7 @@ TEST_F(ChainHardwareCli, AHardwareSectionThatDoesNotFitTheChainIsRefused) {
   EXPECT_EQ(five.status, 2);
   EXPECT_NE(five.err.find("hardware.axes"), std::string::npos) << five.err;
   EXPECT_NE(five.err.find("6 maps"), std::string::npos) << five.err;
-  // The two-link arm's brake program does not drive a chain.
+  // A chain.s brake program fixes its own targets: no margin key.
   const Outcome brake =
       Run({"check",
            Scenario("brake.yaml", PumaScenario(4.0) + "  controller_brake: {margin: 0.02}\n")});

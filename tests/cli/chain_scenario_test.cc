@@ -153,7 +153,7 @@ TEST(ChainScenario, BadInputNamesTheKeyTheValueAndTheLine) {
       {"chain: {preset: planar3}\nhardware: {axes: [{axis: A}, {axis: B}]}\n", "hardware.axes", "",
        2},
       {"chain: {preset: planar3}\nhardware: {controller_brake: {margin: 0.02}}\n",
-       "hardware.controller_brake", "", 2},
+       "hardware.controller_brake.margin", "", 2},
       // Axes that cannot hold 5 kg up at every posture: no brake program.
       {"chain: {preset: planar3, payload: 5}\nguard: {payload: [5, 5]}\n"
        "hardware: {address: \"127.0.0.1:23\"}\n",

@@ -139,7 +139,12 @@ TEST(ChainHardware, TheGuardKeepsEveryJointOffItsHardStopsOnThreeAndSixAxes) {
   for (const SerialChain& preset : {multibody::Planar3Chain(), multibody::Puma560Chain()}) {
     const SerialChain chain = Arm(preset);
     test::LogLines log;
-    const ChainHardwareOptions guarded = RunOptions(chain, true, 6.0, &log);
+    ChainHardwareOptions guarded = RunOptions(chain, true, 6.0, &log);
+    // planar3's light wrist leaves the controller-brake condition's delay
+    // enclosure too wide to verify at these speeds and this payload range
+    // (docs/method.md section 8, "The controller's brake, kept by the
+    // guard"): with it the arm would hardly move. The PUMA keeps it.
+    guarded.guard_keeps_brake = chain.name != "planar3";
     const Outcome with = RunAgainstEmulator(guarded, EmulatorFor(guarded, &log));
     const ChainHardwareOptions unguarded = RunOptions(chain, false, 6.0, &log);
     const Outcome without = RunAgainstEmulator(unguarded, EmulatorFor(unguarded, &log));
@@ -158,6 +163,9 @@ TEST(ChainHardware, TheGuardKeepsEveryJointOffItsHardStopsOnThreeAndSixAxes) {
     EXPECT_EQ(r.limit_crossings.size(), 0u) << chain.name;
     EXPECT_GT(Count(r, safety::GuardMode::kLimit) + Count(r, safety::GuardMode::kBrake), 0)
         << chain.name << ": the reference never pressed on a limit";
+    EXPECT_GT(Count(r, safety::GuardMode::kTrack) + Count(r, safety::GuardMode::kLimit),
+              static_cast<long>(r.samples.size()) / 4)
+        << chain.name << ": the guarded arm hardly moved";
     EXPECT_TRUE(r.stopped_at_rest) << chain.name;
     EXPECT_TRUE(r.shutdown_confirmed) << chain.name;
     ExpectMotorsOffAtRest(with, chain.name);

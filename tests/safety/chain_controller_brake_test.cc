@@ -19,6 +19,7 @@
 #include "armguard/multibody/chain_presets.h"
 #include "armguard/systems/safety/chain_controller_brake_condition.h"
 #include "armguard/systems/safety/chain_guard_step.h"
+#include "armguard/systems/safety/chain_segment.h"
 #include "armguard/systems/safety/interval_linear_system.h"
 #include "armguard/testing/chain_brake_run.h"
 #include "armguard/testing/chain_sinusoid.h"
@@ -261,6 +262,104 @@ TEST(ChainControllerBrake, ItsCoveredStatesAreBrakedShortOfTheLimitsByTheProgram
               states * 8 / 10)
         << arm->name;
   }
+}
+
+// The guard with the condition, on a reference that leaves the limits
+// (testing/chain_sinusoid.h), started on it: at a random instant of every
+// `stride`-th segment it commits (all but BRAKE periods it reports as not
+// keeping the condition), the arm off the plan by up to the condition's
+// allowances and the controller's command there (the segment's
+// acceleration plus its feedback at that error) held when the link is
+// lost, the program on the emulated controller brakes the dense arm to
+// rest short of every limit. The plant's payload is the controller's and
+// the program's (the check's premise).
+void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, int stride,
+                                         std::mt19937_64& rng) {
+  const int n = arm.size();
+  const BrakeSetup setup = SetupFor(arm);
+  ChainGuardSettings settings;
+  settings.period = 0.01;
+  settings.margin = 0.05;
+  settings.torque_reserve = 0.2;
+  settings.payload_lower = settings.payload_upper = arm.payload;
+  settings.max_enclosures = 3000;
+  ChainControllerBrakeCondition condition;
+  condition.brake = setup.parameters;
+  condition.position_allowance = 0.001;
+  condition.velocity_allowance = 0.02;
+  for (int j = 0; j < n; ++j) {
+    condition.kv[j] = 20.0;
+    condition.kp[j] = 100.0;
+  }
+  condition.command_payload = arm.payload;
+  settings.controller_brake = condition;
+  const ChainGuardModel model = MakeChainGuardModel(arm, settings);
+  const testing::ChainSinusoid reference = testing::MakeChainSinusoid(arm, rng);
+  auto sample = [&](double t) {
+    ChainReferenceState r;
+    reference.Evaluate(t, &r.q, &r.v);
+    return r;
+  };
+  const ChainReferenceState start = sample(0.0);
+  ChainGuardState state = MakeInitialChainGuardState(model, start.q, start.v, 0.0);
+  ChainGuardStatistics statistics;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int modes[3] = {0, 0, 0}, unverified = 0, braked = 0, skipped = 0;
+  double closest = 1e9;
+  for (int k = 0; k < samples; ++k) {
+    const double t = k * settings.period;
+    ChainGuardStep(model, t, sample(t), sample(t + settings.period), &state, &statistics);
+    ++modes[static_cast<int>(statistics.mode)];
+    ASSERT_EQ(statistics.fault, kFaultNone) << arm.name << " sample " << k;
+    if (statistics.brake_unverified) ++unverified;
+    if (k % stride != 0 || statistics.brake_unverified) continue;
+    JointVector<double> q{}, v{}, a{};
+    EvaluateChainSegment(state.segment, t + unit(rng) * settings.period, &q, &v, &a);
+    bool inside = true;
+    for (int j = 0; j < n; ++j) {
+      const double dq = condition.position_allowance * (2.0 * unit(rng) - 1.0);
+      const double dv = condition.velocity_allowance * (2.0 * unit(rng) - 1.0);
+      // The plant is off the plan by (dq, dv); the controller's feedback
+      // pulls it back.
+      q[j] += dq;
+      v[j] += dv;
+      a[j] -= condition.kp[j] * dq + condition.kv[j] * dv;
+      const double behind = q[j] - v[j] * testing::kBrakeApproachSeconds;
+      inside = inside && behind > arm.limits[j].position_lower + 0.01 &&
+               behind < arm.limits[j].position_upper - 0.01;
+    }
+    if (!inside) {  // the run's constant-speed approach would start beyond a limit
+      ++skipped;
+      continue;
+    }
+    const testing::BrakeOutcome o =
+        testing::Brake(arm, setup.constants, setup.program.text, setup.axes, q, v, true, a);
+    ++braked;
+    closest = std::min(closest, o.closest);
+    EXPECT_TRUE(o.closest > 0.0 && o.at_rest && !o.timed_out)
+        << arm.name << " sample " << k << " (mode " << static_cast<int>(statistics.mode)
+        << "): joint " << o.closest_joint + 1 << " came within " << o.closest
+        << " rad of its limit" << StateText(n, o, a);
+  }
+  std::printf(
+      "%s: TRACK/LIMIT/BRAKE %d/%d/%d (%d BRAKE periods not keeping the condition); %d "
+      "committed states braked after a lost link, all short of the limits (closest %.4f rad), "
+      "%d skipped\n",
+      arm.name.c_str(), modes[0], modes[1], modes[2], unverified, braked, closest, skipped);
+  EXPECT_GE(braked, samples / stride / 2) << arm.name;
+  // The condition costs motion, not all of it.
+  EXPECT_GT(modes[0] + modes[1], samples / 4) << arm.name;
+}
+
+TEST(ChainControllerBrake, EverySegmentTheGuardCommitsIsOneTheBrakeStopsFrom) {
+  std::mt19937_64 rng(20261226);
+  SerialChain puma = multibody::Puma560Chain();
+  puma.payload = 1.0;
+  SerialChain planar3 = multibody::Planar3Chain();
+  planar3.payload = 0.3;
+  const int samples = static_cast<int>(test::RandomCount(600));
+  ExpectTheGuardsSegmentsKeepTheBrake(puma, samples, 4, rng);
+  ExpectTheGuardsSegmentsKeepTheBrake(planar3, samples, 4, rng);
 }
 
 }  // namespace
