@@ -485,7 +485,8 @@ int HardwareCommand(const std::vector<std::string>& args, std::ostream& out, std
     summary["loop"]["planner"] = scenario.guard.enabled ? PlannerJson(run.planner) : json(nullptr);
     summary["driver"] = DriverJson(run, hardware);
     summary["stop"] = StopJson(run);
-    summary["scenario"]["hardware"] = HardwareJson(scenario.hardware, ControllerBrakeKeys::kTwoLink);
+    summary["scenario"]["hardware"] =
+        HardwareJson(scenario.hardware, ControllerBrakeKeys::kTwoLink);
     summary["scheduling"] = run_scheduling.Json();
     WriteJsonFile(files.summary_json, summary);
     if (fs::exists(files.log_csv) && run.log.num_samples() > 1) {

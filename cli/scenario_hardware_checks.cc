@@ -135,7 +135,8 @@ void CheckHardware(const Reader& r, const Scenario& s) {
   const HardwareSpec& h = s.hardware;
   CheckHardwareSection(r, h);
   const HardwareControllerBrakeSpec& brake = h.controller_brake;
-  CheckBounds(r, "hardware.controller_brake", ControllerBrakeFields(ControllerBrakeKeys::kTwoLink), brake);
+  CheckBounds(r, "hardware.controller_brake", ControllerBrakeFields(ControllerBrakeKeys::kTwoLink),
+              brake);
   if (!h.given) return;
   const std::vector<double> start_speed =
       s.initial_state.on_reference

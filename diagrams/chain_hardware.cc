@@ -78,8 +78,7 @@ ChainHardwareDiagram MakeChainHardwareDiagram(const ChainHardwareOptions& option
   if (options.guarded) {
     auto* guard = builder.AddSystem(std::make_unique<safety::ChainIntervalGuard>(
         chain, ChainGuardSettingsOf(options), multibody::JointVector<double>{},
-        multibody::JointVector<double>{},
-        execution));
+        multibody::JointVector<double>{}, execution));
     builder.Connect(source->get_stacked_output(), guard->get_reference_input_port());
     builder.Connect(source->get_preview_output(), guard->get_reference_preview_input_port());
     if (guard->plans_ahead()) {

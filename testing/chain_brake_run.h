@@ -109,8 +109,8 @@ inline BrakeOutcome Brake(const SerialChain& arm, const ChainBrakeConstants& c,
         out.q_last_command = q;
         out.v_last_command = v;
       }
-      const JointVector<double> hold = multibody::InverseDynamics(
-          model, q, v, last ? held_acceleration : JointVector<double>{});
+      const JointVector<double> hold =
+          multibody::InverseDynamics(model, q, v, last ? held_acceleration : JointVector<double>{});
       std::string of = "OF ";
       for (int j = 0; j < n; ++j) {
         char field[32];

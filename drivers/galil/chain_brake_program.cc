@@ -125,8 +125,7 @@ long ProgramId(const std::string& text) {
 
 // Downloaded lines from the line `first` to the next line `last`, both
 // included (0 when either is missing).
-int DownloadedLinesBetween(const std::string& text, std::string_view first,
-                           std::string_view last) {
+int DownloadedLinesBetween(const std::string& text, std::string_view first, std::string_view last) {
   int count = 0;
   bool inside = false;
   std::size_t start = 0;

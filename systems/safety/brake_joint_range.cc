@@ -34,8 +34,8 @@ BrakeJointAnswer BrakeJointRanges(const BrakeJointConstants& c, const Interval& 
         direction > 0 ? std::max(0.0, Upper(v_start)) : std::max(0.0, -Lower(v_start));
     if (!(speed > 0.0)) continue;
     // Distance to the target ahead, shortened by a loop's travel.
-    const Interval ahead = direction > 0 ? Interval(c.target_upper) - q_start
-                                         : q_start - Interval(c.target_lower);
+    const Interval ahead =
+        direction > 0 ? Interval(c.target_upper) - q_start : q_start - Interval(c.target_lower);
     const double distance = Lower(ahead - loop * Interval(speed));
     if (!(distance > kProgramShortDistance)) return BrakeJointAnswer::kLeavesTargets;
     // D0 from the speed raised by a loop of deceleration at D0 (two rounds).

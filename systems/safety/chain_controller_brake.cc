@@ -320,8 +320,8 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
       }
       q_start[j] = multibody::Hull(q_start[j], q_range);
       v_start[j] = multibody::Hull(v_start[j], v_k + step * accel[j]);
-      dq_k[j] = dq_k[j] + Interval(h) * v_k +
-                (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
+      dq_k[j] =
+          dq_k[j] + Interval(h) * v_k + (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
       dv_k[j] = dv_k[j] + Interval(h) * accel[j];
     }
   }
@@ -331,8 +331,12 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   JointVector<Interval> q_brake{}, v_brake{}, a_brake{};
   double longest = 0.0;
   for (int j = 0; j < n; ++j) {
-    const BrakeJointConstants joint{p.target_lower[j],     p.target_upper[j], p.min_deceleration[j],
-                                    p.max_deceleration[j], p.rest_speed,      p.damping,
+    const BrakeJointConstants joint{p.target_lower[j],
+                                    p.target_upper[j],
+                                    p.min_deceleration[j],
+                                    p.max_deceleration[j],
+                                    p.rest_speed,
+                                    p.damping,
                                     p.loop_time};
     BrakeJointRange ranges[2];
     int count = 0;
@@ -349,8 +353,8 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
       // BMN or more (a box to the target would hold postures far from
       // any the brake passes through).
       const double travel = BrakeTravel(joint, Magnitude(ranges[k].v));
-      const Interval reach = IntersectEnclosures(
-          ranges[k].q, q_start[j] + Interval(-travel, travel));
+      const Interval reach =
+          IntersectEnclosures(ranges[k].q, q_start[j] + Interval(-travel, travel));
       q_brake[j] = k == 0 ? reach : multibody::Hull(q_brake[j], reach);
       v_brake[j] = k == 0 ? ranges[k].v : multibody::Hull(v_brake[j], ranges[k].v);
       a_brake[j] = k == 0 ? ranges[k].a : multibody::Hull(a_brake[j], ranges[k].a);

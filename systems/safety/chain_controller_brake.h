@@ -40,14 +40,14 @@ namespace armguard::safety {
 /// The chain's brake as the check must assume it (the constants of
 /// drivers::ChainBrakeConstants in joint units; entries 0 .. joints - 1).
 struct ChainControllerBrakeParameters {
-  int joints = 0;                                         ///< N, 1 to kMaxChainJoints
-  multibody::JointVector<double> target_lower{};          ///< rad: each joint stops above this
-  multibody::JointVector<double> target_upper{};          ///< rad: ... and below this
-  multibody::JointVector<double> min_deceleration{};      ///< rad/s^2 (BMN)
-  multibody::JointVector<double> max_deceleration{};      ///< rad/s^2 (AMX)
-  multibody::JointVector<double> torque_limit{};          ///< N m each axis makes at its voltage limit
-  double rest_speed = 0.01;                               ///< rad/s (VRS)
-  double damping = 20.0;                                  ///< 1/s (KRS)
+  int joints = 0;                                     ///< N, 1 to kMaxChainJoints
+  multibody::JointVector<double> target_lower{};      ///< rad: each joint stops above this
+  multibody::JointVector<double> target_upper{};      ///< rad: ... and below this
+  multibody::JointVector<double> min_deceleration{};  ///< rad/s^2 (BMN)
+  multibody::JointVector<double> max_deceleration{};  ///< rad/s^2 (AMX)
+  multibody::JointVector<double> torque_limit{};      ///< N m each axis makes at its voltage limit
+  double rest_speed = 0.01;                           ///< rad/s (VRS)
+  double damping = 20.0;                              ///< 1/s (KRS)
   /// Longest time from the last heartbeat to the first brake output, s:
   /// the host's heartbeat interval, WDT, the rest of the loop in which the
   /// timeout passes and a braking pass up to its output.
@@ -98,10 +98,10 @@ void Validate(const ChainControllerBrakeCondition& condition);
 /// plant's and the program's.
 /// Adds the dynamics evaluations it made to `evaluations`; gives up
 /// (kTorqueExceeded) once it reaches `evaluation_limit`. Does not allocate.
-ControllerBrakeVerdict CheckChainControllerBrake(
-    const multibody::CanonicalChain& chain, const multibody::Interval& payload,
-    const ChainControllerBrakeParameters& parameters,
-    const HeldChainCommand& held, long evaluation_limit,
-    long* evaluations);
+ControllerBrakeVerdict CheckChainControllerBrake(const multibody::CanonicalChain& chain,
+                                                 const multibody::Interval& payload,
+                                                 const ChainControllerBrakeParameters& parameters,
+                                                 const HeldChainCommand& held,
+                                                 long evaluation_limit, long* evaluations);
 
 }  // namespace armguard::safety

@@ -37,7 +37,8 @@ ChainMotionEnclosure StatesOf(const ChainSegment& segment) {
     states.v[i] = Hull(Hull(v0, v1), middle);
     const HermiteCoefficients<Interval> h = MakeHermite(q0, v0, q1, v1, segment.period);
     const Interval t2 = multibody::Square(t);
-    states.a[i] = Hull(Interval(2.0) * h.c2 / t2, (Interval(2.0) * h.c2 + Interval(6.0) * h.c3) / t2);
+    states.a[i] =
+        Hull(Interval(2.0) * h.c2 / t2, (Interval(2.0) * h.c2 + Interval(6.0) * h.c3) / t2);
   }
   return states;
 }

@@ -30,12 +30,11 @@ inline constexpr long kMaxBrakeConditionEvaluations = 64;
 /// against 4-5 us), so that the bound still bounds a sample's time.
 inline constexpr long kBrakeEvaluationWeight = 4;
 
-/// The segment's states over its period, a box (q, q', q''). A Hermite step: the hulls of its Bezier control
-/// points (the curve lies in their convex hull), in intervals. A piece of
-/// a stop: each joint's position, speed and acceleration along the stop is
-/// its distance to rest times exp(-kv s / 2) (chain_stop_check.h), so
-/// monotone, and the hull of the piece's two ends (and 0 for the
-/// acceleration) holds the whole period.
+/// The segment's states over its period, a box (q, q', q''). A Hermite step: the hulls of its
+/// Bezier control points (the curve lies in their convex hull), in intervals. A piece of a stop:
+/// each joint's position, speed and acceleration along the stop is its distance to rest times
+/// exp(-kv s / 2) (chain_stop_check.h), so monotone, and the hull of the piece's two ends (and 0
+/// for the acceleration) holds the whole period.
 ChainMotionEnclosure StatesOf(const ChainSegment& segment);
 
 /// The condition's screen, in doubles (no enclosure, a few microseconds):

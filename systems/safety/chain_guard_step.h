@@ -112,11 +112,11 @@ struct ChainGuardStatistics {
   /// BRAKE with a controller-brake condition: this period of the stop is
   /// not verified to keep it (the guard follows the stop regardless).
   bool brake_unverified = false;
-  bool budget_cut = false;             ///< max_enclosures stopped a check
-  double alpha = 0.0;                  ///< LIMIT: the family's alpha the search found (1 on TRACK)
-  double objective = 0.0;              ///< the LIMIT objective of the committed end state
-  int join_periods = 0;    ///< TRACK: the join's length P in periods (1: on the reference)
-  int fault = kFaultNone;  ///< GuardFault bits
+  bool budget_cut = false;  ///< max_enclosures stopped a check
+  double alpha = 0.0;       ///< LIMIT: the family's alpha the search found (1 on TRACK)
+  double objective = 0.0;   ///< the LIMIT objective of the committed end state
+  int join_periods = 0;     ///< TRACK: the join's length P in periods (1: on the reference)
+  int fault = kFaultNone;   ///< GuardFault bits
 };
 
 /// The state before the first sample: (q, v) at `time`, held by a

@@ -208,8 +208,12 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>&
   std::array<int, 2> case_count{0, 0};
   double longest = 0.0;
   for (int j = 0; j < 2; ++j) {
-    const BrakeJointConstants joint{p.target_lower[j],     p.target_upper[j], p.min_deceleration[j],
-                                    p.max_deceleration[j], p.rest_speed,      p.damping,
+    const BrakeJointConstants joint{p.target_lower[j],
+                                    p.target_upper[j],
+                                    p.min_deceleration[j],
+                                    p.max_deceleration[j],
+                                    p.rest_speed,
+                                    p.damping,
                                     p.loop_time};
     switch (BrakeJointRanges(joint, q_start[j], v_start[j], cases[j].data(), &case_count[j])) {
       case BrakeJointAnswer::kCovered:
@@ -223,8 +227,9 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>&
   }
   // Delay, brake, the last loops and the hold (held again once if the
   // encoders crept by a count) within the program's timeout.
-  if (!(Upper(Interval(p.reaction_delay) + Interval(longest) + Interval(4.0) * Interval(p.loop_time) +
-              Interval(2.0) * Interval(p.rest_hold)) < p.timeout)) {
+  if (!(Upper(Interval(p.reaction_delay) + Interval(longest) +
+              Interval(4.0) * Interval(p.loop_time) + Interval(2.0) * Interval(p.rest_hold)) <
+        p.timeout)) {
     return V::kTooSlow;
   }
   for (int first = 0; first < case_count[0]; ++first) {

@@ -89,8 +89,7 @@ bool EncloseLinearSolutions(int n, const AffineLinearSystem& system, JointVector
     right = std::max(right, multibody::Magnitude(cb[i]));
   }
   if (!(beta < 1.0) || !std::isfinite(right)) return false;
-  const double radius =
-      multibody::Upper(Interval(right) / (Interval(1.0) - Interval(beta)));
+  const double radius = multibody::Upper(Interval(right) / (Interval(1.0) - Interval(beta)));
   JointVector<Interval> box{};
   for (int i = 0; i < n; ++i) box[i] = Interval(-radius, radius);
   for (int sweep = 0; sweep < kSweeps; ++sweep) {
