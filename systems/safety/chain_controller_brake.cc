@@ -31,11 +31,22 @@ constexpr int kMaxDepth = 12;
 // more covered in 1.4 x the time; 70 ms: 4 and 9 % fewer).
 constexpr double kDelayStep = 0.035;
 // Iterations for one step's a priori velocity box: a box that has not
-// settled after these is taken as unbounded (8 cover 3 % more of the PUMA
-// 560's random states at 0.6 of its speed limits, but failing checks then
-// cost twice as much and the guard's work bound, spent on them, left the
-// arm at rest in the hardware scenario).
+// settled after these is taken as unbounded (8 cover more of the PUMA
+// 560's fast states, but the checks that fail then cost more, and the
+// hardware scenario's work bound, spent on them, left the arm at rest).
 constexpr int kBoxIterations = 6;
+// DelayDynamics' Jacobians' form is used where it costs at most this many
+// one-pass evaluations.
+constexpr long kJacobianBreakEven = 3;
+
+// What the check's evaluations cost, in interval Newton-Euler passes
+// (torque enclosures; a pass on Dual<Interval> counts 2, a mass matrix in
+// both payload parts 2, a solve 1): the units of `evaluations`.
+constexpr long kCommandWork = 3;  // a pass and a mass matrix
+constexpr long kOnePassWork = 5;  // a Dual pass, a mass matrix, a solve
+constexpr long kTorqueWork = 3;   // a pass and a mass matrix
+// 2 N Dual passes, a mass matrix, the products and a solve.
+constexpr long JacobianWork(int joints) { return 4L * joints + 3; }
 
 bool Finite(const Interval& x) {
   return !multibody::IsEmpty(x) && std::isfinite(Lower(x)) && std::isfinite(Upper(x));
@@ -76,8 +87,8 @@ bool TorqueFits(const Chain& chain, const Interval& payload, const JointVector<d
                 const JointVector<Interval>& a, int depth, long evaluation_limit,
                 long* evaluations) {
   const int n = chain.base.joints;
-  if (*evaluations >= evaluation_limit) return false;
-  ++*evaluations;
+  if (*evaluations + kTorqueWork > evaluation_limit) return false;
+  *evaluations += kTorqueWork;
   const JointVector<Interval> tau = BrakeTorque(chain, payload, q, v, a);
   bool inside = true, outside = false;
   int widest = 0;
@@ -175,6 +186,95 @@ class DelayDynamics {
     }
     JointVector<Interval> difference{};
     if (!EncloseLinearSolutions(n_, system, &difference)) return false;
+    for (int j = 0; j < n_; ++j) (*a)[j] = middle_[j] + change_[j] + difference[j];
+    return true;
+  }
+
+  // The same with the bias's Jacobians as matrices, preconditioned before
+  // they meet the drift: C J dq rather than C (J dq). 2 N passes on
+  // Dual<Interval> (one per column) where Accelerations() makes one, but on
+  // an ill-conditioned M the products C J are moderate where |C| |J dq| is
+  // not.
+  bool AccelerationsByJacobians(const JointVector<Interval>& dq, const JointVector<Interval>& dv,
+                                JointVector<Interval>* a) const {
+    using multibody::Dual;
+    using multibody::JointMatrix;
+    const Interval unit(0.0, 1.0);
+    JointVector<Interval> value_q{}, value_v{}, plant_q{};
+    for (int j = 0; j < n_; ++j) {
+      value_q[j] = q0_[j] + unit * dq[j];
+      value_v[j] = v0_[j] + unit * dv[j];
+      plant_q[j] = q0_[j] + dq[j];
+    }
+    // Columns of d ID / dq and d ID / dv over the hull of start and drift,
+    // each split in the payload.
+    JointMatrix<Interval> jq0{}, jq1{}, jv0{}, jv1{};
+    for (int column = 0; column < 2 * n_; ++column) {
+      JointVector<Dual<Interval>> q{}, v{}, acceleration{};
+      for (int j = 0; j < n_; ++j) {
+        q[j] = Dual<Interval>(value_q[j], Interval(column == j ? 1.0 : 0.0));
+        v[j] = Dual<Interval>(value_v[j], Interval(column == n_ + j ? 1.0 : 0.0));
+        acceleration[j] = Dual<Interval>(middle_[j], Interval(0.0));
+      }
+      const multibody::SplitTorque<Dual<Interval>> slope =
+          multibody::SplitInverseDynamics(chain_, q, v, acceleration);
+      JointMatrix<Interval>& base = column < n_ ? jq0 : jv0;
+      JointMatrix<Interval>& per_kg = column < n_ ? jq1 : jv1;
+      for (int i = 0; i < n_; ++i) {
+        base[i][column % n_] = slope.base[i].slope;
+        per_kg[i][column % n_] = slope.per_kg[i].slope;
+      }
+    }
+    const multibody::SplitMass<Interval> mass = multibody::SplitMassMatrix(chain_, plant_q);
+    const Interval p(command_payload_);
+    AffineLinearSystem system;
+    system.p = payload_offset_;
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j < n_; ++j) {
+        system.a0[i][j] = mass.base[i][j] + p * mass.per_kg[i][j];
+        system.a1[i][j] = mass.per_kg[i][j];
+      }
+    }
+    JointMatrix<double> c{};
+    if (!InvertMidpoint(n_, system, &c)) return false;
+    // C times each matrix, and the vectors the right-hand side needs.
+    auto precondition = [&](const JointMatrix<Interval>& m) {
+      JointMatrix<Interval> out{};
+      for (int i = 0; i < n_; ++i) {
+        for (int j = 0; j < n_; ++j) {
+          Interval sum(0.0);
+          for (int k = 0; k < n_; ++k) sum = sum + Interval(c[i][k]) * m[k][j];
+          out[i][j] = sum;
+        }
+      }
+      return out;
+    };
+    JointMatrix<Interval> jq{}, jv{}, mass_change{};
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j < n_; ++j) {
+        jq[i][j] = jq0[i][j] + p * jq1[i][j];
+        jv[i][j] = jv0[i][j] + p * jv1[i][j];
+        mass_change[i][j] = command_mass_[i][j] - system.a0[i][j];
+      }
+    }
+    const JointMatrix<Interval> c_jq = precondition(jq), c_jv = precondition(jv);
+    const JointMatrix<Interval> c_jq1 = precondition(jq1), c_jv1 = precondition(jv1);
+    const JointMatrix<Interval> c_change = precondition(mass_change);
+    const JointMatrix<Interval> c_a0 = precondition(system.a0), c_a1 = precondition(system.a1);
+    JointMatrix<Interval> ca{};
+    JointVector<Interval> cb{};
+    for (int i = 0; i < n_; ++i) {
+      Interval r0(0.0), r1(0.0);
+      for (int j = 0; j < n_; ++j) {
+        r0 = r0 - c_jq[i][j] * dq[j] - c_jv[i][j] * dv[j] + c_change[i][j] * change_[j];
+        r1 = r1 - Interval(c[i][j]) * per_kg_at_start_[j] - c_jq1[i][j] * dq[j] -
+             c_jv1[i][j] * dv[j] - c_a1[i][j] * change_[j];
+        ca[i][j] = c_a0[i][j] + system.p * c_a1[i][j];
+      }
+      cb[i] = r0 + system.p * r1;
+    }
+    JointVector<Interval> difference{};
+    if (!EnclosePreconditionedSolutions(n_, ca, cb, &difference)) return false;
     for (int j = 0; j < n_; ++j) (*a)[j] = middle_[j] + change_[j] + difference[j];
     return true;
   }
@@ -278,13 +378,22 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   const double h = p.reaction_delay / steps;
   const Interval step(0.0, h);
   const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
-  ++*evaluations;  // the command's torque and mass matrix
+  *evaluations += kCommandWork;  // the command's torque and mass matrix
   const DelayDynamics dynamics(chain, payload, command);
   const JointVector<Interval>& q0 = command.q;
   const JointVector<Interval>& v0 = command.v;
   JointVector<Interval> dq_k{}, dv_k{}, q_start = q0, v_start = v0;
   dq_k.fill(Interval(0.0));
   dv_k.fill(Interval(0.0));
+  // The Jacobians' form where an evaluation of it costs no more than
+  // kJacobianBreakEven of the one-pass form's (3 joints: 15 against 5 x 3):
+  // on planar3 it covers every state at rest and 42 % at 0.3 of the speed
+  // limits where the one-pass form covers 18 % and none. On the PUMA 560
+  // (27 a pass) it covers more too (77 % of random states at 0.6 of the
+  // speed limits against 54 %), but the hardware scenario's work bound,
+  // spent on its checks, then left the arm at rest.
+  const bool jacobians = JacobianWork(n) <= kJacobianBreakEven * kOnePassWork;
+  const long work = jacobians ? JacobianWork(n) : kOnePassWork;
   JointVector<double> radius{};
   for (int j = 0; j < n; ++j) {
     radius[j] = Upper(Interval(1.25 * h) * Interval(Magnitude(command.a[j])));
@@ -298,9 +407,11 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
         dv_box[j] = dv_k[j] + Interval(-radius[j], radius[j]);
         dq_box[j] = dq_k[j] + step * (v0[j] + dv_box[j]);
       }
-      if (*evaluations >= evaluation_limit) return V::kDelayUnbounded;
-      ++*evaluations;
-      if (!dynamics.Accelerations(dq_box, dv_box, &accel)) return V::kDelayUnbounded;
+      if (*evaluations + work > evaluation_limit) return V::kDelayUnbounded;
+      *evaluations += work;
+      const bool solved = jacobians ? dynamics.AccelerationsByJacobians(dq_box, dv_box, &accel)
+                                    : dynamics.Accelerations(dq_box, dv_box, &accel);
+      if (!solved) return V::kDelayUnbounded;
       bounded = true;
       for (int j = 0; j < n; ++j) {
         const double needed = Upper(Interval(h) * Interval(Magnitude(accel[j])));

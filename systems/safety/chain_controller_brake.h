@@ -10,7 +10,9 @@
 ///    iteration, Picard style) bounds the accelerations A, the solutions of
 ///    M(q) A = tau - C(q, v) v - G(q) over the step's box, by an interval
 ///    solve (interval_linear_system.h) in a difference form that keeps
-///    the command's own width out of it; the state then lies in
+///    the command's own width out of it (with the bias's Jacobians as
+///    matrices where the one-pass form does not settle); the state then
+///    lies in
 ///    q + [0, h] v + [0, h^2/2] A, v + [0, h] A. Those positions must stay
 ///    within the targets.
 /// 2. Brake: under the program's computed torque, its model the plant's,
@@ -96,8 +98,10 @@ void Validate(const ChainControllerBrakeCondition& condition);
 /// The check of the file comment for every command of `held` and the arm
 /// `chain` with a payload in `payload` (kg), which must enclose the
 /// plant's and the program's.
-/// Adds the dynamics evaluations it made to `evaluations`; gives up
-/// (kTorqueExceeded) once it reaches `evaluation_limit`. Does not allocate.
+/// Adds its work to `evaluations`, in torque enclosures (interval
+/// Newton-Euler passes; a pass on Dual<Interval> counts 2, a mass matrix
+/// 2, a solve 1), and answers not covered rather than go beyond
+/// `evaluation_limit`. Does not allocate.
 ControllerBrakeVerdict CheckChainControllerBrake(const multibody::CanonicalChain& chain,
                                                  const multibody::Interval& payload,
                                                  const ChainControllerBrakeParameters& parameters,

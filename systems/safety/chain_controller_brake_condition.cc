@@ -93,7 +93,7 @@ bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEn
     held.a[i] = states.a[i] + Interval(condition.kp[i]) * dq + Interval(condition.kv[i]) * dv;
   }
   const long left = std::max(0L, counters->enclosure_limit - counters->torque_enclosures);
-  const long limit = std::min(kMaxBrakeConditionEvaluations, left / kBrakeEvaluationWeight);
+  const long limit = std::min(kMaxBrakeConditionWork, left);
   if (limit == 0) {
     counters->cut = true;
     return false;
@@ -102,7 +102,7 @@ bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEn
   const bool covered =
       CheckChainControllerBrake(model.canonical, model.brake_payload, condition.brake, held, limit,
                                 &evaluations) == ControllerBrakeVerdict::kCovered;
-  counters->torque_enclosures += kBrakeEvaluationWeight * evaluations;
+  counters->torque_enclosures += evaluations;
   // Out of the sample's work (not of the check's own bound): a cut.
   if (!covered && counters->Spent()) counters->cut = true;
   return covered;

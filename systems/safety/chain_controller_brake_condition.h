@@ -19,22 +19,18 @@
 
 namespace armguard::safety {
 
-/// Evaluations of the dynamics one condition check may spend (its delay's
-/// steps take about 8 on the PUMA 560, its brake 1 to a few; a brake
-/// whose torque is near an axis's limit bisects and may take thousands).
-inline constexpr long kMaxBrakeConditionEvaluations = 64;
-/// What one of the check's evaluations counts for in the sample's work
-/// bound (ChainGuardSettings::max_enclosures), in torque enclosures: a mass
-/// matrix, a Newton-Euler pass on Dual<Interval> and a solve take about
-/// four times one interval Newton-Euler pass (on the PUMA 560, 15-20 us
-/// against 4-5 us), so that the bound still bounds a sample's time.
-inline constexpr long kBrakeEvaluationWeight = 4;
+/// Work one condition check may spend, in torque enclosures (the check's
+/// units, CheckChainControllerBrake()): on the PUMA 560 a check that
+/// settles in the one-pass form takes about 40, one that needs the
+/// Jacobians' about 150.
+inline constexpr long kMaxBrakeConditionWork = 256;
 
-/// The segment's states over its period, a box (q, q', q''). A Hermite step: the hulls of its
-/// Bezier control points (the curve lies in their convex hull), in intervals. A piece of a stop:
-/// each joint's position, speed and acceleration along the stop is its distance to rest times
-/// exp(-kv s / 2) (chain_stop_check.h), so monotone, and the hull of the piece's two ends (and 0
-/// for the acceleration) holds the whole period.
+/// The segment's states over its period, a box (q, q', q''). A Hermite
+/// step: the hulls of its Bezier control points (the curve lies in their
+/// convex hull), in intervals. A piece of a stop: each joint's position,
+/// speed and acceleration along the stop is its distance to rest times
+/// exp(-kv s / 2) (chain_stop_check.h), so monotone, and the hull of the
+/// piece's two ends (and 0 for the acceleration) holds the whole period.
 ChainMotionEnclosure StatesOf(const ChainSegment& segment);
 
 /// The condition's screen, in doubles (no enclosure, a few microseconds):
@@ -50,11 +46,9 @@ bool ChainBrakeScreenPasses(const ChainGuardModel& model, const ChainMotionEnclo
 inline constexpr double kBrakeScreenShortDistance = 0.001;
 
 /// True when the model has no controller-brake condition, or when the
-/// brake covers `states` (file comment). Its evaluations of the dynamics
-/// count as kBrakeEvaluationWeight torque enclosures each in `counters`
-/// (the sample's work bound), at most kMaxBrakeConditionEvaluations of
-/// them; once a bound is spent the answer is
-/// false (not verified). Does not allocate.
+/// brake covers `states` (file comment). Its work counts in `counters`
+/// (the sample's work bound), at most kMaxBrakeConditionWork; once a bound
+/// is spent the answer is false (not verified). Does not allocate.
 bool KeepsChainControllerBrake(const ChainGuardModel& model, const ChainMotionEnclosure& states,
                                CheckCounters* counters);
 

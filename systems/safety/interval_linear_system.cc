@@ -15,9 +15,8 @@ using multibody::JointVector;
 // for the narrow boxes of the brake check's delay.
 constexpr int kSweeps = 2;
 
-// The inverse of the midpoint matrix mid A0 + mid p mid A1, by
-// Gauss-Jordan elimination with partial pivoting in doubles. False when a
-// pivot vanishes.
+}  // namespace
+
 bool InvertMidpoint(int n, const AffineLinearSystem& system, JointMatrix<double>* inverse) {
   JointMatrix<double> m{};
   const double p = multibody::Mid(system.p);
@@ -52,8 +51,6 @@ bool InvertMidpoint(int n, const AffineLinearSystem& system, JointMatrix<double>
   return true;
 }
 
-}  // namespace
-
 bool EncloseLinearSolutions(int n, const AffineLinearSystem& system, JointVector<Interval>* x) {
   JointMatrix<double> c{};
   if (!InvertMidpoint(n, system, &c)) return false;
@@ -77,6 +74,11 @@ bool EncloseLinearSolutions(int n, const AffineLinearSystem& system, JointVector
       ca[i][j] = a0 + system.p * a1;
     }
   }
+  return EnclosePreconditionedSolutions(n, ca, cb, x);
+}
+
+bool EnclosePreconditionedSolutions(int n, const JointMatrix<Interval>& ca,
+                                    const JointVector<Interval>& cb, JointVector<Interval>* x) {
   // beta = ||I - C [A]||_inf and ||C [b]||_inf, both rounded up.
   double beta = 0.0, right = 0.0;
   for (int i = 0; i < n; ++i) {

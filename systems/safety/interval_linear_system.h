@@ -32,6 +32,20 @@ struct AffineLinearSystem {
   multibody::Interval p{0.0};
 };
 
+/// The inverse of the midpoint matrix mid A0 + mid p mid A1 in doubles
+/// (Gauss-Jordan elimination with partial pivoting): the preconditioner.
+/// False when a pivot vanishes.
+bool InvertMidpoint(int n, const AffineLinearSystem& system,
+                    multibody::JointMatrix<double>* inverse);
+
+/// The solve of an already preconditioned system (C A) x = C b (C A near
+/// the identity): beta and the first box, then the Gauss-Seidel sweeps.
+/// False when beta >= 1. For a caller that forms C A and C b itself, with
+/// its own dependencies kept (chain_controller_brake.cc). Does not allocate.
+bool EnclosePreconditionedSolutions(int n, const multibody::JointMatrix<multibody::Interval>& ca,
+                                    const multibody::JointVector<multibody::Interval>& cb,
+                                    multibody::JointVector<multibody::Interval>* x);
+
 /// Encloses the solutions of `system` in *x. False (x unset) when the
 /// preconditioned matrix is not close enough to the identity (beta >= 1:
 /// too wide, or near singular). Does not allocate.

@@ -140,10 +140,10 @@ TEST(ChainHardware, TheGuardKeepsEveryJointOffItsHardStopsOnThreeAndSixAxes) {
     const SerialChain chain = Arm(preset);
     test::LogLines log;
     ChainHardwareOptions guarded = RunOptions(chain, true, 6.0, &log);
-    // planar3's light wrist leaves the controller-brake condition's delay
-    // enclosure too wide to verify at these speeds and this payload range
-    // (docs/method.md section 8, "The controller's brake, kept by the
-    // guard"): with it the arm would hardly move. The PUMA keeps it.
+    // planar3 with this payload range (0 to 0.8 kg about a 0.3 kg model)
+    // leaves the controller-brake condition's delay enclosure too wide to
+    // verify (docs/method.md section 8, "The controller's brake, kept by
+    // the guard"): with it the arm would not move. The PUMA keeps it.
     guarded.guard_keeps_brake = chain.name != "planar3";
     const Outcome with = RunAgainstEmulator(guarded, EmulatorFor(guarded, &log));
     const ChainHardwareOptions unguarded = RunOptions(chain, false, 6.0, &log);

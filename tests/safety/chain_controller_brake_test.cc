@@ -250,17 +250,15 @@ TEST(ChainControllerBrake, ItsCoveredStatesAreBrakedShortOfTheLimitsByTheProgram
   planar3.payload = 0.3;
   const int states = static_cast<int>(test::RandomCount(120));
   // Fast states near the limits: some are covered, some reach a limit, so
-  // the check answers both ways and the oracle can tell.
-  const int fast = ExpectCoveredStatesBrakeShortOfTheLimits(puma, states, 1.0, 20.0, rng);
-  EXPECT_GT(fast, 0);
-  EXPECT_LT(fast, states);
-  // Slow states: nearly every one is covered.
-  EXPECT_GE(ExpectCoveredStatesBrakeShortOfTheLimits(puma, states, 0.2, 2.0, rng), states * 8 / 10);
-  // planar3's light wrist makes M(q) ill-conditioned (|M^-1| about 300):
-  // the delay's enclosure widens with it and covers few states, even slow
-  // ones (docs/method.md section 8, "The controller's brake, kept by the
-  // guard"). Those it covers are braked short of the limits too.
-  EXPECT_GT(ExpectCoveredStatesBrakeShortOfTheLimits(planar3, states, 0.2, 2.0, rng), 0);
+  // the check answers both ways and the oracle can tell. Slow states:
+  // nearly every one is covered.
+  for (const SerialChain* arm : {&puma, &planar3}) {
+    const int fast = ExpectCoveredStatesBrakeShortOfTheLimits(*arm, states, 1.0, 20.0, rng);
+    EXPECT_GT(fast, 0) << arm->name;
+    EXPECT_LT(fast, states) << arm->name;
+    EXPECT_GE(ExpectCoveredStatesBrakeShortOfTheLimits(*arm, states, 0.2, 2.0, rng), states * 3 / 4)
+        << arm->name;
+  }
 }
 
 // The guard with the condition, on a reference that leaves the limits
@@ -356,6 +354,9 @@ TEST(ChainControllerBrake, EverySegmentTheGuardCommitsIsOneTheBrakeStopsFrom) {
   puma.payload = 1.0;
   const int samples = static_cast<int>(test::RandomCount(600));
   ExpectTheGuardsSegmentsKeepTheBrake(puma, samples, 4, rng);
+  SerialChain planar3 = multibody::Planar3Chain();
+  planar3.payload = 0.3;
+  ExpectTheGuardsSegmentsKeepTheBrake(planar3, samples, 4, rng);
 }
 
 }  // namespace
