@@ -108,11 +108,16 @@ void RefreshChainBoxesAhead(const ChainGuardModel& model, const ChainSegment& st
     CheckCounters box_counters = BoxCounters(*counters);
     // With a controller-brake condition the box must keep it too
     // (chain_controller_brake_condition.h): a step inside it then needs no
-    // brake check of its own.
+    // brake check of its own. That check has its own bound
+    // (kMaxBrakeConditionWork) within what the sample has left: it costs
+    // more than kMaxBoxPieces, and a box that keeps it spares that cost at
+    // every sample it answers for.
     bool verified = VerifyChainMotionBox(model, &box, &box_counters);
     counters->torque_enclosures += box_counters.torque_enclosures;
     if (verified && model.settings.controller_brake) {
-      CheckCounters brake_counters = BoxCounters(*counters);
+      CheckCounters brake_counters;
+      brake_counters.enclosure_limit =
+          std::max(0L, counters->enclosure_limit - counters->torque_enclosures);
       verified = KeepsChainControllerBrake(model, box.box, &brake_counters);
       counters->torque_enclosures += brake_counters.torque_enclosures;
     }

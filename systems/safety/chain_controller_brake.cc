@@ -378,6 +378,7 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   const double h = p.reaction_delay / steps;
   const Interval step(0.0, h);
   const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
+  if (*evaluations + kCommandWork > evaluation_limit) return V::kDelayUnbounded;
   *evaluations += kCommandWork;  // the command's torque and mass matrix
   const DelayDynamics dynamics(chain, payload, command);
   const JointVector<Interval>& q0 = command.q;
