@@ -252,18 +252,6 @@ const Fields<HardwareStartSpec>& StartFields() {
 // std::invalid_argument: the file checks its own ranges.
 const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields(ControllerBrakeKeys keys) {
   using B = HardwareControllerBrakeSpec;
-  static const Fields<B> chain{
-      {.key = "guard_keeps", .member = &B::guard_keeps},
-      {.key = "position_allowance",
-       .member = &B::position_allowance,
-       .bounds = kNonNegative,
-       .unit = "rad"},
-      {.key = "velocity_allowance",
-       .member = &B::velocity_allowance,
-       .bounds = kNonNegative,
-       .unit = "rad/s"},
-  };
-  if (keys == ControllerBrakeKeys::kChain) return chain;
   static const Fields<B> fields{
       {.key = "guard_keeps", .member = &B::guard_keeps},
       {.key = "watchdog_ms",
@@ -288,7 +276,18 @@ const Fields<HardwareControllerBrakeSpec>& ControllerBrakeFields(ControllerBrake
        .bounds = kNonNegative,
        .unit = "Nm"},
   };
-  return fields;
+  // A chain's program fixes its own timing and targets: the rest only.
+  static const Fields<B> chain = [] {
+    Fields<B> kept;
+    for (const Field<B>& field : fields) {
+      const std::string key = field.key;
+      if (key == "guard_keeps" || key == "position_allowance" || key == "velocity_allowance") {
+        kept.push_back(field);
+      }
+    }
+    return kept;
+  }();
+  return keys == ControllerBrakeKeys::kChain ? chain : fields;
 }
 
 }  // namespace armguard::cli

@@ -12,7 +12,10 @@
 /// held for one, so D0 is taken with the speed raised by D0 x loop and the
 /// distance shortened by the speed x loop.
 
+#include <string>
+
 #include "armguard/multibody/interval.h"
+#include "armguard/systems/safety/controller_brake.h"
 
 namespace armguard::safety {
 
@@ -33,8 +36,35 @@ struct BrakeJointRange {
   double seconds = 0.0;         ///< at rest within this, s (upper bound)
 };
 
-/// Why a joint's brake is not covered, or kCovered.
-enum class BrakeJointAnswer { kCovered, kLeavesTargets, kDecelerationCapped };
+/// One joint's constants of either check's parameters
+/// (ControllerBrakeParameters, ChainControllerBrakeParameters: the same
+/// fields, per joint).
+template <typename Parameters>
+BrakeJointConstants BrakeJointConstantsOf(const Parameters& p, int joint) {
+  return {p.target_lower[joint],
+          p.target_upper[joint],
+          p.min_deceleration[joint],
+          p.max_deceleration[joint],
+          p.rest_speed,
+          p.damping,
+          p.loop_time};
+}
+
+/// Throws systems::ConfigurationError (object `object`, fields suffixed
+/// with `index`, "[0]", ...) unless the targets are finite and ordered, 0 <
+/// min_deceleration <= max_deceleration (finite) and torque_limit is finite
+/// and > 0: one joint of either check's parameters.
+void ValidateBrakeJoint(const char* object, const std::string& index, double target_lower,
+                        double target_upper, double min_deceleration, double max_deceleration,
+                        double torque_limit);
+
+/// The same for the program's timing (rest_speed > 0, 0 <= damping with
+/// damping x rest_speed <= `least_deceleration`, the least of the joints'
+/// min_deceleration; reaction_delay, rest_hold >= 0; loop_time, timeout >
+/// 0; all finite).
+void ValidateBrakeTiming(const char* object, double rest_speed, double damping,
+                         double least_deceleration, double reaction_delay, double loop_time,
+                         double timeout, double rest_hold);
 
 /// The most the joint travels under the brake from `speed` (rad/s), rad;
 /// +inf when the damping is 0 (it may then creep below VRS until the
@@ -51,12 +81,12 @@ double BrakeTravel(const BrakeJointConstants& constants, double speed);
 /// Each range holds the positions from the start to the target ahead, the
 /// speeds from the raised start speed down to rest and then damped (a =
 /// -KRS v, |v| below VRS, either sign), and the accelerations of both.
-/// Outward rounding throughout. Not kCovered when the target ahead is
-/// within a loop's travel (or the program's 1 mm) or the deceleration
-/// needed is beyond AMX.
-BrakeJointAnswer BrakeJointRanges(const BrakeJointConstants& constants,
-                                  const multibody::Interval& q_start,
-                                  const multibody::Interval& v_start, BrakeJointRange ranges[2],
-                                  int* count);
+/// Outward rounding throughout. kLeavesTargets when the target ahead is
+/// within a loop's travel (or the program's 1 mm), kDecelerationCapped
+/// when the deceleration needed is beyond AMX, else kCovered.
+ControllerBrakeVerdict BrakeJointRanges(const BrakeJointConstants& constants,
+                                        const multibody::Interval& q_start,
+                                        const multibody::Interval& v_start,
+                                        BrakeJointRange ranges[2], int* count);
 
 }  // namespace armguard::safety

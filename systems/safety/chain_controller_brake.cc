@@ -292,45 +292,18 @@ class DelayDynamics {
 }  // namespace
 
 void Validate(const ChainControllerBrakeParameters& p) {
-  auto reject = [](const std::string& field, double value, const char* accepted) {
-    systems::RejectValue("ChainControllerBrakeParameters", field, value, accepted);
-  };
+  const char* object = "ChainControllerBrakeParameters";
   if (!(p.joints >= 1 && p.joints <= multibody::kMaxChainJoints)) {
-    reject("joints", p.joints, "1 to 8");
+    systems::RejectValue(object, "joints", p.joints, "1 to 8");
   }
   double least = std::numeric_limits<double>::infinity();
   for (int j = 0; j < p.joints; ++j) {
-    const std::string i = "[" + std::to_string(j) + "]";
-    if (!(p.target_lower[j] < p.target_upper[j]) || !std::isfinite(p.target_lower[j]) ||
-        !std::isfinite(p.target_upper[j])) {
-      reject("target_lower" + i, p.target_lower[j], "finite, below target_upper");
-    }
-    if (!(p.min_deceleration[j] > 0.0 && p.min_deceleration[j] <= p.max_deceleration[j] &&
-          std::isfinite(p.max_deceleration[j]))) {
-      reject("min_deceleration" + i, p.min_deceleration[j], "> 0 and <= max_deceleration (finite)");
-    }
-    if (!(p.torque_limit[j] > 0.0 && std::isfinite(p.torque_limit[j]))) {
-      reject("torque_limit" + i, p.torque_limit[j], "finite and > 0");
-    }
+    ValidateBrakeJoint(object, "[" + std::to_string(j) + "]", p.target_lower[j], p.target_upper[j],
+                       p.min_deceleration[j], p.max_deceleration[j], p.torque_limit[j]);
     least = std::min(least, p.min_deceleration[j]);
   }
-  if (!(p.rest_speed > 0.0 && std::isfinite(p.rest_speed))) {
-    reject("rest_speed", p.rest_speed, "finite and > 0");
-  }
-  if (!(p.damping >= 0.0 && p.damping * p.rest_speed <= least)) {
-    reject("damping", p.damping, ">= 0, damping x rest_speed <= each min_deceleration");
-  }
-  if (!(p.reaction_delay >= 0.0 && std::isfinite(p.reaction_delay))) {
-    reject("reaction_delay", p.reaction_delay, "finite and >= 0");
-  }
-  if (!(p.loop_time > 0.0 && std::isfinite(p.loop_time))) {
-    reject("loop_time", p.loop_time, "finite and > 0");
-  }
-  if (!(p.timeout > 0.0 && std::isfinite(p.timeout)))
-    reject("timeout", p.timeout, "finite and > 0");
-  if (!(p.rest_hold >= 0.0 && std::isfinite(p.rest_hold))) {
-    reject("rest_hold", p.rest_hold, "finite and >= 0");
-  }
+  ValidateBrakeTiming(object, p.rest_speed, p.damping, least, p.reaction_delay, p.loop_time,
+                      p.timeout, p.rest_hold);
 }
 
 void Validate(const ChainControllerBrakeCondition& c) {
@@ -443,23 +416,11 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   JointVector<Interval> q_brake{}, v_brake{}, a_brake{};
   double longest = 0.0;
   for (int j = 0; j < n; ++j) {
-    const BrakeJointConstants joint{p.target_lower[j],
-                                    p.target_upper[j],
-                                    p.min_deceleration[j],
-                                    p.max_deceleration[j],
-                                    p.rest_speed,
-                                    p.damping,
-                                    p.loop_time};
+    const BrakeJointConstants joint = BrakeJointConstantsOf(p, j);
     BrakeJointRange ranges[2];
     int count = 0;
-    switch (BrakeJointRanges(joint, q_start[j], v_start[j], ranges, &count)) {
-      case BrakeJointAnswer::kCovered:
-        break;
-      case BrakeJointAnswer::kLeavesTargets:
-        return V::kLeavesTargets;
-      case BrakeJointAnswer::kDecelerationCapped:
-        return V::kDecelerationCapped;
-    }
+    const V answer = BrakeJointRanges(joint, q_start[j], v_start[j], ranges, &count);
+    if (answer != V::kCovered) return answer;
     for (int k = 0; k < count; ++k) {
       // Short of the target when the joint is slow for it: its travel at
       // BMN or more (a box to the target would hold postures far from

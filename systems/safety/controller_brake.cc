@@ -80,44 +80,20 @@ const char* ToString(ControllerBrakeVerdict verdict) {
 }
 
 void Validate(const ControllerBrakeParameters& p) {
-  auto reject = [](const std::string& field, double value, const char* accepted) {
-    systems::RejectValue("ControllerBrakeParameters", field, value, accepted);
-  };
+  const char* object = "ControllerBrakeParameters";
   for (int j = 0; j < 2; ++j) {
     const std::string i = "[" + std::to_string(j) + "]";
-    if (!(p.target_lower[j] < p.target_upper[j])) {
-      reject("target_lower" + i, p.target_lower[j], "finite, below target_upper");
-    }
-    if (!(p.min_deceleration[j] > 0.0 && p.min_deceleration[j] <= p.max_deceleration[j] &&
-          std::isfinite(p.max_deceleration[j]))) {
-      reject("min_deceleration" + i, p.min_deceleration[j], "> 0 and <= max_deceleration (finite)");
-    }
-    if (!(p.torque_limit[j] > 0.0 && std::isfinite(p.torque_limit[j]))) {
-      reject("torque_limit" + i, p.torque_limit[j], "finite and > 0");
-    }
+    ValidateBrakeJoint(object, i, p.target_lower[j], p.target_upper[j], p.min_deceleration[j],
+                       p.max_deceleration[j], p.torque_limit[j]);
     if (multibody::IsEmpty(p.held_torque[j]) || !std::isfinite(Lower(p.held_torque[j])) ||
         !std::isfinite(Upper(p.held_torque[j]))) {
-      reject("held_torque" + i, Lower(p.held_torque[j]), "a finite, non-empty interval");
+      systems::RejectValue(object, "held_torque" + i, Lower(p.held_torque[j]),
+                           "a finite, non-empty interval");
     }
   }
-  if (!(p.rest_speed > 0.0 && std::isfinite(p.rest_speed))) {
-    reject("rest_speed", p.rest_speed, "finite and > 0");
-  }
-  if (!(p.damping >= 0.0 && p.damping * p.rest_speed <= p.min_deceleration[0] &&
-        p.damping * p.rest_speed <= p.min_deceleration[1])) {
-    reject("damping", p.damping, ">= 0, damping x rest_speed <= each min_deceleration");
-  }
-  if (!(p.reaction_delay >= 0.0 && std::isfinite(p.reaction_delay))) {
-    reject("reaction_delay", p.reaction_delay, "finite and >= 0");
-  }
-  if (!(p.loop_time > 0.0 && std::isfinite(p.loop_time))) {
-    reject("loop_time", p.loop_time, "finite and > 0");
-  }
-  if (!(p.timeout > 0.0 && std::isfinite(p.timeout)))
-    reject("timeout", p.timeout, "finite and > 0");
-  if (!(p.rest_hold >= 0.0 && std::isfinite(p.rest_hold))) {
-    reject("rest_hold", p.rest_hold, "finite and >= 0");
-  }
+  ValidateBrakeTiming(object, p.rest_speed, p.damping,
+                      std::min(p.min_deceleration[0], p.min_deceleration[1]), p.reaction_delay,
+                      p.loop_time, p.timeout, p.rest_hold);
 }
 
 ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>& model,
@@ -208,21 +184,10 @@ ControllerBrakeVerdict CheckControllerBrake(const multibody::ArmModel<Interval>&
   std::array<int, 2> case_count{0, 0};
   double longest = 0.0;
   for (int j = 0; j < 2; ++j) {
-    const BrakeJointConstants joint{p.target_lower[j],
-                                    p.target_upper[j],
-                                    p.min_deceleration[j],
-                                    p.max_deceleration[j],
-                                    p.rest_speed,
-                                    p.damping,
-                                    p.loop_time};
-    switch (BrakeJointRanges(joint, q_start[j], v_start[j], cases[j].data(), &case_count[j])) {
-      case BrakeJointAnswer::kCovered:
-        break;
-      case BrakeJointAnswer::kLeavesTargets:
-        return V::kLeavesTargets;
-      case BrakeJointAnswer::kDecelerationCapped:
-        return V::kDecelerationCapped;
-    }
+    const BrakeJointConstants joint = BrakeJointConstantsOf(p, j);
+    const V answer =
+        BrakeJointRanges(joint, q_start[j], v_start[j], cases[j].data(), &case_count[j]);
+    if (answer != V::kCovered) return answer;
     for (int k = 0; k < case_count[j]; ++k) longest = std::max(longest, cases[j][k].seconds);
   }
   // Delay, brake, the last loops and the hold (held again once if the
