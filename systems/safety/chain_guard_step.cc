@@ -51,9 +51,9 @@ class Search {
   // to the margin-limits when the shorter one is ruled out (docs/method.md
   // section 8, "The stop horizon"). verified_horizon() is the one verified.
   // With a controller-brake condition the step must keep it too
-  // (chain_controller_brake_condition.h), checked last: it costs about ten
-  // enclosures, the guard's own checks a few, and most candidates that fail
-  // fail those. A step inside the motion box ahead keeps it already (the
+  // (chain_controller_brake_condition.h), checked last: it costs 30-50
+  // enclosures on the PUMA 560, the guard's own checks a few, and most
+  // candidates that fail fail those. A step inside the motion box ahead keeps it already (the
   // box was verified with the condition, chain_boxes_ahead.h).
   bool Verifies(const JointVector<double>& q1, const JointVector<double>& v1) {
     if (!GuardChecksVerify(q1, v1)) return false;
@@ -473,6 +473,9 @@ void FollowVerifiedChainStop(const ChainGuardModel& model, double time, ChainGua
     statistics->fault |= kFaultStateOutOfLimits;
   }
   if (!state->verified) statistics->fault |= kFaultUnverifiedStop;
+  // Not checked against the controller-brake condition (no time for it):
+  // reported as not verified.
+  statistics->brake_unverified = model.settings.controller_brake.has_value();
   const StopToFollow stop = StopFrom(model, *state);
   state->segment = ChainStopSegment(stop.plan, stop.elapsed, time, model.settings.period);
   state->q = state->segment.q1;

@@ -58,7 +58,13 @@
 /// kScreenStepSamples + 2 kScreenStopSamples passes in doubles at both
 /// ends of the payload interval, O(N); and never more than max_enclosures
 /// enclosures in all (the boxes' checks, at most 2 kMaxBoxPieces, among
-/// them). So a sample's work grows as N^2, not 2^N.
+/// them). So a sample's work grows as N^2, not 2^N. With a
+/// controller-brake condition (ChainGuardSettings::controller_brake) every
+/// candidate the checks verify is also checked against it (at most
+/// kMaxBrakeConditionWork enclosures each; its solve is O(N^3)), LIMIT
+/// tries at most 4 gentler candidates when it rejects one, and BRAKE
+/// checks its period with what the bound leaves: max_enclosures still
+/// bounds the whole.
 ///
 /// Invariant (by induction from a verified committed state): every
 /// committed segment is verified within the position, speed and torque
