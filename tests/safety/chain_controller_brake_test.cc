@@ -24,6 +24,7 @@
 #include "armguard/testing/chain_brake_run.h"
 #include "armguard/testing/chain_sinusoid.h"
 #include "armguard/testing/random_count.h"
+#include "armguard/tests/common/allocation_counter.h"
 #include "armguard/tests/multibody/mpfr_oracle.h"
 
 namespace armguard::safety {
@@ -269,7 +270,7 @@ TEST(ChainControllerBrake, ItsCoveredStatesAreBrakedShortOfTheLimitsByTheProgram
 // acceleration plus its feedback at that error) held when the link is
 // lost, the program on the emulated controller brakes the dense arm to
 // rest short of every limit. The plant's payload is the controller's and
-// the program's (the check's premise).
+// the program's (the check's premise). No sample allocates.
 void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, int stride,
                                          std::mt19937_64& rng) {
   const int n = arm.size();
@@ -302,10 +303,18 @@ void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, in
   ChainGuardStatistics statistics;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int modes[3] = {0, 0, 0}, unverified = 0, braked = 0, skipped = 0;
+  long brake_checks = 0;
   double closest = 1e9;
   for (int k = 0; k < samples; ++k) {
     const double t = k * settings.period;
-    ChainGuardStep(model, t, sample(t), sample(t + settings.period), &state, &statistics);
+    const ChainReferenceState now = sample(t), next = sample(t + settings.period);
+    // The sample, the condition's checks among its work, allocates nothing.
+    g_allocations = 0;
+    g_counting = true;
+    ChainGuardStep(model, t, now, next, &state, &statistics);
+    g_counting = false;
+    ASSERT_EQ(g_allocations.load(), 0) << arm.name << " sample " << k;
+    brake_checks += statistics.brake_checks;
     ++modes[static_cast<int>(statistics.mode)];
     ASSERT_EQ(statistics.fault, kFaultNone) << arm.name << " sample " << k;
     if (statistics.brake_unverified) ++unverified;
@@ -344,8 +353,18 @@ void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, in
       "%d skipped\n",
       arm.name.c_str(), modes[0], modes[1], modes[2], unverified, braked, closest, skipped);
   EXPECT_GE(braked, samples / stride / 2) << arm.name;
+  EXPECT_GT(brake_checks, samples) << arm.name;  // the condition was checked
   // The condition costs motion, not all of it.
   EXPECT_GT(modes[0] + modes[1], samples / 4) << arm.name;
+}
+
+TEST(ChainControllerBrake, TheAllocationCounterCountsInThisExecutable) {
+  g_allocations = 0;
+  g_counting = true;
+  std::vector<double>* p = new std::vector<double>(3);
+  g_counting = false;
+  delete p;
+  EXPECT_EQ(g_allocations.load(), 2);  // the vector and its elements
 }
 
 TEST(ChainControllerBrake, EverySegmentTheGuardCommitsIsOneTheBrakeStopsFrom) {
