@@ -26,9 +26,10 @@ using Chain = multibody::CanonicalChain;
 constexpr int kMaxDepth = 12;
 // The delay is enclosed in steps of at most this, s: two for the PUMA
 // 560's 64 ms. Each costs a few evaluations (an a priori box); shorter
-// steps cover about as many states at more cost, longer ones fewer (on
-// random PUMA states at 0.1 and 0.3 of the speed limits, 20 ms steps: 0.5 %
-// more covered in 1.4 x the time; 70 ms: 4 and 9 % fewer).
+// steps cover about as many states at more cost, longer ones fewer (2000
+// random PUMA states at 0.1 and 0.3 of the speed limits, payload 0.5-1.5
+// kg: 35 ms covers 100 and 98 %, median 108 us a check; 20 ms 100 and
+// 100 % in 1.6-1.8 x the time; 70 ms 77 and 25 %).
 constexpr double kDelayStep = 0.035;
 // Iterations for one step's a priori velocity box: a box that has not
 // settled after these is taken as unbounded (8 cover more of the PUMA
@@ -361,11 +362,12 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
   dv_k.fill(Interval(0.0));
   // The Jacobians' form where an evaluation of it costs no more than
   // kJacobianBreakEven of the one-pass form's (3 joints: 15 against 5 x 3):
-  // on planar3 it covers every state at rest and 42 % at 0.3 of the speed
-  // limits where the one-pass form covers 18 % and none. On the PUMA 560
-  // (27 a pass) it covers more too (77 % of random states at 0.6 of the
-  // speed limits against 54 %), but the hardware scenario's work bound,
-  // spent on its checks, then left the arm at rest.
+  // on 2000 random planar3 states (payload 0.3 kg) it covers 100 % at rest
+  // and 42 % at 0.3 of the speed limits where the one-pass form covers 18 %
+  // and 1 %. On the PUMA 560 (27 an evaluation) it covers more too (98 %
+  // of random states at 0.6 of the speed limits against 54 %), but in the
+  // hardware scenario its checks spent the work bound and left the arm at
+  // rest (measured with it taking over after three one-pass iterations).
   const bool jacobians = JacobianWork(n) <= kJacobianBreakEven * kOnePassWork;
   const long work = jacobians ? JacobianWork(n) : kOnePassWork;
   JointVector<double> radius{};
