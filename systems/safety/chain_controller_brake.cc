@@ -24,34 +24,60 @@ using Chain = multibody::CanonicalChain;
 // Above this many bisections of the positions an undecided torque check
 // counts as exceeded.
 constexpr int kMaxDepth = 12;
-// The delay is enclosed in steps of at most this, s: two for the PUMA
-// 560's 64 ms. Each costs a few evaluations (an a priori box); shorter
-// steps cover about as many states at more cost, longer ones fewer (2000
-// random PUMA states at 0.1 and 0.3 of the speed limits, payload 0.5-1.5
-// kg: 35 ms covers 100 and 98 %, median 108 us a check; 20 ms 100 and
-// 100 % in 1.6-1.8 x the time; 70 ms 77 and 25 %).
-constexpr double kDelayStep = 0.035;
-// Iterations for one step's a priori velocity box: a box that has not
-// settled after these is taken as unbounded (8 cover more of the PUMA
-// 560's fast states, but the checks that fail then cost more, and the
-// hardware scenario's work bound, spent on them, left the arm at rest).
-constexpr int kBoxIterations = 6;
-// DelayDynamics' Jacobians' form is used where it costs at most this many
-// one-pass evaluations.
-constexpr long kJacobianBreakEven = 3;
+// The delay is enclosed in steps of at most this, s: six for the PUMA
+// 560's 64 ms. The steps share the Jacobians' region (DelayDynamics), so
+// a step costs a few solves; longer steps cover fewer fast states, since
+// each step's a priori box feeds its own accelerations back through the
+// drift (2000 random PUMA states at 0.1, 0.6 and 1.0 of the speed limits,
+// payload 0.5-1.5 kg: 11 ms covers 100, 98 and 48 %, 16.5 ms 100, 97 and
+// 42 %, 35 ms 100, 94 and 34 %; the guard on the PUMA hardware scenario's
+// reference at a work bound of 600 tracked it less closely with the
+// longer steps).
+constexpr double kDelayStep = 0.011;
+// Iterations for one step's a priori box: a box that has not settled
+// after these is taken as unbounded.
+constexpr int kBoxIterations = 8;
+// A step's boxes must lie inside the region its Jacobians were formed
+// over. The region is made for the rest of the delay with the step's
+// guess widened (RegionGuess()): Jacobians over a wider region are only a
+// little wider, since they enter multiplied by the step's own drift. At
+// most kMaxRegions are made (planar3's, 15 enclosures each, cover 48 % of
+// random states at 0.3 of its speed limits and held accelerations up to 5
+// rad/s^2 with 3, 27 % with 2), another only while the check has the work
+// of kRegionsOfWorkLeft more left: without that bound, on the PUMA
+// hardware scenario's reference at a work bound of 300, the regions spent
+// on the violent candidates from rest (their checks failing) left the arm
+// at rest in 983 of 1000 samples.
+constexpr int kMaxRegions = 3;
+constexpr long kRegionsOfWorkLeft = 8;
 
 // What the check's evaluations cost, in interval Newton-Euler passes
 // (torque enclosures; a pass on Dual<Interval> counts 2, a mass matrix in
 // both payload parts 2, a solve 1): the units of `evaluations`.
-constexpr long kCommandWork = 3;  // a pass and a mass matrix
-constexpr long kOnePassWork = 5;  // a Dual pass, a mass matrix, a solve
-constexpr long kTorqueWork = 3;   // a pass and a mass matrix
-// 2 N Dual passes, a mass matrix, the products and a solve.
-constexpr long JacobianWork(int joints) { return 4L * joints + 3; }
+constexpr long kCommandWork = 3;      // a pass and a mass matrix
+constexpr long kRegionSolveWork = 1;  // a solve on a region
+constexpr long kTorqueWork = 3;       // a pass and a mass matrix
+// A region: 2 N Dual passes, a mass matrix, the products and a solve.
+constexpr long RegionWork(int joints) { return 4L * joints + 3; }
 
 bool Finite(const Interval& x) {
   return !multibody::IsEmpty(x) && std::isfinite(Lower(x)) && std::isfinite(Upper(x));
 }
+
+// x widened on both sides by `of_magnitude` times its magnitude and
+// `of_radius` times its radius.
+Interval Widened(const Interval& x, double of_magnitude, double of_radius) {
+  const double by = of_magnitude * Magnitude(x) + of_radius * 0.5 * multibody::Width(x) + 1e-9;
+  return x + Interval(-by, by);
+}
+
+// The a priori accelerations' next guess after an iteration.
+Interval NextGuess(const Interval& x) { return Widened(x, 0.1, 0.25); }
+
+// The accelerations a region is made for: a step's guess widened more,
+// by its width above all (a large acceleration of one sign moves the
+// drift without widening it).
+Interval RegionGuess(const Interval& x) { return Widened(x, 0.2, 2.5); }
 
 // The torque M(q) a + C(q, v) v + G(q) over a box, in that form and split
 // in the payload, (M0 a + b0) + p (M1 a + b1): a enters once per entry of
@@ -119,14 +145,15 @@ bool TorqueFits(const Chain& chain, const Interval& payload, const JointVector<d
 //                    + (M_c(q0) - M(q)) d
 // for the plant's payload p (ID, M on the plant's model, ID_kg the unit
 // payload's part). The first bracket is the mean-value form along the
-// drift, one pass of the dynamics on Dual<Interval> (multibody/dual.h): its
-// width is the drift's, not the box's. Formed directly, as M(q)^-1 of the
-// held torque less the plant's bias over the box, every torque width the
-// box leaves (+-0.02 N m of gravity over 2 mrad) is multiplied by |M^-1|
-// (about 300 on planar3, whose light wrist makes M ill-conditioned), and
-// the enclosures of the accelerations were tens of rad/s^2 wide at rest.
-// Both sides are affine in p - p_c (interval_linear_system.h), so with the
-// plant's payload the controller's the payload terms vanish.
+// drift, J_q dq + J_v dv with the Jacobians over the hull of start and
+// drift (multibody/dual.h): its width is the drift's, not the box's.
+// Formed directly, as M(q)^-1 of the held torque less the plant's bias
+// over the box, every torque width the box leaves (+-0.02 N m of gravity
+// over 2 mrad) is multiplied by |M^-1| (about 300 on planar3, whose light
+// wrist makes M ill-conditioned), and the enclosures of the accelerations
+// were tens of rad/s^2 wide at rest. Both sides are affine in p - p_c
+// (interval_linear_system.h), so with the plant's payload the
+// controller's the payload terms vanish.
 class DelayDynamics {
  public:
   DelayDynamics(const Chain& chain, const Interval& payload, const HeldChainCommand& command)
@@ -150,54 +177,25 @@ class DelayDynamics {
     }
   }
 
-  // The accelerations while the drift is within (dq, dv); false when the
-  // solve fails.
-  bool Accelerations(const JointVector<Interval>& dq, const JointVector<Interval>& dv,
-                     JointVector<Interval>* a) const {
-    using multibody::Dual;
-    const Interval unit(0.0, 1.0);
-    JointVector<Dual<Interval>> q{}, v{}, acceleration{};
-    JointVector<Interval> plant_q{};
-    for (int j = 0; j < n_; ++j) {
-      q[j] = Dual<Interval>(q0_[j] + unit * dq[j], dq[j]);
-      v[j] = Dual<Interval>(v0_[j] + unit * dv[j], dv[j]);
-      acceleration[j] = Dual<Interval>(middle_[j], Interval(0.0));
-      plant_q[j] = q0_[j] + dq[j];
-    }
-    // Its slope is ID(s0 + drift) - ID(s0), enclosed.
-    const multibody::SplitTorque<Dual<Interval>> drift =
-        multibody::SplitInverseDynamics(chain_, q, v, acceleration);
-    const multibody::SplitMass<Interval> mass = multibody::SplitMassMatrix(chain_, plant_q);
-    const multibody::JointMatrix<Interval>& base = mass.base;
-    const multibody::JointMatrix<Interval>& per_kg = mass.per_kg;
-    const Interval p(command_payload_);
-    AffineLinearSystem system;
-    system.p = payload_offset_;
-    for (int i = 0; i < n_; ++i) {
-      Interval r0 = -(drift.base[i].slope + p * drift.per_kg[i].slope);
-      Interval r1 = -(per_kg_at_start_[i] + drift.per_kg[i].slope);
-      for (int j = 0; j < n_; ++j) {
-        system.a0[i][j] = base[i][j] + p * per_kg[i][j];
-        system.a1[i][j] = per_kg[i][j];
-        r0 = r0 + (command_mass_[i][j] - system.a0[i][j]) * change_[j];
-        r1 = r1 - per_kg[i][j] * change_[j];
-      }
-      system.b0[i] = r0;
-      system.b1[i] = r1;
-    }
-    JointVector<Interval> difference{};
-    if (!EncloseLinearSolutions(n_, system, &difference)) return false;
-    for (int j = 0; j < n_; ++j) (*a)[j] = middle_[j] + change_[j] + difference[j];
-    return true;
-  }
+  // The bias's Jacobians as matrices over a region of drifts (dq, dv), 2 N
+  // passes on Dual<Interval> (one per column), preconditioned before they
+  // meet the drift: C J dq rather than C (J dq). On an ill-conditioned M
+  // the products C J are moderate where |C| |J dq| is not: one pass with
+  // the drift itself as the direction (J dq as one interval vector)
+  // covered 54 % of random PUMA 560 states at 0.6 of the speed limits
+  // where these cover 98 %. Every matrix holds for any drift inside the
+  // region (the mean-value form over the hull of start and drift, M over
+  // the drifted positions), so the a priori boxes of the delay's steps are
+  // then found at the cost of a solve each (RegionAccelerations()).
+  struct JacobianRegion {
+    JointVector<Interval> dq{}, dv{};
+    multibody::JointMatrix<Interval> c_jq{}, c_jv{}, c_jq1{}, c_jv1{}, ca{};
+    // The constant parts of C b's two payload parts.
+    JointVector<Interval> constant0{}, constant1{};
+  };
 
-  // The same with the bias's Jacobians as matrices, preconditioned before
-  // they meet the drift: C J dq rather than C (J dq). 2 N passes on
-  // Dual<Interval> (one per column) where Accelerations() makes one, but on
-  // an ill-conditioned M the products C J are moderate where |C| |J dq| is
-  // not.
-  bool AccelerationsByJacobians(const JointVector<Interval>& dq, const JointVector<Interval>& dv,
-                                JointVector<Interval>* a) const {
+  bool PrepareRegion(const JointVector<Interval>& dq, const JointVector<Interval>& dv,
+                     JacobianRegion* region) const {
     using multibody::Dual;
     using multibody::JointMatrix;
     const Interval unit(0.0, 1.0);
@@ -258,25 +256,82 @@ class DelayDynamics {
         mass_change[i][j] = command_mass_[i][j] - system.a0[i][j];
       }
     }
-    const JointMatrix<Interval> c_jq = precondition(jq), c_jv = precondition(jv);
-    const JointMatrix<Interval> c_jq1 = precondition(jq1), c_jv1 = precondition(jv1);
+    region->dq = dq;
+    region->dv = dv;
+    region->c_jq = precondition(jq);
+    region->c_jv = precondition(jv);
+    region->c_jq1 = precondition(jq1);
+    region->c_jv1 = precondition(jv1);
     const JointMatrix<Interval> c_change = precondition(mass_change);
     const JointMatrix<Interval> c_a0 = precondition(system.a0), c_a1 = precondition(system.a1);
-    JointMatrix<Interval> ca{};
+    for (int i = 0; i < n_; ++i) {
+      Interval k0(0.0), k1(0.0);
+      for (int j = 0; j < n_; ++j) {
+        k0 = k0 + c_change[i][j] * change_[j];
+        k1 = k1 - Interval(c[i][j]) * per_kg_at_start_[j] - c_a1[i][j] * change_[j];
+        region->ca[i][j] = c_a0[i][j] + system.p * c_a1[i][j];
+      }
+      region->constant0[i] = k0;
+      region->constant1[i] = k1;
+    }
+    return true;
+  }
+
+  // The accelerations while the drift is within (dq, dv), which must lie
+  // inside the region; false when the solve fails.
+  bool RegionAccelerations(const JacobianRegion& region, const JointVector<Interval>& dq,
+                           const JointVector<Interval>& dv, JointVector<Interval>* a) const {
     JointVector<Interval> cb{};
     for (int i = 0; i < n_; ++i) {
-      Interval r0(0.0), r1(0.0);
+      Interval r0 = region.constant0[i], r1 = region.constant1[i];
       for (int j = 0; j < n_; ++j) {
-        r0 = r0 - c_jq[i][j] * dq[j] - c_jv[i][j] * dv[j] + c_change[i][j] * change_[j];
-        r1 = r1 - Interval(c[i][j]) * per_kg_at_start_[j] - c_jq1[i][j] * dq[j] -
-             c_jv1[i][j] * dv[j] - c_a1[i][j] * change_[j];
-        ca[i][j] = c_a0[i][j] + system.p * c_a1[i][j];
+        r0 = r0 - region.c_jq[i][j] * dq[j] - region.c_jv[i][j] * dv[j];
+        r1 = r1 - region.c_jq1[i][j] * dq[j] - region.c_jv1[i][j] * dv[j];
       }
-      cb[i] = r0 + system.p * r1;
+      cb[i] = r0 + payload_offset_ * r1;
     }
     JointVector<Interval> difference{};
-    if (!EnclosePreconditionedSolutions(n_, ca, cb, &difference)) return false;
+    if (!EnclosePreconditionedSolutions(n_, region.ca, cb, &difference)) return false;
     for (int j = 0; j < n_; ++j) (*a)[j] = middle_[j] + change_[j] + difference[j];
+    return true;
+  }
+
+  // The plant's accelerations at the command's middle state under the held
+  // torque, at both ends of the payload interval, in doubles: where the
+  // delay's a priori box starts (a guess: the box found from it is
+  // verified like any other). False when a mass matrix is singular.
+  bool MiddleAccelerations(const HeldChainCommand& command, JointVector<Interval>* hull) const {
+    JointVector<double> q{}, v{}, a{};
+    for (int j = 0; j < n_; ++j) {
+      q[j] = multibody::Mid(command.q[j]);
+      v[j] = multibody::Mid(command.v[j]);
+      a[j] = multibody::Mid(command.a[j]);
+    }
+    const multibody::SplitTorque<double> held = multibody::SplitInverseDynamics(chain_, q, v, a);
+    JointVector<double> zero{};
+    const multibody::SplitTorque<double> bias = multibody::SplitInverseDynamics(chain_, q, v, zero);
+    const multibody::SplitMass<double> mass = multibody::SplitMassMatrix(chain_, q);
+    const double p_c = command_payload_;
+    const double ends[2] = {p_c + Lower(payload_offset_), p_c + Upper(payload_offset_)};
+    for (int e = 0; e < 2; ++e) {
+      AffineLinearSystem system;
+      for (int i = 0; i < n_; ++i) {
+        for (int j = 0; j < n_; ++j) {
+          system.a0[i][j] = Interval(mass.base[i][j] + ends[e] * mass.per_kg[i][j]);
+        }
+      }
+      multibody::JointMatrix<double> inverse{};
+      if (!InvertMidpoint(n_, system, &inverse)) return false;
+      for (int i = 0; i < n_; ++i) {
+        double x = 0.0;
+        for (int k = 0; k < n_; ++k) {
+          const double rhs =
+              held.base[k] + p_c * held.per_kg[k] - bias.base[k] - ends[e] * bias.per_kg[k];
+          x += inverse[i][k] * rhs;
+        }
+        (*hull)[i] = e == 0 ? Interval(x) : multibody::Hull((*hull)[i], Interval(x));
+      }
+    }
     return true;
   }
 
@@ -289,6 +344,103 @@ class DelayDynamics {
   JointVector<Interval> middle_{}, change_{}, per_kg_at_start_{};
   multibody::JointMatrix<Interval> command_mass_{};
 };
+
+// 1. The delay, in steps of at most kDelayStep, as the drift (dq, dv) from
+//    the start box (q0, v0) = the command's: on each step of length h a
+//    priori accelerations G (an interval per joint) such that the
+//    accelerations A over the drift (dq_k + [0, h] (v0 + dV), dV) with
+//    dV = dv_k + [0, h] G satisfy [0, h] A inside [0, h] G: then the
+//    drift's velocities stay in dV over the step (found by iteration, the
+//    first guess from the plant's accelerations at the command's middle,
+//    the others from the last step's). Over the step dv is in
+//    dv_k + [0, h] A and dq in dq_k + [0, h] (v0 + dv_k) + [0, h^2/2] A.
+//    The brake may start at any instant: its start box is the hull over
+//    every step. Fills (*q_start, *v_start) when covered.
+ControllerBrakeVerdict EncloseDelay(const DelayDynamics& dynamics,
+                                    const ChainControllerBrakeParameters& p,
+                                    const HeldChainCommand& command, long evaluation_limit,
+                                    long* evaluations, JointVector<Interval>* q_start,
+                                    JointVector<Interval>* v_start) {
+  using V = ControllerBrakeVerdict;
+  const int n = p.joints;
+  const int steps = std::max(1, static_cast<int>(std::ceil(p.reaction_delay / kDelayStep)));
+  const double h = p.reaction_delay / steps;
+  const Interval step(0.0, h);
+  const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
+  const JointVector<Interval>& q0 = command.q;
+  const JointVector<Interval>& v0 = command.v;
+  *q_start = q0;
+  *v_start = v0;
+  JointVector<Interval> dq_k{}, dv_k{};
+  dq_k.fill(Interval(0.0));
+  dv_k.fill(Interval(0.0));
+  JointVector<Interval> guess{}, middle{};
+  const bool middle_known = dynamics.MiddleAccelerations(command, &middle);
+  for (int j = 0; j < n; ++j) {
+    guess[j] = NextGuess(middle_known ? multibody::Hull(command.a[j], middle[j]) : command.a[j]);
+  }
+  // The Jacobians' region, for the rest of the delay from where it was made.
+  DelayDynamics::JacobianRegion region;
+  int regions = 0;
+  for (int k = 0; k < steps && h > 0.0; ++k) {
+    const Interval rest_of_delay(0.0, h * (steps - k));
+    JointVector<Interval> accel{};
+    bool bounded = false;
+    for (int iteration = 0; iteration < kBoxIterations && !bounded; ++iteration) {
+      JointVector<Interval> dv_box{}, dq_box{};
+      for (int j = 0; j < n; ++j) {
+        dv_box[j] = dv_k[j] + step * guess[j];
+        dq_box[j] = dq_k[j] + step * (v0[j] + dv_box[j]);
+      }
+      bool inside = regions > 0;
+      for (int j = 0; j < n && inside; ++j) {
+        inside = multibody::Contains(region.dq[j], dq_box[j]) &&
+                 multibody::Contains(region.dv[j], dv_box[j]);
+      }
+      if (!inside) {
+        if (regions == kMaxRegions) return V::kDelayUnbounded;
+        if (regions > 0 && evaluation_limit - *evaluations < kRegionsOfWorkLeft * RegionWork(n)) {
+          return V::kDelayUnbounded;
+        }
+        JointVector<Interval> dq_region{}, dv_region{};
+        for (int j = 0; j < n; ++j) {
+          dv_region[j] = dv_k[j] + rest_of_delay * RegionGuess(guess[j]);
+          dq_region[j] = dq_k[j] + rest_of_delay * (v0[j] + dv_region[j]);
+        }
+        if (*evaluations + RegionWork(n) > evaluation_limit) return V::kDelayUnbounded;
+        *evaluations += RegionWork(n);
+        if (!dynamics.PrepareRegion(dq_region, dv_region, &region)) return V::kDelayUnbounded;
+        ++regions;
+      }
+      if (*evaluations + kRegionSolveWork > evaluation_limit) return V::kDelayUnbounded;
+      *evaluations += kRegionSolveWork;
+      const bool solved = dynamics.RegionAccelerations(region, dq_box, dv_box, &accel);
+      if (!solved) return V::kDelayUnbounded;
+      bounded = true;
+      for (int j = 0; j < n; ++j) {
+        if (!Finite(accel[j])) return V::kDelayUnbounded;
+        if (!multibody::Contains(step * guess[j], step * accel[j])) {
+          bounded = false;
+          guess[j] = NextGuess(multibody::Hull(guess[j], accel[j]));
+        }
+      }
+    }
+    if (!bounded) return V::kDelayUnbounded;
+    for (int j = 0; j < n; ++j) {
+      const Interval v_k = v0[j] + dv_k[j];
+      const Interval q_range = q0[j] + (dq_k[j] + step * v_k + half_step_squared * accel[j]);
+      if (!(Lower(q_range) > p.target_lower[j] && Upper(q_range) < p.target_upper[j])) {
+        return V::kLeavesTargets;
+      }
+      (*q_start)[j] = multibody::Hull((*q_start)[j], q_range);
+      (*v_start)[j] = multibody::Hull((*v_start)[j], v_k + step * accel[j]);
+      dq_k[j] =
+          dq_k[j] + Interval(h) * v_k + (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
+      dv_k[j] = dv_k[j] + Interval(h) * accel[j];
+    }
+  }
+  return V::kCovered;
+}
 
 }  // namespace
 
@@ -338,80 +490,14 @@ ControllerBrakeVerdict CheckChainControllerBrake(const Chain& chain, const Inter
     }
   }
 
-  // 1. The delay, in steps of at most kDelayStep, as the drift (dq, dv)
-  //    from the start box (q0, v0) = the command's: on each step of length
-  //    h an a priori drift dV = dv_k + [-r, r] such that the accelerations
-  //    A over the drift (dq_k + [0, h] (v0 + dV), dV) satisfy [0, h] A
-  //    inside [-r, r] (found by iteration from the last step's radius, the
-  //    first from the command's accelerations); then over the step dv in
-  //    dv_k + [0, h] A and dq in dq_k + [0, h] (v0 + dv_k) + [0, h^2/2] A.
-  //    The brake may start at any instant: its start box is the hull over
-  //    every step.
   if (!std::isfinite(command.payload)) return V::kLeavesTargets;
-  const int steps = std::max(1, static_cast<int>(std::ceil(p.reaction_delay / kDelayStep)));
-  const double h = p.reaction_delay / steps;
-  const Interval step(0.0, h);
-  const Interval half_step_squared = Interval(0.0, 0.5) * multibody::Square(Interval(h));
   if (*evaluations + kCommandWork > evaluation_limit) return V::kDelayUnbounded;
   *evaluations += kCommandWork;  // the command's torque and mass matrix
   const DelayDynamics dynamics(chain, payload, command);
-  const JointVector<Interval>& q0 = command.q;
-  const JointVector<Interval>& v0 = command.v;
-  JointVector<Interval> dq_k{}, dv_k{}, q_start = q0, v_start = v0;
-  dq_k.fill(Interval(0.0));
-  dv_k.fill(Interval(0.0));
-  // The Jacobians' form where an evaluation of it costs no more than
-  // kJacobianBreakEven of the one-pass form's (3 joints: 15 against 5 x 3):
-  // on 2000 random planar3 states (payload 0.3 kg) it covers 100 % at rest
-  // and 42 % at 0.3 of the speed limits where the one-pass form covers 18 %
-  // and 1 %. On the PUMA 560 (27 an evaluation) it covers more too (98 %
-  // of random states at 0.6 of the speed limits against 54 %), but in the
-  // hardware scenario its checks spent the work bound and left the arm at
-  // rest (measured with it taking over after three one-pass iterations).
-  const bool jacobians = JacobianWork(n) <= kJacobianBreakEven * kOnePassWork;
-  const long work = jacobians ? JacobianWork(n) : kOnePassWork;
-  JointVector<double> radius{};
-  for (int j = 0; j < n; ++j) {
-    radius[j] = Upper(Interval(1.25 * h) * Interval(Magnitude(command.a[j])));
-  }
-  for (int k = 0; k < steps && h > 0.0; ++k) {
-    JointVector<Interval> accel{};
-    bool bounded = false;
-    for (int iteration = 0; iteration < kBoxIterations && !bounded; ++iteration) {
-      JointVector<Interval> dv_box{}, dq_box{};
-      for (int j = 0; j < n; ++j) {
-        dv_box[j] = dv_k[j] + Interval(-radius[j], radius[j]);
-        dq_box[j] = dq_k[j] + step * (v0[j] + dv_box[j]);
-      }
-      if (*evaluations + work > evaluation_limit) return V::kDelayUnbounded;
-      *evaluations += work;
-      const bool solved = jacobians ? dynamics.AccelerationsByJacobians(dq_box, dv_box, &accel)
-                                    : dynamics.Accelerations(dq_box, dv_box, &accel);
-      if (!solved) return V::kDelayUnbounded;
-      bounded = true;
-      for (int j = 0; j < n; ++j) {
-        const double needed = Upper(Interval(h) * Interval(Magnitude(accel[j])));
-        if (!(needed <= radius[j])) {
-          bounded = false;
-          if (!std::isfinite(needed)) return V::kDelayUnbounded;
-          radius[j] = 1.25 * needed + 1e-9;
-        }
-      }
-    }
-    if (!bounded) return V::kDelayUnbounded;
-    for (int j = 0; j < n; ++j) {
-      const Interval v_k = v0[j] + dv_k[j];
-      const Interval q_range = q0[j] + (dq_k[j] + step * v_k + half_step_squared * accel[j]);
-      if (!(Lower(q_range) > p.target_lower[j] && Upper(q_range) < p.target_upper[j])) {
-        return V::kLeavesTargets;
-      }
-      q_start[j] = multibody::Hull(q_start[j], q_range);
-      v_start[j] = multibody::Hull(v_start[j], v_k + step * accel[j]);
-      dq_k[j] =
-          dq_k[j] + Interval(h) * v_k + (Interval(0.5) * multibody::Square(Interval(h))) * accel[j];
-      dv_k[j] = dv_k[j] + Interval(h) * accel[j];
-    }
-  }
+  JointVector<Interval> q_start{}, v_start{};
+  const V delay =
+      EncloseDelay(dynamics, p, command, evaluation_limit, evaluations, &q_start, &v_start);
+  if (delay != V::kCovered) return delay;
 
   // 2. The brake from any state of (q_start, v_start): each joint's range
   //    (the hull of its directions), and the torque over their box.

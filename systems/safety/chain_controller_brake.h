@@ -6,13 +6,13 @@
 /// (docs/method.md section 8, "The controller's brake, kept by the guard"):
 ///
 /// 1. Delay: for t in [0, reaction_delay] the held command's torque drives
-///    the arm. In steps, an a priori box of the velocities (found by
-///    iteration, Picard style) bounds the accelerations A, the solutions of
-///    M(q) A = tau - C(q, v) v - G(q) over the step's box, by an interval
-///    solve (interval_linear_system.h) in a difference form that keeps
-///    the command's own width out of it (with the bias's Jacobians as
-///    matrices where the one-pass form does not settle); the state then
-///    lies in
+///    the arm. In steps, a priori accelerations (an interval per joint,
+///    found by iteration, Picard style) bound the accelerations A, the
+///    solutions of M(q) A = tau - C(q, v) v - G(q) over the step's box, by
+///    an interval solve (interval_linear_system.h) in a difference form
+///    that keeps the command's own width out of it, the bias's change
+///    along the drift by its Jacobians as matrices over a region that the
+///    steps share; the state then lies in
 ///    q + [0, h] v + [0, h^2/2] A, v + [0, h] A. Those positions must stay
 ///    within the targets.
 /// 2. Brake: under the program's computed torque, its model the plant's,

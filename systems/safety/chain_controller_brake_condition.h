@@ -21,8 +21,8 @@ namespace armguard::safety {
 
 /// Work one condition check may spend, in torque enclosures (the check's
 /// units, CheckChainControllerBrake()): on the PUMA 560 a check that
-/// settles in the one-pass form takes about 40, one that needs the
-/// Jacobians' about 150.
+/// covers its box with one region of Jacobians takes about 45, one that
+/// needs a second about 75.
 inline constexpr long kMaxBrakeConditionWork = 256;
 
 /// The segment's states over its period, a box (q, q', q''). A Hermite

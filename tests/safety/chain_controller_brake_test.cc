@@ -263,16 +263,17 @@ TEST(ChainControllerBrake, ItsCoveredStatesAreBrakedShortOfTheLimitsByTheProgram
 }
 
 // The guard with the condition, on a reference that leaves the limits
-// (testing/chain_sinusoid.h), started on it: at a random instant of every
-// `stride`-th segment it commits (all but BRAKE periods it reports as not
-// keeping the condition), the arm off the plan by up to the condition's
-// allowances and the controller's command there (the segment's
-// acceleration plus its feedback at that error) held when the link is
-// lost, the program on the emulated controller brakes the dense arm to
-// rest short of every limit. The plant's payload is the controller's and
-// the program's (the check's premise). No sample allocates.
+// (testing/chain_sinusoid.h, its frequencies times `pace`), started on it:
+// at a random instant of every `stride`-th segment it commits (all but
+// BRAKE periods it reports as not keeping the condition), the arm off the
+// plan by up to the condition's allowances and the controller's command
+// there (the segment's acceleration plus its feedback at that error) held
+// when the link is lost, the program on the emulated controller brakes
+// the dense arm to rest short of every limit. The plant's payload is the
+// controller's and the program's (the check's premise). No sample
+// allocates.
 void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, int stride,
-                                         std::mt19937_64& rng) {
+                                         double pace, std::mt19937_64& rng) {
   const int n = arm.size();
   const BrakeSetup setup = SetupFor(arm);
   ChainGuardSettings settings;
@@ -292,7 +293,8 @@ void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, in
   condition.command_payload = arm.payload;
   settings.controller_brake = condition;
   const ChainGuardModel model = MakeChainGuardModel(arm, settings);
-  const testing::ChainSinusoid reference = testing::MakeChainSinusoid(arm, rng);
+  testing::ChainSinusoid reference = testing::MakeChainSinusoid(arm, rng);
+  for (int j = 0; j < n; ++j) reference.omega[j] *= pace;
   auto sample = [&](double t) {
     ChainReferenceState r;
     reference.Evaluate(t, &r.q, &r.v);
@@ -368,14 +370,19 @@ TEST(ChainControllerBrake, TheAllocationCounterCountsInThisExecutable) {
 }
 
 TEST(ChainControllerBrake, EverySegmentTheGuardCommitsIsOneTheBrakeStopsFrom) {
-  std::mt19937_64 rng(20261226);
+  const int samples = static_cast<int>(test::RandomCount(600));
+  // Each arm its own draws: the other's run does not move its reference.
+  std::mt19937_64 puma_rng(20261226);
   SerialChain puma = multibody::Puma560Chain();
   puma.payload = 1.0;
-  const int samples = static_cast<int>(test::RandomCount(600));
-  ExpectTheGuardsSegmentsKeepTheBrake(puma, samples, 4, rng);
+  ExpectTheGuardsSegmentsKeepTheBrake(puma, samples, 4, 1.0, puma_rng);
+  // planar3 at a quarter of the pace: on the full-pace reference the
+  // condition keeps it braking nearly throughout (TRACK/LIMIT/BRAKE
+  // 0/9/591 at this seed; docs/method.md section 8, "Not covered").
+  std::mt19937_64 planar3_rng(20261227);
   SerialChain planar3 = multibody::Planar3Chain();
   planar3.payload = 0.3;
-  ExpectTheGuardsSegmentsKeepTheBrake(planar3, samples, 4, rng);
+  ExpectTheGuardsSegmentsKeepTheBrake(planar3, samples, 4, 0.25, planar3_rng);
 }
 
 }  // namespace
