@@ -5,7 +5,7 @@
 #   armguard hardware cli/scenarios/puma560_hardware.yaml --out out/puma560_hw
 # The guard's margin and torque reserve leave room for what the 1 kHz loop
 # adds to the tracking error (a cycle of delay, held torque, encoder
-# counts); its work bound (300 torque enclosures a sample) keeps the
+# counts); its work bound (600 torque enclosures a sample) keeps the
 # worst sample within the 10 ms period (docs/method.md section 8, "The work
 # bound and the period"). The axes' torque constants give 10 % more than
 # each joint's torque limit at 9.998 V (drivers::GalilAxesForTorques).
@@ -23,7 +23,7 @@ guard:
   margin: 0.05
   payload: [0.5, 1.5]
   torque_reserve: 0.2
-  max_enclosures: 300
+  max_enclosures: 600
 simulation:
   duration: 10
   plant: simbody

@@ -37,6 +37,15 @@ std::string PumaScenario(double duration) {
   return text;
 }
 
+// The repository's PUMA hardware scenario's work bound (guard.max_enclosures).
+long PumaWorkBound() {
+  const std::string text = ReadFile(kSource + "/cli/scenarios/puma560_hardware.yaml");
+  const std::string key = "max_enclosures: ";
+  const auto at = text.find(key);
+  EXPECT_NE(at, std::string::npos) << key;
+  return at == std::string::npos ? 0 : std::stol(text.substr(at + key.size()));
+}
+
 int HardStopContacts(const std::string& emulator_end) {
   const auto at = emulator_end.find(" hard-stop contacts");
   if (at == std::string::npos) return -1;
@@ -99,7 +108,7 @@ TEST_F(ChainHardwareCli, ThePumaRunsOnSixAxesAndStopsShortOfEveryLimit) {
   EXPECT_EQ(summary["joints"], 6);
   EXPECT_TRUE(summary["collisions"].empty());
   EXPECT_GT(summary["guard"]["limit"].get<long>() + summary["guard"]["brake"].get<long>(), 0);
-  EXPECT_LE(summary["guard"]["enclosures_max"].get<long>(), 300);
+  EXPECT_LE(summary["guard"]["enclosures_max"].get<long>(), PumaWorkBound());
   // The guard kept the controller's brake (the default), and the arm moved.
   EXPECT_TRUE(summary["controller_brake"]["guard_keeps"].get<bool>());
   EXPECT_GE(summary["controller_brake"]["brake_unverified_samples"].get<long>(), 0);
