@@ -26,13 +26,14 @@ using Chain = multibody::CanonicalChain;
 constexpr int kMaxDepth = 12;
 // The delay is enclosed in steps of at most this, s: six for the PUMA
 // 560's 64 ms. The steps share the Jacobians' region (DelayDynamics), so
-// a step costs a few solves; longer steps cover fewer fast states, since
-// each step's a priori box feeds its own accelerations back through the
-// drift (2000 random PUMA states at 0.1, 0.6 and 1.0 of the speed limits,
-// payload 0.5-1.5 kg: 11 ms covers 100, 98 and 48 %, 16.5 ms 100, 97 and
-// 42 %, 35 ms 100, 94 and 34 %; the guard on the PUMA hardware scenario's
-// reference at a work bound of 600 tracked it less closely with the
-// longer steps).
+// a step costs a few solves. Longer steps cover more single checks at the
+// guard's cap (2000 random PUMA states at 0.1, 0.6 and 1.0 of the speed
+// limits, payload 0.5-1.5 kg: 11 ms covers 100, 87 and 42 %, 16.5 ms 100,
+// 97 and 42 %, 35 ms 100, 94 and 34 %), but the guard on the PUMA hardware
+// scenario's reference tracked it less closely with them (RMS to the
+// reference within the margin-limits at a work bound of 600: 0.56, 0.78
+// and 0.92 rad; 11 ms tracked closer than 16.5 ms at 300 and on a random
+// reference too).
 constexpr double kDelayStep = 0.011;
 // Iterations for one step's a priori box: a box that has not settled
 // after these is taken as unbounded.

@@ -51,10 +51,11 @@ class Search {
   // to the margin-limits when the shorter one is ruled out (docs/method.md
   // section 8, "The stop horizon"). verified_horizon() is the one verified.
   // With a controller-brake condition the step must keep it too
-  // (chain_controller_brake_condition.h), checked last: it costs 30-50
+  // (chain_controller_brake_condition.h), checked last: it costs 40-75
   // enclosures on the PUMA 560, the guard's own checks a few, and most
-  // candidates that fail fail those. A step inside the motion box ahead keeps it already (the
-  // box was verified with the condition, chain_boxes_ahead.h).
+  // candidates that fail fail those. A step inside the motion box ahead
+  // keeps it already (the box was verified with the condition,
+  // chain_boxes_ahead.h).
   bool Verifies(const JointVector<double>& q1, const JointVector<double>& v1) {
     if (!GuardChecksVerify(q1, v1)) return false;
     if (!model_.settings.controller_brake || answers_.step) return true;
