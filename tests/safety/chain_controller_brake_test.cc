@@ -362,7 +362,7 @@ void ExpectTheGuardsSegmentsKeepTheBrake(const SerialChain& arm, int samples, in
   EXPECT_GT(brake_checks, samples) << arm.name;  // the condition was checked
   // The condition costs motion, not all of it: over the first 6 s (past
   // them planar3, its first joints at a sixth to a quarter of the
-  // reference's speed, brakes most of the time: docs/method.md section 8,
+  // reference's speed, brakes all but throughout: docs/method.md section 8,
   // "Not covered").
   EXPECT_GT(moving, std::min(samples, kMovingWindow) / 4) << arm.name;
 }
