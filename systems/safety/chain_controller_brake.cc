@@ -297,11 +297,12 @@ class DelayDynamics {
     return true;
   }
 
-  // The plant's accelerations at the command's middle state under the held
-  // torque, at both ends of the payload interval, in doubles: where the
+  // The hull of the command's accelerations and the plant's at the
+  // command's middle state under the held torque, at both ends of the
+  // payload interval, in doubles (multibody::ForwardDynamics): where the
   // delay's a priori box starts (a guess: the box found from it is
-  // verified like any other). False when a mass matrix is singular.
-  bool MiddleAccelerations(const HeldChainCommand& command, JointVector<Interval>* hull) const {
+  // verified like any other).
+  JointVector<Interval> MiddleAccelerations(const HeldChainCommand& command) const {
     JointVector<double> q{}, v{}, a{};
     for (int j = 0; j < n_; ++j) {
       q[j] = multibody::Mid(command.q[j]);
@@ -309,31 +310,18 @@ class DelayDynamics {
       a[j] = multibody::Mid(command.a[j]);
     }
     const multibody::SplitTorque<double> held = multibody::SplitInverseDynamics(chain_, q, v, a);
-    JointVector<double> zero{};
-    const multibody::SplitTorque<double> bias = multibody::SplitInverseDynamics(chain_, q, v, zero);
-    const multibody::SplitMass<double> mass = multibody::SplitMassMatrix(chain_, q);
-    const double p_c = command_payload_;
-    const double ends[2] = {p_c + Lower(payload_offset_), p_c + Upper(payload_offset_)};
-    for (int e = 0; e < 2; ++e) {
-      AffineLinearSystem system;
-      for (int i = 0; i < n_; ++i) {
-        for (int j = 0; j < n_; ++j) {
-          system.a0[i][j] = Interval(mass.base[i][j] + ends[e] * mass.per_kg[i][j]);
-        }
-      }
-      multibody::JointMatrix<double> inverse{};
-      if (!InvertMidpoint(n_, system, &inverse)) return false;
-      for (int i = 0; i < n_; ++i) {
-        double x = 0.0;
-        for (int k = 0; k < n_; ++k) {
-          const double rhs =
-              held.base[k] + p_c * held.per_kg[k] - bias.base[k] - ends[e] * bias.per_kg[k];
-          x += inverse[i][k] * rhs;
-        }
-        (*hull)[i] = e == 0 ? Interval(x) : multibody::Hull((*hull)[i], Interval(x));
+    JointVector<double> tau{};
+    for (int j = 0; j < n_; ++j) tau[j] = held.base[j] + command_payload_ * held.per_kg[j];
+    JointVector<Interval> hull = command.a;
+    for (const double payload :
+         {command_payload_ + Lower(payload_offset_), command_payload_ + Upper(payload_offset_)}) {
+      const JointVector<double> at =
+          multibody::ForwardDynamics(multibody::MakeChainModel<double>(chain_, payload), q, v, tau);
+      for (int j = 0; j < n_; ++j) {
+        if (std::isfinite(at[j])) hull[j] = multibody::Hull(hull[j], Interval(at[j]));
       }
     }
-    return true;
+    return hull;
   }
 
  private:
@@ -375,11 +363,9 @@ ControllerBrakeVerdict EncloseDelay(const DelayDynamics& dynamics,
   JointVector<Interval> dq_k{}, dv_k{};
   dq_k.fill(Interval(0.0));
   dv_k.fill(Interval(0.0));
-  JointVector<Interval> guess{}, middle{};
-  const bool middle_known = dynamics.MiddleAccelerations(command, &middle);
-  for (int j = 0; j < n; ++j) {
-    guess[j] = NextGuess(middle_known ? multibody::Hull(command.a[j], middle[j]) : command.a[j]);
-  }
+  const JointVector<Interval> start = dynamics.MiddleAccelerations(command);
+  JointVector<Interval> guess{};
+  for (int j = 0; j < n; ++j) guess[j] = NextGuess(start[j]);
   // The Jacobians' region, for the rest of the delay from where it was made.
   DelayDynamics::JacobianRegion region;
   int regions = 0;
